@@ -1,0 +1,210 @@
+//! The cooperative avoidance control law, equations (2)-(6) of the paper, in one file.
+//!
+//! For agent i with neighbours j in N_i, sensed positions $\hat q^i_j = q_j + d_{ij}$:
+//!
+//! * (2) $u_i = u_i^o + u_i^a$, $\|u_i\| \le \mu_i$
+//! * (3) $u_i^o = -\bar\mu_i\, \partial V_i^o / \partial q_i$
+//! * (4) $u_i^a = -\bar\mu_i \sum_j \partial V^a_{ij}(q_i, \hat q^i_j)/\partial q_i - \sum_j \gamma_i\theta_{ij}$,
+//!   with $\bar\mu_i = \mu_i/(N-1+\varepsilon+\beta_i)$, $\gamma_i = \varepsilon\bar\mu_i$ and
+//!   $\theta_{ij} = \dot q_i / ((N-1)\|\dot q_i\|)$ if $\|\dot q_i\| > 0$ and
+//!   $\|q_i - \hat q^i_j\| \le R$, else 0.
+//! * (5) the avoidance function $V^a_{ij}$, with $R_\Delta = R - \Delta$, $h < R_\Delta$
+//! * (6) its gradient with respect to $q_i$.
+//!
+//! Everything here is a function of the relative position $z = q_i - q_j$ (or its sensed
+//! counterpart $\hat z = q_i - \hat q^i_j$): the gradient (6) is $s(\|z\|)\,z$ with the scalar
+//! factor returned by [`AvoidanceFunction::gradient_factor`].
+
+use crate::objective::Objective;
+use crate::vecops;
+
+/// The avoidance function (5) and its gradient (6), for given h and R_Delta = R - Delta.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AvoidanceFunction {
+    pub h: f64,
+    pub r_delta: f64,
+}
+
+impl AvoidanceFunction {
+    /// Requires 0 < h < r_delta (checked by scenario validation).
+    pub fn new(h: f64, r_delta: f64) -> Self {
+        AvoidanceFunction { h, r_delta }
+    }
+
+    /// V^a_ij as a function of the distance d = ||q_i - q_j||, equation (5).
+    #[inline]
+    pub fn value(&self, d: f64) -> f64 {
+        let (h, rd) = (self.h, self.r_delta);
+        if d >= rd {
+            0.0
+        } else if d < h {
+            (rd + h) / 2.0 - d
+        } else {
+            (d - rd) * (d - rd) / (2.0 * (rd - h))
+        }
+    }
+
+    /// The scalar s(d) with dV^a/dq_i = s(d) (q_i - q_j), equation (6):
+    /// 0 for d >= R_Delta; -1/d for 0 < d < h; (1 - R_Delta/d)/(R_Delta - h) otherwise.
+    /// (6) is "not defined" at d = 0; we return 0 there (coincident agents have no direction
+    /// to repel along), and the simulator reports such a state as a collision anyway.
+    #[inline]
+    pub fn gradient_factor(&self, d: f64) -> f64 {
+        let (h, rd) = (self.h, self.r_delta);
+        if d >= rd || d == 0.0 {
+            0.0
+        } else if d < h {
+            -1.0 / d
+        } else {
+            (1.0 - rd / d) / (rd - h)
+        }
+    }
+
+    /// out = dV^a_ij/dq_i at relative position z = q_i - q_j, equation (6).
+    pub fn gradient(&self, z: &[f64], out: &mut [f64]) {
+        let s = self.gradient_factor(vecops::norm(z));
+        for k in 0..z.len() {
+            out[k] = s * z[k];
+        }
+    }
+}
+
+/// Per-agent gains of (3)-(4): the input bound mu_i, beta_i (Property 4.2), mu_bar_i and gamma_i.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Gains {
+    pub mu: f64,
+    pub beta: f64,
+    pub mu_bar: f64,
+    pub gamma: f64,
+}
+
+impl Gains {
+    /// mu_bar = mu / (N - 1 + eps + beta), gamma = eps * mu_bar (the definitions under (4)).
+    pub fn derived(mu: f64, beta: f64, n_agents: usize, epsilon: f64) -> Self {
+        let mu_bar = mu / ((n_agents as f64 - 1.0) + epsilon + beta);
+        Gains {
+            mu,
+            beta,
+            mu_bar,
+            gamma: epsilon * mu_bar,
+        }
+    }
+}
+
+/// The group-wide part of the law: N, R, epsilon and the avoidance function.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlLaw {
+    pub n_agents: usize,
+    /// Detection radius R (theta's switching radius in (4)).
+    pub big_r: f64,
+    pub epsilon: f64,
+    pub avoidance: AvoidanceFunction,
+}
+
+/// The parts of u_i that the simulator needs separately: the smooth part (everything but theta)
+/// and the number of neighbours for which theta_ij is switched on (sensed distance <= R).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ControlTerms {
+    /// Number of j with ||q_i - q^_j|| <= R (the theta terms of (4)).
+    pub theta_count: usize,
+}
+
+impl ControlLaw {
+    /// Magnitude of the theta term of (4) for `theta_count` active neighbours:
+    /// ||sum_j gamma theta_ij|| = gamma * count / (N - 1) when ||q_dot|| > 0.
+    #[inline]
+    pub fn theta_magnitude(&self, gains: &Gains, theta_count: usize) -> f64 {
+        gains.gamma * theta_count as f64 / (self.n_agents as f64 - 1.0)
+    }
+
+    /// Objective control (3) plus the gradient part of the avoidance control (4), written to
+    /// `out`; the theta part is left to [`ControlLaw::add_theta`] (or to the simulator's Filippov
+    /// treatment at q_dot = 0). `sensed_rel` yields z^_j = q_i - q^_j for j in N_i.
+    #[inline]
+    pub fn smooth_part<'a>(
+        &self,
+        gains: &Gains,
+        objective: &Objective,
+        q_i: &[f64],
+        sensed_rel: impl Iterator<Item = &'a [f64]>,
+        out: &mut [f64],
+    ) -> ControlTerms {
+        // (3): u^o = -mu_bar dV^o/dq_i
+        objective.gradient(q_i, out);
+        let mut theta_count = 0;
+        // (4), first sum: -mu_bar sum_j dV^a(q_i, q^_j)/dq_i, with (6) = s(|z^|) z^.
+        for zh in sensed_rel {
+            let d = vecops::norm(zh);
+            let s = self.avoidance.gradient_factor(d);
+            if s != 0.0 {
+                vecops::axpy(s, zh, out);
+            }
+            if d <= self.big_r {
+                theta_count += 1;
+            }
+        }
+        for o in out.iter_mut() {
+            *o *= -gains.mu_bar;
+        }
+        ControlTerms { theta_count }
+    }
+
+    /// (4), second sum: u -= gamma sum_j theta_ij, theta_ij = q_dot/((N-1)|q_dot|) when
+    /// |q_dot| > 0 (and 0 otherwise, as printed).
+    #[inline]
+    pub fn add_theta(&self, gains: &Gains, terms: ControlTerms, qd_i: &[f64], u: &mut [f64]) {
+        let v = vecops::norm(qd_i);
+        if v > 0.0 && terms.theta_count > 0 {
+            let c = self.theta_magnitude(gains, terms.theta_count) / v;
+            vecops::axpy(-c, qd_i, u);
+        }
+    }
+
+    /// The complete input (2) = (3) + (4) for agent i, as the paper states it.
+    pub fn control<'a>(
+        &self,
+        gains: &Gains,
+        objective: &Objective,
+        q_i: &[f64],
+        qd_i: &[f64],
+        sensed_rel: impl Iterator<Item = &'a [f64]>,
+        u: &mut [f64],
+    ) -> ControlTerms {
+        let t = self.smooth_part(gains, objective, q_i, sensed_rel, u);
+        self.add_theta(gains, t, qd_i, u);
+        t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn avoidance_function_hand_values() {
+        // R = 20, Delta = 0.15 -> R_Delta = 19.85; h = 10.19 (Example A).
+        let f = AvoidanceFunction::new(10.19, 19.85);
+        assert_eq!(f.value(25.0), 0.0);
+        assert_eq!(f.value(19.85), 0.0);
+        // inner branch: (19.85 + 10.19)/2 - 4 = 11.02
+        assert!((f.value(4.0) - 11.02).abs() < 1e-12);
+        // middle branch: (15 - 19.85)^2 / (2 * 9.66)
+        assert!((f.value(15.0) - 4.85f64.powi(2) / 19.32).abs() < 1e-12);
+        // continuity at h: (R_D - h)/2 from both sides
+        let a = f.value(10.19 - 1e-12);
+        let b = f.value(10.19);
+        assert!((a - b).abs() < 1e-9 && (b - 9.66 / 2.0).abs() < 1e-12);
+        assert_eq!(f.gradient_factor(0.0), 0.0);
+        assert!((f.gradient_factor(2.0) + 0.5).abs() < 1e-15);
+    }
+
+    #[test]
+    fn mu_bar_and_gamma_reproduce_example_a_rounding() {
+        let g = Gains::derived(100.0, 0.234, 4, 0.16);
+        assert!((g.mu_bar - 29.46).abs() < 0.005);
+        assert!((g.gamma - 4.71).abs() < 0.005);
+        let g = Gains::derived(100.0, 0.15, 3, 0.0);
+        assert!((g.mu_bar - 46.51).abs() < 0.005);
+        assert_eq!(g.gamma, 0.0);
+    }
+}

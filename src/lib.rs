@@ -1,0 +1,9 @@
+pub mod controller;
+pub mod dynamics;
+pub mod error;
+pub mod objective;
+pub mod regions;
+pub mod scenario;
+pub mod sensing;
+pub mod vecops;
+pub mod sim;

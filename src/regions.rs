@@ -1,0 +1,62 @@
+//! The regions of Fig. 1 for a pair (i, j), as functions of the true distance |q_i - q_j|:
+//! antitarget T (<= r*), avoidance Omega (<= r), conflict W (r < d <= r_bar) and detection
+//! D (<= R). The conflict radius is r_bar = h - Delta (the paper sets h = r_bar + Delta).
+
+use serde::Serialize;
+
+/// The innermost region of Fig. 1 that contains a pair at a given distance.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Region {
+    /// ||q_i - q_j|| <= r*: a collision.
+    Antitarget,
+    /// ||q_i - q_j|| <= r: forbidden by design.
+    Avoidance,
+    /// r < ||q_i - q_j|| <= r_bar.
+    Conflict,
+    /// r_bar < ||q_i - q_j|| <= R.
+    Detection,
+    /// Farther than R.
+    Outside,
+}
+
+/// Radii that delimit the regions.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Regions {
+    pub r_star: f64,
+    pub r: f64,
+    pub r_bar: f64,
+    pub big_r: f64,
+}
+
+impl Regions {
+    pub fn classify(&self, d: f64) -> Region {
+        if d <= self.r_star {
+            Region::Antitarget
+        } else if d <= self.r {
+            Region::Avoidance
+        } else if d <= self.r_bar {
+            Region::Conflict
+        } else if d <= self.big_r {
+            Region::Detection
+        } else {
+            Region::Outside
+        }
+    }
+    /// In T_ij.
+    pub fn in_antitarget(&self, d: f64) -> bool {
+        d <= self.r_star
+    }
+    /// In Omega_ij.
+    pub fn in_avoidance(&self, d: f64) -> bool {
+        d <= self.r
+    }
+    /// In W_ij (empty when r_bar <= r).
+    pub fn in_conflict(&self, d: f64) -> bool {
+        d > self.r && d <= self.r_bar
+    }
+    /// In D_ij.
+    pub fn in_detection(&self, d: f64) -> bool {
+        d <= self.big_r
+    }
+}

@@ -1,0 +1,555 @@
+//! Scenario files (JSON) and their validation.
+//!
+//! A [`Scenario`] is the document a user writes; [`Scenario::validate`] turns it into a
+//! [`System`] the simulator runs, or rejects it with a [`ScenarioError`] that names the field
+//! (as a JSON path) and the constraint. Only what makes the controller or the simulation
+//! ill-defined is rejected here (N < 2, r >= R, h >= R - Delta, non-finite numbers, ...). The
+//! hypotheses of Theorem 5.1 (initial separation >= R, |q_dot(0)| <= eta, conditions (i)-(iii))
+//! are *checked and reported*, not enforced, because breaking them on purpose is how stress
+//! tests are built.
+
+use crate::controller::{AvoidanceFunction, ControlLaw, Gains};
+use crate::dynamics::{AddedMassField, Dynamics, PointMass};
+use crate::error::ScenarioError;
+use crate::objective::Objective;
+use crate::regions::Regions;
+use crate::sensing::{Adversary, SensingModel};
+use serde::{Deserialize, Serialize};
+
+/// Largest supported dimension n (direction sets and stack scratch are sized for it).
+pub const MAX_DIMENSION: usize = 16;
+/// Largest N in continuous mode, where sensing errors are tabulated for all ordered pairs.
+pub const MAX_AGENTS_CONTINUOUS: usize = 512;
+
+/// A scenario document. Field names follow the paper: R = `detection_radius`,
+/// Delta = `sensing_error_bound`, r* = `safe_distance`, r = `avoidance_radius`, h, epsilon.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    pub name: String,
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub description: String,
+    /// Free-form provenance notes (e.g. which numbers the paper prints and which were chosen).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
+    /// Degrees of freedom n of every agent.
+    pub dimension: usize,
+    /// R: detection radius (the paper's R = min_i R_i).
+    pub detection_radius: f64,
+    /// Delta: bound on the sensing error |d_ij| (the paper's max_i Delta_i).
+    pub sensing_error_bound: f64,
+    /// r*: minimum safe distance (antitarget radius).
+    pub safe_distance: f64,
+    /// r: avoidance radius, r* <= r < R.
+    pub avoidance_radius: f64,
+    /// h = r_bar + Delta, 0 < h < R - Delta.
+    pub h: f64,
+    /// epsilon in [0, 1).
+    pub epsilon: f64,
+    pub agents: Vec<AgentSpec>,
+    #[serde(default)]
+    pub sensing: SensingSpec,
+    pub simulation: SimulationSpec,
+}
+
+/// One agent.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AgentSpec {
+    pub dynamics: DynamicsSpec,
+    /// Input bound mu_i: |u_i| <= mu_i.
+    pub mu: f64,
+    /// Bound eta_i on the initial speed assumed by the design.
+    pub eta: f64,
+    pub objective: ObjectiveSpec,
+    /// beta_i as stated by the design; if absent, estimated numerically from (17).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub beta: Option<f64>,
+    /// mu_bar_i as stated; if absent, mu / (N - 1 + eps + beta).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mu_bar: Option<f64>,
+    /// gamma_i as stated; if absent, eps * mu_bar.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gamma: Option<f64>,
+    pub initial_position: Vec<f64>,
+    pub initial_velocity: InitialVelocity,
+}
+
+/// Agent dynamics (1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
+pub enum DynamicsSpec {
+    /// (16): m q_ddot = u - rho q_dot.
+    PointMass { mass: f64, damping: f64 },
+    /// M(q) = m I + a w w^T, w_k = cos(omega q_k), with damping rho.
+    AddedMassField {
+        mass: f64,
+        added_mass: f64,
+        wavenumber: f64,
+        damping: f64,
+    },
+}
+
+/// The objective function (17).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectiveSpec {
+    pub alpha: f64,
+    pub sigma: f64,
+    pub delta: f64,
+    pub target: Vec<f64>,
+}
+
+/// Initial velocity: an explicit vector, or the paper's rule.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum InitialVelocity {
+    Vector(Vec<f64>),
+    Rule(VelocityRule),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VelocityRule {
+    /// q_dot_i(0) = eta_i q_i^d / |q_i^d| (Section VI); zero when q_i^d = 0.
+    EtaAlongTarget,
+}
+
+/// Sensing-error model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
+pub enum SensingSpec {
+    #[default]
+    None,
+    /// Uniform in the ball of `radius` (default: Delta), redrawn every sample.
+    UniformBall {
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        radius: Option<f64>,
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        allow_exceeding_bound: bool,
+    },
+    Bias {
+        vector: Vec<f64>,
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        allow_exceeding_bound: bool,
+    },
+    /// Measurement delay of a whole number of samples.
+    Delay { samples: usize },
+    Quantization {
+        step: f64,
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        allow_exceeding_bound: bool,
+    },
+    /// Explicit piecewise-constant errors per ordered pair; unlisted pairs get 0.
+    Sequence {
+        period: f64,
+        pairs: Vec<PairSequence>,
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        allow_exceeding_bound: bool,
+    },
+    Adversary {
+        kind: Adversary,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        radius: Option<f64>,
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        allow_exceeding_bound: bool,
+    },
+}
+
+/// d_ij on consecutive periods for one ordered pair (i senses j); 0-based agent indices.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PairSequence {
+    pub i: usize,
+    pub j: usize,
+    pub values: Vec<Vec<f64>>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// Controller evaluated at samples and held over the period (a digital implementation).
+    #[default]
+    Sampled,
+    /// Controller evaluated continuously (the paper's setting); sensing errors are still
+    /// sampled and held over `step`.
+    Continuous,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum NeighborSearch {
+    /// All pairs for N <= 64, uniform grid above.
+    #[default]
+    Auto,
+    AllPairs,
+    Grid,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationSpec {
+    #[serde(default)]
+    pub mode: Mode,
+    /// Simulated time [s].
+    pub horizon: f64,
+    /// Sample period T_s [s] (controller period in sampled mode, sensing period in both).
+    pub step: f64,
+    #[serde(default)]
+    pub seed: u64,
+    /// Error tolerance (absolute and relative) of the adaptive integrator.
+    #[serde(default = "default_tolerance")]
+    pub tolerance: f64,
+    #[serde(default)]
+    pub neighbor_search: NeighborSearch,
+}
+
+fn default_tolerance() -> f64 {
+    1e-9
+}
+
+/// Where a gain came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Origin {
+    Stated,
+    Derived,
+}
+
+/// A validated agent.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Agent {
+    pub dynamics: Dynamics,
+    pub gains: Gains,
+    pub eta: f64,
+    pub objective: Objective,
+    pub q0: Vec<f64>,
+    pub qd0: Vec<f64>,
+    pub beta_origin: Origin,
+    pub mu_bar_origin: Origin,
+    pub gamma_origin: Origin,
+}
+
+/// A validated scenario, ready to simulate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct System {
+    pub name: String,
+    pub n: usize,
+    pub law: ControlLaw,
+    pub regions: Regions,
+    pub delta: f64,
+    pub r_delta: f64,
+    pub h: f64,
+    pub agents: Vec<Agent>,
+    pub sensing: SensingModel,
+    pub mode: Mode,
+    pub horizon: f64,
+    pub step: f64,
+    pub steps: u64,
+    pub seed: u64,
+    pub tolerance: f64,
+    pub neighbor_search: NeighborSearch,
+}
+
+impl System {
+    pub fn n_agents(&self) -> usize {
+        self.agents.len()
+    }
+}
+
+fn finite(field: &str, x: f64) -> Result<f64, ScenarioError> {
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(ScenarioError::invalid(field, "a finite number", x))
+    }
+}
+fn positive(field: &str, x: f64) -> Result<f64, ScenarioError> {
+    finite(field, x)?;
+    if x > 0.0 {
+        Ok(x)
+    } else {
+        Err(ScenarioError::invalid(field, "> 0", x))
+    }
+}
+fn nonneg(field: &str, x: f64) -> Result<f64, ScenarioError> {
+    finite(field, x)?;
+    if x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(ScenarioError::invalid(field, ">= 0", x))
+    }
+}
+fn vector(field: &str, v: &[f64], n: usize) -> Result<Vec<f64>, ScenarioError> {
+    if v.len() != n {
+        return Err(ScenarioError::invalid(
+            field,
+            format!("a vector of length {n} (the dimension)"),
+            format!("length {}", v.len()),
+        ));
+    }
+    for (k, x) in v.iter().enumerate() {
+        finite(&format!("{field}[{k}]"), *x)?;
+    }
+    Ok(v.to_vec())
+}
+
+impl Scenario {
+    /// Parse a scenario from JSON text (no validation; see [`Scenario::validate`]).
+    pub fn from_json(text: &str) -> Result<Scenario, ScenarioError> {
+        serde_json::from_str(text).map_err(|e| ScenarioError::Json(e.to_string()))
+    }
+
+    /// Parse and validate.
+    pub fn load(text: &str) -> Result<(Scenario, System), ScenarioError> {
+        let s = Scenario::from_json(text)?;
+        let sys = s.validate()?;
+        Ok((s, sys))
+    }
+
+    pub fn to_json_pretty(&self) -> String {
+        serde_json::to_string_pretty(self).expect("scenario serializes")
+    }
+
+    /// Check every constraint and build the runtime [`System`].
+    pub fn validate(&self) -> Result<System, ScenarioError> {
+        let n = self.dimension;
+        if n == 0 || n > MAX_DIMENSION {
+            return Err(ScenarioError::invalid(
+                "dimension",
+                format!("in 1..={MAX_DIMENSION}"),
+                n,
+            ));
+        }
+        let na = self.agents.len();
+        if na < 2 {
+            return Err(ScenarioError::invalid("agents", "a list of at least 2 agents (N >= 2)", format!("{na} agents")));
+        }
+        let big_r = positive("detection_radius", self.detection_radius)?;
+        let delta = nonneg("sensing_error_bound", self.sensing_error_bound)?;
+        if delta >= big_r {
+            return Err(ScenarioError::invalid(
+                "sensing_error_bound",
+                format!("< detection_radius ({big_r})"),
+                delta,
+            ));
+        }
+        let r_star = positive("safe_distance", self.safe_distance)?;
+        if r_star >= big_r {
+            return Err(ScenarioError::invalid("safe_distance", format!("< detection_radius ({big_r})"), r_star));
+        }
+        let r = finite("avoidance_radius", self.avoidance_radius)?;
+        if r < r_star {
+            return Err(ScenarioError::invalid("avoidance_radius", format!(">= safe_distance ({r_star})"), r));
+        }
+        if r >= big_r {
+            return Err(ScenarioError::invalid("avoidance_radius", format!("< detection_radius ({big_r})"), r));
+        }
+        let r_delta = big_r - delta;
+        let h = positive("h", self.h)?;
+        if h >= r_delta {
+            return Err(ScenarioError::invalid(
+                "h",
+                format!("< detection_radius - sensing_error_bound ({r_delta})"),
+                h,
+            ));
+        }
+        let eps = finite("epsilon", self.epsilon)?;
+        if !(0.0..1.0).contains(&eps) {
+            return Err(ScenarioError::invalid("epsilon", "in [0, 1)", eps));
+        }
+
+        let mut agents = Vec::with_capacity(na);
+        for (i, a) in self.agents.iter().enumerate() {
+            let p = |f: &str| format!("agents[{i}].{f}");
+            let dynamics = match &a.dynamics {
+                DynamicsSpec::PointMass { mass, damping } => Dynamics::PointMass(PointMass {
+                    n,
+                    mass: positive(&p("dynamics.mass"), *mass)?,
+                    damping: nonneg(&p("dynamics.damping"), *damping)?,
+                }),
+                DynamicsSpec::AddedMassField { mass, added_mass, wavenumber, damping } => {
+                    Dynamics::AddedMassField(AddedMassField {
+                        n,
+                        mass: positive(&p("dynamics.mass"), *mass)?,
+                        added_mass: nonneg(&p("dynamics.added_mass"), *added_mass)?,
+                        wavenumber: finite(&p("dynamics.wavenumber"), *wavenumber)?,
+                        damping: nonneg(&p("dynamics.damping"), *damping)?,
+                    })
+                }
+            };
+            let mu = positive(&p("mu"), a.mu)?;
+            let eta = nonneg(&p("eta"), a.eta)?;
+            let o = &a.objective;
+            let alpha = positive(&p("objective.alpha"), o.alpha)?;
+            let sigma = positive(&p("objective.sigma"), o.sigma)?;
+            let od = finite(&p("objective.delta"), o.delta)?;
+            if od <= 0.5 {
+                return Err(ScenarioError::invalid(
+                    p("objective.delta"),
+                    "> 0.5 (grad (17) is continuous at the target only then)",
+                    od,
+                ));
+            }
+            let target = vector(&p("objective.target"), &o.target, n)?;
+            let objective = Objective::new(alpha, sigma, od, target.clone());
+            let (beta, beta_origin) = match a.beta {
+                Some(b) => (positive(&p("beta"), b)?, Origin::Stated),
+                None => (objective.beta_estimate().value, Origin::Derived),
+            };
+            let derived = Gains::derived(mu, beta, na, eps);
+            let (mu_bar, mu_bar_origin) = match a.mu_bar {
+                Some(m) => (positive(&p("mu_bar"), m)?, Origin::Stated),
+                None => (derived.mu_bar, Origin::Derived),
+            };
+            let (gamma, gamma_origin) = match a.gamma {
+                Some(g) => (nonneg(&p("gamma"), g)?, Origin::Stated),
+                None => (eps * mu_bar, Origin::Derived),
+            };
+            let q0 = vector(&p("initial_position"), &a.initial_position, n)?;
+            let qd0 = match &a.initial_velocity {
+                InitialVelocity::Vector(v) => vector(&p("initial_velocity"), v, n)?,
+                InitialVelocity::Rule(VelocityRule::EtaAlongTarget) => {
+                    let d = crate::vecops::norm(&target);
+                    if d == 0.0 {
+                        vec![0.0; n]
+                    } else {
+                        target.iter().map(|x| eta * x / d).collect()
+                    }
+                }
+            };
+            agents.push(Agent {
+                dynamics,
+                gains: Gains { mu, beta, mu_bar, gamma },
+                eta,
+                objective,
+                q0,
+                qd0,
+                beta_origin,
+                mu_bar_origin,
+                gamma_origin,
+            });
+        }
+
+        let sim = &self.simulation;
+        let horizon = positive("simulation.horizon", sim.horizon)?;
+        let step = positive("simulation.step", sim.step)?;
+        if step > horizon {
+            return Err(ScenarioError::invalid("simulation.step", format!("<= simulation.horizon ({horizon})"), step));
+        }
+        let steps_f = (horizon / step).round();
+        if steps_f > 1e9 {
+            return Err(ScenarioError::invalid("simulation.horizon / simulation.step", "<= 1e9 steps", steps_f));
+        }
+        let tolerance = positive("simulation.tolerance", sim.tolerance)?;
+        if tolerance > 1e-2 || tolerance < 1e-14 {
+            return Err(ScenarioError::invalid("simulation.tolerance", "in [1e-14, 1e-2]", tolerance));
+        }
+        if sim.mode == Mode::Continuous && na > MAX_AGENTS_CONTINUOUS {
+            return Err(ScenarioError::invalid(
+                "agents",
+                format!("at most {MAX_AGENTS_CONTINUOUS} agents in continuous mode (use mode \"sampled\")"),
+                format!("{na} agents"),
+            ));
+        }
+
+        let sensing = self.sensing_model(n, na, delta, step)?;
+
+        let avoidance = AvoidanceFunction::new(h, r_delta);
+        Ok(System {
+            name: self.name.clone(),
+            n,
+            law: ControlLaw { n_agents: na, big_r, epsilon: eps, avoidance },
+            regions: Regions { r_star, r, r_bar: h - delta, big_r },
+            delta,
+            r_delta,
+            h,
+            agents,
+            sensing,
+            mode: sim.mode,
+            horizon,
+            step,
+            steps: steps_f as u64,
+            seed: sim.seed,
+            tolerance,
+            neighbor_search: sim.neighbor_search,
+        })
+    }
+
+    fn sensing_model(&self, n: usize, na: usize, delta: f64, step: f64) -> Result<SensingModel, ScenarioError> {
+        let check_bound = |field: &str, bound: f64, allow: bool| -> Result<(), ScenarioError> {
+            if !allow && bound > delta {
+                Err(ScenarioError::invalid(
+                    field,
+                    format!(
+                        "<= sensing_error_bound ({delta}) (set allow_exceeding_bound: true for a stress test)"
+                    ),
+                    bound,
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        Ok(match &self.sensing {
+            SensingSpec::None => SensingModel::None,
+            SensingSpec::UniformBall { radius, allow_exceeding_bound } => {
+                let radius = nonneg("sensing.radius", radius.unwrap_or(delta))?;
+                check_bound("sensing.radius", radius, *allow_exceeding_bound)?;
+                SensingModel::UniformBall { radius }
+            }
+            SensingSpec::Bias { vector: v, allow_exceeding_bound } => {
+                let v = vector("sensing.vector", v, n)?;
+                check_bound("|sensing.vector|", crate::vecops::norm(&v), *allow_exceeding_bound)?;
+                SensingModel::Bias { vector: v }
+            }
+            SensingSpec::Delay { samples } => {
+                if *samples > 1_000_000 {
+                    return Err(ScenarioError::invalid("sensing.samples", "<= 1000000", samples));
+                }
+                SensingModel::Delay { samples: *samples }
+            }
+            SensingSpec::Quantization { step: qs, allow_exceeding_bound } => {
+                let qs = positive("sensing.step", *qs)?;
+                check_bound("sensing.step * sqrt(n) / 2", qs * (n as f64).sqrt() / 2.0, *allow_exceeding_bound)?;
+                SensingModel::Quantization { step: qs }
+            }
+            SensingSpec::Sequence { period, pairs, allow_exceeding_bound } => {
+                let period = positive("sensing.period", *period)?;
+                if period < step {
+                    return Err(ScenarioError::invalid("sensing.period", format!(">= simulation.step ({step})"), period));
+                }
+                let knots = pairs.iter().map(|p| p.values.len()).max().unwrap_or(1).max(1);
+                let size = na.saturating_mul(na).saturating_mul(knots).saturating_mul(n);
+                if size > 50_000_000 {
+                    return Err(ScenarioError::invalid("sensing.pairs", "at most 5e7 numbers in the dense table N*N*knots*n", size));
+                }
+                let mut values = vec![0.0; size];
+                for (pi, ps) in pairs.iter().enumerate() {
+                    let f = |s: &str| format!("sensing.pairs[{pi}].{s}");
+                    if ps.i >= na {
+                        return Err(ScenarioError::invalid(f("i"), format!("< N ({na})"), ps.i));
+                    }
+                    if ps.j >= na || ps.j == ps.i {
+                        return Err(ScenarioError::invalid(f("j"), format!("< N ({na}) and != i"), ps.j));
+                    }
+                    if ps.values.is_empty() {
+                        return Err(ScenarioError::invalid(f("values"), "a non-empty list", "[]"));
+                    }
+                    for m in 0..knots {
+                        let src = &ps.values[m.min(ps.values.len() - 1)];
+                        let v = vector(&f(&format!("values[{}]", m.min(ps.values.len() - 1))), src, n)?;
+                        check_bound(&format!("|{}|", f(&format!("values[{m}]"))), crate::vecops::norm(&v), *allow_exceeding_bound)?;
+                        let base = ((ps.i * na + ps.j) * knots + m) * n;
+                        values[base..base + n].copy_from_slice(&v);
+                    }
+                }
+                SensingModel::Sequence { period, knots, values }
+            }
+            SensingSpec::Adversary { kind, radius, allow_exceeding_bound } => {
+                let radius = nonneg("sensing.radius", radius.unwrap_or(delta))?;
+                check_bound("sensing.radius", radius, *allow_exceeding_bound)?;
+                SensingModel::Adversary { kind: *kind, radius }
+            }
+        })
+    }
+}

@@ -1,0 +1,868 @@
+//! The closed-loop simulator.
+//!
+//! Two modes (see [`Mode`]):
+//!
+//! * **Sampled** (a digital implementation): at every sample t_k = k T_s the sensing model is
+//!   sampled, the control (2)-(4) is evaluated and held over [t_k, t_{k+1}). For (16) the plant
+//!   is advanced by its exact zero-order-hold solution; other agents by adaptive
+//!   Dormand-Prince 5(4) with the input held (the agents decouple when u is held).
+//! * **Continuous** (the paper's setting): the control is evaluated continuously along an
+//!   adaptive Dormand-Prince 5(4) solution of the full closed loop; sensing errors are sampled
+//!   every T_s and held (they are piecewise constant), and steps end at the sample instants.
+//!
+//! **The theta term.** theta_ij = q_dot_i/((N-1)|q_dot_i|) is a Coulomb-friction-like force of
+//! magnitude f_i = gamma_i k_i/(N-1) (k_i active neighbours) that switches at q_dot_i = 0. An
+//! explicit integrator stepping across q_dot_i = 0 flips the force back and forth (chattering)
+//! and injects energy the real system does not have. In continuous mode we therefore use the
+//! Filippov solution: (a) a step in which an agent's velocity reverses is shortened to end at
+//! the estimated zero crossing (repeated until |q_dot_i| <= 10 tol); (b) there, if the theta
+//! terms can hold the agent (|F_i| <= f_i, with F_i the rest of the input), the velocity is set
+//! to exactly 0 and the agent sticks; (c) at q_dot_i = 0 the theta sum is the Filippov selection
+//! -min(f_i, |F_i|) F_i/|F_i| (so a stuck agent stays put until |F_i| > f_i and then breaks
+//! away along F_i). The paper's theta = 0 at q_dot = 0 is a measure-zero choice that has no
+//! effect except here. Stick events are counted in the summary. In sampled mode theta is
+//! evaluated at the sample and held, which is exactly what a digital controller does.
+//!
+//! **Minimum distances between samples.** Safety is a continuous-time property. After every
+//! step the distance of each pair is checked at the step's end and, when the pair's radial
+//! velocity changes sign inside the step (closest approach inside), minimized over the cubic
+//! Hermite interpolant of the relative motion (positions and velocities at both ends;
+//! interpolation error O(dt^4)).
+
+pub mod dp54;
+pub mod neighbors;
+pub mod summary;
+
+use crate::dynamics::{Dynamics, ZohCoefficients};
+use crate::error::SimError;
+use crate::scenario::{Mode, NeighborSearch, System};
+use crate::sensing::{SenseContext, Sensor};
+use crate::vecops;
+use dp54::Dp54;
+use neighbors::Grid;
+pub use summary::{AgentStats, IntegratorStats, LyapunovStats, PairStats, Summary};
+
+/// One recorded instant.
+#[derive(Debug, Clone, Copy)]
+pub struct Frame<'a> {
+    pub t: f64,
+    pub q: &'a [f64],
+    pub qd: &'a [f64],
+    /// The input evaluated at this state (held over the next period in sampled mode).
+    pub u: &'a [f64],
+    /// V(t), the Lyapunov function (14).
+    pub lyapunov: f64,
+    /// Distances of all unordered pairs (i < j, row-major), when per-pair statistics are kept.
+    pub pair_distances: Option<&'a [f64]>,
+}
+
+/// Receives frames during a run (a CSV writer, an in-memory trace for figures, ...).
+pub trait Recorder {
+    fn frame(&mut self, f: &Frame<'_>);
+}
+
+/// An owned copy of a frame.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct OwnedFrame {
+    pub t: f64,
+    pub q: Vec<f64>,
+    pub qd: Vec<f64>,
+    pub u: Vec<f64>,
+    pub lyapunov: f64,
+    pub pair_distances: Vec<f64>,
+}
+
+/// Keeps every frame it is given in memory.
+#[derive(Debug, Clone, Default)]
+pub struct MemoryTrace {
+    pub frames: Vec<OwnedFrame>,
+}
+
+impl Recorder for MemoryTrace {
+    fn frame(&mut self, f: &Frame<'_>) {
+        self.frames.push(OwnedFrame {
+            t: f.t,
+            q: f.q.to_vec(),
+            qd: f.qd.to_vec(),
+            u: f.u.to_vec(),
+            lyapunov: f.lyapunov,
+            pair_distances: f.pair_distances.map(|d| d.to_vec()).unwrap_or_default(),
+        });
+    }
+}
+
+/// Options of [`simulate_with`].
+#[derive(Default)]
+pub struct RunOptions<'a> {
+    /// Frames go here, every `record_every` samples (and always the last one).
+    pub recorder: Option<&'a mut dyn Recorder>,
+    pub record_every: u64,
+    /// Called with the fraction done, about 200 times per run.
+    pub progress: Option<&'a mut dyn FnMut(f64)>,
+}
+
+/// Simulate a validated scenario and return its summary.
+pub fn simulate(sys: &System) -> Result<Summary, SimError> {
+    simulate_with(sys, RunOptions::default())
+}
+
+/// Simulate with a recorder and/or a progress callback.
+pub fn simulate_with(sys: &System, mut opts: RunOptions<'_>) -> Result<Summary, SimError> {
+    let start = std::time::Instant::now();
+    let mut e = Engine::new(sys);
+    match sys.mode {
+        Mode::Sampled => e.run_sampled(&mut opts)?,
+        Mode::Continuous => e.run_continuous(&mut opts)?,
+    }
+    Ok(e.summary(start.elapsed().as_secs_f64()))
+}
+
+/// Index of the unordered pair (i < j) in row-major order.
+#[inline]
+pub fn pair_index(i: usize, j: usize, na: usize) -> usize {
+    i * na - i * (i + 1) / 2 + (j - i - 1)
+}
+
+struct Engine<'s> {
+    sys: &'s System,
+    n: usize,
+    na: usize,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    u: Vec<f64>,
+    q_prev: Vec<f64>,
+    qd_prev: Vec<f64>,
+    sensor: Sensor,
+    zoh: Vec<Option<ZohCoefficients>>,
+    // Neighbours (true distance <= R) of the current state, CSR, each list sorted.
+    nbr_start: Vec<usize>,
+    nbr: Vec<u32>,
+    edges: Vec<(u32, u32)>,
+    cand: Vec<(u32, u32)>,
+    grid: Option<Grid>,
+    zh: Vec<f64>,
+    dtmp: Vec<f64>,
+    // Metrics.
+    dense: bool,
+    pair_stats: Vec<PairStats>,
+    pair_dist: Vec<f64>,
+    agent_stats: Vec<AgentStats>,
+    global_min: Option<(f64, usize, usize, f64)>,
+    va_sum: f64,
+    v_now: f64,
+    lyap: LyapunovStats,
+    v_low: (f64, f64),
+    max_ratio: (f64, usize, f64),
+    max_d: f64,
+    coincident: u64,
+    integ: IntegratorStats,
+    // Per-agent integrator scratch (sampled mode, non-(16) agents).
+    agent_dp: Option<Dp54>,
+    agent_h: Vec<f64>,
+}
+
+impl<'s> Engine<'s> {
+    fn new(sys: &'s System) -> Self {
+        let n = sys.n;
+        let na = sys.n_agents();
+        let mut q = Vec::with_capacity(na * n);
+        let mut qd = Vec::with_capacity(na * n);
+        for a in &sys.agents {
+            q.extend_from_slice(&a.q0);
+            qd.extend_from_slice(&a.qd0);
+        }
+        let all_pairs = match sys.neighbor_search {
+            NeighborSearch::AllPairs => true,
+            NeighborSearch::Grid => false,
+            NeighborSearch::Auto => na <= 64,
+        };
+        let dense = all_pairs;
+        let mut pair_stats = Vec::new();
+        if dense {
+            for i in 0..na {
+                for j in i + 1..na {
+                    pair_stats.push(PairStats::new(i, j));
+                }
+            }
+        }
+        let zoh = sys
+            .agents
+            .iter()
+            .map(|a| match (&a.dynamics, sys.mode) {
+                (Dynamics::PointMass(p), Mode::Sampled) => Some(p.zoh_coefficients(sys.step)),
+                _ => None,
+            })
+            .collect::<Vec<_>>();
+        let needs_agent_dp = sys.mode == Mode::Sampled && zoh.iter().any(|z| z.is_none());
+        let method = match sys.mode {
+            Mode::Sampled if needs_agent_dp => "zero-order hold; exact for (16), Dormand-Prince 5(4) otherwise",
+            Mode::Sampled => "zero-order hold, exact solution of (16)",
+            Mode::Continuous => "Dormand-Prince 5(4), Filippov treatment of theta",
+        };
+        let agent_stats = (0..na)
+            .map(|i| AgentStats {
+                agent: i,
+                closest_distance: None,
+                closest_partner: None,
+                closest_time: None,
+                max_input_ratio: 0.0,
+                final_target_distance: 0.0,
+            })
+            .collect();
+        Engine {
+            sys,
+            n,
+            na,
+            q_prev: q.clone(),
+            qd_prev: qd.clone(),
+            q,
+            qd,
+            u: vec![0.0; na * n],
+            sensor: Sensor::new(sys.sensing.clone(), sys.seed, n, na, sys.step),
+            zoh,
+            nbr_start: vec![0; na + 1],
+            nbr: Vec::new(),
+            edges: Vec::new(),
+            cand: Vec::new(),
+            grid: if all_pairs { None } else { Some(Grid::new(n, sys.law.big_r)) },
+            zh: Vec::new(),
+            dtmp: vec![0.0; n],
+            dense,
+            pair_dist: vec![0.0; pair_stats.len()],
+            pair_stats,
+            agent_stats,
+            global_min: None,
+            va_sum: 0.0,
+            v_now: 0.0,
+            lyap: LyapunovStats {
+                initial: 0.0,
+                last: 0.0,
+                max: f64::NEG_INFINITY,
+                max_increase: 0.0,
+                max_increase_from: 0.0,
+                max_increase_to: 0.0,
+            },
+            v_low: (f64::INFINITY, 0.0),
+            max_ratio: (0.0, 0, 0.0),
+            max_d: 0.0,
+            coincident: 0,
+            integ: IntegratorStats {
+                method,
+                tolerance: sys.tolerance,
+                ..Default::default()
+            },
+            agent_dp: if needs_agent_dp { Some(Dp54::new(2 * n)) } else { None },
+            agent_h: vec![sys.step; na],
+        }
+    }
+
+    fn check_finite(&self, t: f64) -> Result<(), SimError> {
+        for i in 0..self.na {
+            let r = i * self.n..(i + 1) * self.n;
+            if !vecops::all_finite(&self.q[r.clone()]) || !vecops::all_finite(&self.qd[r]) {
+                return Err(SimError::NonFinite { time: t, agent: i });
+            }
+        }
+        Ok(())
+    }
+
+    // ---------------------------------------------------------------- pairs and metrics
+
+    /// Visit all pairs that may be within R at the current state: neighbour lists, V^a sum,
+    /// distances and statistics. With `interval = Some(dt)` the step [t - dt, t] is also
+    /// searched for a closest approach between its ends.
+    fn pair_pass(&mut self, t: f64, interval: Option<f64>) {
+        self.edges.clear();
+        self.va_sum = 0.0;
+        if let Some(grid) = self.grid.as_mut() {
+            grid.build(&self.q);
+            let cand = &mut self.cand;
+            cand.clear();
+            grid.for_each_candidate(|i, j| cand.push((i as u32, j as u32)));
+            for c in 0..self.cand.len() {
+                let (i, j) = self.cand[c];
+                self.visit(i as usize, j as usize, t, interval);
+            }
+        } else {
+            for i in 0..self.na {
+                for j in i + 1..self.na {
+                    self.visit(i, j, t, interval);
+                }
+            }
+        }
+        self.build_neighbor_lists();
+        // V (14) = sum_{i<j} V^a + sum_i V^o_i + sum_i q_dot^T M q_dot / (2 mu_bar_i)
+        let mut v = self.va_sum;
+        for (i, a) in self.sys.agents.iter().enumerate() {
+            let r = i * self.n..(i + 1) * self.n;
+            v += a.objective.value(&self.q[r.clone()]);
+            v += a.dynamics.kinetic_energy(&self.q[r.clone()], &self.qd[r]) / a.gains.mu_bar;
+        }
+        self.v_now = v;
+        if interval.is_none() && self.lyap.max == f64::NEG_INFINITY {
+            self.lyap.initial = v;
+        }
+        self.lyap.last = v;
+        self.lyap.max = self.lyap.max.max(v);
+        if v - self.v_low.0 > self.lyap.max_increase {
+            self.lyap.max_increase = v - self.v_low.0;
+            self.lyap.max_increase_from = self.v_low.1;
+            self.lyap.max_increase_to = t;
+        }
+        if v < self.v_low.0 {
+            self.v_low = (v, t);
+        }
+    }
+
+    #[inline]
+    fn visit(&mut self, i: usize, j: usize, t: f64, interval: Option<f64>) {
+        let n = self.n;
+        let qi = &self.q[i * n..(i + 1) * n];
+        let qj = &self.q[j * n..(j + 1) * n];
+        let d = vecops::dist(qi, qj);
+        let regions = self.sys.regions;
+        if d <= regions.big_r {
+            self.edges.push((i as u32, j as u32));
+        }
+        if d < self.sys.r_delta {
+            self.va_sum += self.sys.law.avoidance.value(d);
+        }
+        if d == 0.0 {
+            self.coincident += 1;
+        }
+        let (dm, tm) = match interval {
+            Some(dt) => self.closest_in_step(i, j, d, t, dt),
+            None => (d, t),
+        };
+        if self.dense {
+            let idx = pair_index(i, j, self.na);
+            let was_inside = interval.is_some() && self.pair_dist[idx] <= regions.big_r;
+            self.pair_dist[idx] = d;
+            let ps = &mut self.pair_stats[idx];
+            if dm <= regions.big_r && !was_inside {
+                ps.detection_entries += 1;
+            }
+            if dm < ps.min_distance {
+                ps.min_distance = dm;
+                ps.min_distance_time = tm;
+            }
+            if dm <= regions.big_r && ps.first_detection.is_none() {
+                ps.first_detection = Some(tm);
+            }
+            if dm <= regions.r_bar && ps.first_conflict.is_none() {
+                ps.first_conflict = Some(tm);
+            }
+            if dm <= regions.r && ps.first_avoidance.is_none() {
+                ps.first_avoidance = Some(tm);
+            }
+            if dm <= regions.r_star && ps.first_antitarget.is_none() {
+                ps.first_antitarget = Some(tm);
+            }
+        }
+        if self.dense || dm <= regions.big_r {
+            if self.global_min.is_none_or(|g| dm < g.0) {
+                self.global_min = Some((dm, i, j, tm));
+            }
+        }
+        if dm <= regions.big_r {
+            for (a, b) in [(i, j), (j, i)] {
+                let s = &mut self.agent_stats[a];
+                if s.closest_distance.is_none_or(|c| dm < c) {
+                    s.closest_distance = Some(dm);
+                    s.closest_partner = Some(b);
+                    s.closest_time = Some(tm);
+                }
+            }
+        }
+    }
+
+    /// Closest approach of pair (i, j) in the step [t - dt, t] that ends at distance d1.
+    fn closest_in_step(&self, i: usize, j: usize, d1: f64, t: f64, dt: f64) -> (f64, f64) {
+        let n = self.n;
+        let mut g0 = 0.0;
+        let mut g1 = 0.0;
+        for k in 0..n {
+            let z0 = self.q_prev[i * n + k] - self.q_prev[j * n + k];
+            let v0 = self.qd_prev[i * n + k] - self.qd_prev[j * n + k];
+            let z1 = self.q[i * n + k] - self.q[j * n + k];
+            let v1 = self.qd[i * n + k] - self.qd[j * n + k];
+            g0 += z0 * v0;
+            g1 += z1 * v1;
+        }
+        if !(g0 < 0.0 && g1 > 0.0) {
+            return (d1, t);
+        }
+        // |H(tau)|^2 for the cubic Hermite interpolant of z on [0, 1] (derivatives scaled by dt).
+        let dist_at = |tau: f64| -> f64 {
+            let t2 = tau * tau;
+            let t3 = t2 * tau;
+            let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
+            let h10 = t3 - 2.0 * t2 + tau;
+            let h01 = -2.0 * t3 + 3.0 * t2;
+            let h11 = t3 - t2;
+            let mut s = 0.0;
+            for k in 0..n {
+                let z0 = self.q_prev[i * n + k] - self.q_prev[j * n + k];
+                let v0 = self.qd_prev[i * n + k] - self.qd_prev[j * n + k];
+                let z1 = self.q[i * n + k] - self.q[j * n + k];
+                let v1 = self.qd[i * n + k] - self.qd[j * n + k];
+                let z = h00 * z0 + h10 * dt * v0 + h01 * z1 + h11 * dt * v1;
+                s += z * z;
+            }
+            s.sqrt()
+        };
+        let phi = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut a, mut b) = (0.0f64, 1.0f64);
+        let mut c = b - phi * (b - a);
+        let mut dd = a + phi * (b - a);
+        let (mut fc, mut fd) = (dist_at(c), dist_at(dd));
+        for _ in 0..40 {
+            if fc < fd {
+                b = dd;
+                dd = c;
+                fd = fc;
+                c = b - phi * (b - a);
+                fc = dist_at(c);
+            } else {
+                a = c;
+                c = dd;
+                fc = fd;
+                dd = a + phi * (b - a);
+                fd = dist_at(dd);
+            }
+        }
+        let tau = 0.5 * (a + b);
+        let dm = dist_at(tau);
+        if dm < d1 {
+            (dm, t - dt + tau * dt)
+        } else {
+            (d1, t)
+        }
+    }
+
+    fn build_neighbor_lists(&mut self) {
+        let na = self.na;
+        self.nbr_start.iter_mut().for_each(|s| *s = 0);
+        for &(i, j) in &self.edges {
+            self.nbr_start[i as usize + 1] += 1;
+            self.nbr_start[j as usize + 1] += 1;
+        }
+        for a in 0..na {
+            self.nbr_start[a + 1] += self.nbr_start[a];
+        }
+        self.nbr.resize(self.nbr_start[na], 0);
+        // Reuse `cand` as the fill cursor storage would alias; use a simple per-agent cursor.
+        let mut fill = std::mem::take(&mut self.zh);
+        fill.clear();
+        fill.extend(self.nbr_start[..na].iter().map(|&s| s as f64));
+        for &(i, j) in &self.edges {
+            let (i, j) = (i as usize, j as usize);
+            self.nbr[fill[i] as usize] = j as u32;
+            fill[i] += 1.0;
+            self.nbr[fill[j] as usize] = i as u32;
+            fill[j] += 1.0;
+        }
+        self.zh = fill;
+        if self.grid.is_some() {
+            for a in 0..na {
+                self.nbr[self.nbr_start[a]..self.nbr_start[a + 1]].sort_unstable();
+            }
+        }
+        let max_deg = (0..na).map(|a| self.nbr_start[a + 1] - self.nbr_start[a]).max().unwrap_or(0);
+        self.zh.resize(max_deg.max(na) * self.n, 0.0);
+    }
+
+    // ---------------------------------------------------------------- control (sampled)
+
+    /// Sample the sensors at t_k and evaluate (2)-(4) for every agent into `u`.
+    fn control_pass(&mut self, k: u64, t: f64) {
+        let n = self.n;
+        self.sensor.begin_sample(k, &self.q);
+        let sys = self.sys;
+        let ctx = SenseContext {
+            n,
+            n_agents: self.na,
+            q: &self.q,
+            qd: &self.qd,
+            avoidance: sys.law.avoidance,
+            big_r: sys.law.big_r,
+            epsilon: sys.law.epsilon,
+        };
+        for i in 0..self.na {
+            let qi = &self.q[i * n..(i + 1) * n];
+            let mut m = 0;
+            for idx in self.nbr_start[i]..self.nbr_start[i + 1] {
+                let j = self.nbr[idx] as usize;
+                self.sensor.error(&ctx, i, j, &mut self.dtmp);
+                let d2 = vecops::norm2(&self.dtmp);
+                if d2 > self.max_d * self.max_d {
+                    self.max_d = d2.sqrt();
+                }
+                let qj = &self.q[j * n..(j + 1) * n];
+                let zh = &mut self.zh[m * n..(m + 1) * n];
+                for c in 0..n {
+                    zh[c] = qi[c] - qj[c] - self.dtmp[c];
+                }
+                m += 1;
+            }
+            let a = &sys.agents[i];
+            let u = &mut self.u[i * n..(i + 1) * n];
+            sys.law.control(&a.gains, &a.objective, qi, &self.qd[i * n..(i + 1) * n], self.zh[..m * n].chunks_exact(n), u);
+            let ratio = vecops::norm(u) / a.gains.mu;
+            note_ratio(&mut self.agent_stats, &mut self.max_ratio, i, ratio, t);
+        }
+    }
+
+    #[inline]
+    fn note_ratio(&mut self, i: usize, ratio: f64, t: f64) {
+        note_ratio(&mut self.agent_stats, &mut self.max_ratio, i, ratio, t);
+    }
+
+    fn record(&mut self, opts: &mut RunOptions<'_>, t: f64) {
+        if let Some(rec) = opts.recorder.as_deref_mut() {
+            rec.frame(&Frame {
+                t,
+                q: &self.q,
+                qd: &self.qd,
+                u: &self.u,
+                lyapunov: self.v_now,
+                pair_distances: if self.dense { Some(&self.pair_dist) } else { None },
+            });
+        }
+    }
+
+    fn run_sampled(&mut self, opts: &mut RunOptions<'_>) -> Result<(), SimError> {
+        let sys = self.sys;
+        let (n, dt, steps) = (self.n, sys.step, sys.steps);
+        let every = opts.record_every.max(1);
+        let tick = (steps / 200).max(1);
+        self.pair_pass(0.0, None);
+        for k in 0..=steps {
+            let t = k as f64 * dt;
+            self.control_pass(k, t);
+            if k % every == 0 || k == steps {
+                self.record(opts, t);
+            }
+            if k == steps {
+                break;
+            }
+            if let Some(p) = opts.progress.as_deref_mut() {
+                if k % tick == 0 {
+                    p(k as f64 / steps as f64);
+                }
+            }
+            self.q_prev.copy_from_slice(&self.q);
+            self.qd_prev.copy_from_slice(&self.qd);
+            for i in 0..self.na {
+                let r = i * n..(i + 1) * n;
+                match self.zoh[i] {
+                    Some(c) => {
+                        let (q, qd, u) = (&mut self.q[r.clone()], &mut self.qd[r.clone()], &self.u[r]);
+                        for c_ in 0..n {
+                            let v = qd[c_];
+                            q[c_] += c.phi_q * v + c.b_q * u[c_];
+                            qd[c_] = c.phi_v * v + c.b_v * u[c_];
+                        }
+                    }
+                    None => self.step_agent_held(i, dt, t)?,
+                }
+            }
+            self.integ.accepted_steps += 1;
+            self.check_finite(t + dt)?;
+            self.pair_pass((k + 1) as f64 * dt, Some(dt));
+        }
+        Ok(())
+    }
+
+    /// Advance a general Lagrangian agent over dt with its input held (adaptive DP5(4)).
+    fn step_agent_held(&mut self, i: usize, dt: f64, t: f64) -> Result<(), SimError> {
+        let n = self.n;
+        let dynm = self.sys.agents[i].dynamics;
+        let dp = self.agent_dp.as_mut().expect("allocated when needed");
+        let mut y = [0.0f64; 2 * crate::scenario::MAX_DIMENSION];
+        let y = &mut y[..2 * n];
+        y[..n].copy_from_slice(&self.q[i * n..(i + 1) * n]);
+        y[n..].copy_from_slice(&self.qd[i * n..(i + 1) * n]);
+        let u = &self.u[i * n..(i + 1) * n];
+        let mut f = |y: &[f64], dy: &mut [f64]| {
+            dy[..n].copy_from_slice(&y[n..]);
+            dynm.acceleration(&y[..n], &y[n..], u, &mut dy[n..]);
+        };
+        let (acc, rej) = dp54::integrate(dp, &mut f, y, dt, &mut self.agent_h[i], self.sys.tolerance)
+            .map_err(|s| SimError::StepUnderflow { time: t + s, step: self.agent_h[i] })?;
+        self.integ.rejected_steps += rej;
+        let _ = acc;
+        self.q[i * n..(i + 1) * n].copy_from_slice(&y[..n]);
+        self.qd[i * n..(i + 1) * n].copy_from_slice(&y[n..]);
+        Ok(())
+    }
+
+    // ---------------------------------------------------------------- continuous mode
+
+    fn run_continuous(&mut self, opts: &mut RunOptions<'_>) -> Result<(), SimError> {
+        let sys = self.sys;
+        let (n, na, ts, steps) = (self.n, self.na, sys.step, sys.steps);
+        let dim = na * n;
+        let every = opts.record_every.max(1);
+        let tick = (steps / 200).max(1);
+        let tol = sys.tolerance;
+        let v_snap = 10.0 * tol;
+        let mut dtab = vec![0.0; na * na * n];
+        let mut y = vec![0.0; 2 * dim];
+        y[..dim].copy_from_slice(&self.q);
+        y[dim..].copy_from_slice(&self.qd);
+        let mut rhs = ContinuousRhs {
+            sys,
+            n,
+            na,
+            u: vec![0.0; dim],
+            force_norm: vec![0.0; na],
+            friction: vec![0.0; na],
+            zh: vec![0.0; na * n],
+        };
+        let mut dp = Dp54::new(2 * dim);
+        let mut h = ts.min(1e-3);
+        self.pair_pass(0.0, None);
+        for k in 0..=steps {
+            let t0 = k as f64 * ts;
+            // Sample the sensors for every ordered pair and hold over [t_k, t_{k+1}).
+            self.sensor.begin_sample(k, &self.q);
+            {
+                let ctx = SenseContext {
+                    n,
+                    n_agents: na,
+                    q: &self.q,
+                    qd: &self.qd,
+                    avoidance: sys.law.avoidance,
+                    big_r: sys.law.big_r,
+                    epsilon: sys.law.epsilon,
+                };
+                for i in 0..na {
+                    for j in 0..na {
+                        if i != j {
+                            let d = &mut dtab[(i * na + j) * n..(i * na + j + 1) * n];
+                            self.sensor.error(&ctx, i, j, d);
+                        }
+                    }
+                }
+            }
+            for i in 0..na {
+                for j in self.nbr_start[i]..self.nbr_start[i + 1] {
+                    let j = self.nbr[j] as usize;
+                    let e = vecops::norm(&dtab[(i * na + j) * n..(i * na + j + 1) * n]);
+                    self.max_d = self.max_d.max(e);
+                }
+            }
+            // The input at t_k, for the record and the input-bound statistic.
+            let mut scratch = vec![0.0; 2 * dim];
+            rhs.eval(&y, &mut scratch, &dtab);
+            self.u.copy_from_slice(&rhs.u);
+            for i in 0..na {
+                let ratio = vecops::norm(&self.u[i * n..(i + 1) * n]) / sys.agents[i].gains.mu;
+                self.note_ratio(i, ratio, t0);
+            }
+            if k % every == 0 || k == steps {
+                self.record(opts, t0);
+            }
+            if k == steps {
+                break;
+            }
+            if let Some(p) = opts.progress.as_deref_mut() {
+                if k % tick == 0 {
+                    p(k as f64 / steps as f64);
+                }
+            }
+            let t_end = (k + 1) as f64 * ts;
+            let mut t = t0;
+            dp.invalidate();
+            let mut shortenings = 0u32;
+            while t < t_end {
+                let remaining = t_end - t;
+                let last = h >= remaining;
+                let hh = if last { remaining } else { h };
+                let mut f = |yy: &[f64], dy: &mut [f64]| rhs.eval(yy, dy, &dtab);
+                let err = dp.try_step(&mut f, &y, hh, tol);
+                if err > 1.0 {
+                    self.integ.rejected_steps += 1;
+                    h = hh * Dp54::factor(err);
+                    if h < 1e-14 * ts {
+                        return Err(SimError::StepUnderflow { time: t, step: h });
+                    }
+                    continue;
+                }
+                // Velocity reversal inside the step: shorten it to end near the zero crossing.
+                let mut h_event = f64::INFINITY;
+                if shortenings < 10_000 {
+                    for i in 0..na {
+                        let v0 = &y[dim + i * n..dim + (i + 1) * n];
+                        let v1 = &dp.y_new[dim + i * n..dim + (i + 1) * n];
+                        let p0 = vecops::norm2(v0);
+                        let p1 = vecops::dot(v0, v1);
+                        if p0.sqrt() > v_snap && p1 < 0.0 {
+                            h_event = h_event.min(0.999 * hh * p0 / (p0 - p1));
+                        }
+                    }
+                }
+                if h_event < hh {
+                    shortenings += 1;
+                    self.integ.rejected_steps += 1;
+                    h = h_event.max(1e-15 * ts);
+                    continue;
+                }
+                self.q_prev.copy_from_slice(&y[..dim]);
+                self.qd_prev.copy_from_slice(&y[dim..]);
+                dp.accept(&mut y);
+                self.integ.accepted_steps += 1;
+                t = if last { t_end } else { t + hh };
+                if !last {
+                    h = hh * Dp54::factor(err);
+                }
+                // Filippov sticking: the last RHS evaluation was at the new state.
+                let mut snapped = false;
+                for i in 0..na {
+                    let v = &mut y[dim + i * n..dim + (i + 1) * n];
+                    let sp = vecops::norm(v);
+                    if rhs.friction[i] > 0.0 && sp > 0.0 && sp <= v_snap && rhs.force_norm[i] <= rhs.friction[i] {
+                        v.iter_mut().for_each(|x| *x = 0.0);
+                        snapped = true;
+                        self.integ.stick_events += 1;
+                    }
+                }
+                if snapped {
+                    dp.invalidate();
+                }
+                self.q.copy_from_slice(&y[..dim]);
+                self.qd.copy_from_slice(&y[dim..]);
+                self.check_finite(t)?;
+                self.pair_pass(t, Some(hh));
+                for i in 0..na {
+                    let ratio = vecops::norm(&rhs.u[i * n..(i + 1) * n]) / sys.agents[i].gains.mu;
+                    self.note_ratio(i, ratio, t);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn summary(&mut self, wall: f64) -> Summary {
+        let sys = self.sys;
+        let n = self.n;
+        for (i, a) in sys.agents.iter().enumerate() {
+            self.agent_stats[i].final_target_distance = vecops::dist(&self.q[i * n..(i + 1) * n], &a.objective.target);
+        }
+        let (min_distance, min_pair, min_time) = match self.global_min {
+            Some((d, i, j, t)) => (Some(d), Some([i, j]), Some(t)),
+            None => (None, None, None),
+        };
+        let r = sys.regions.r;
+        let agent_steps = sys.steps * self.na as u64;
+        Summary {
+            scenario: sys.name.clone(),
+            mode: sys.mode,
+            seed: sys.seed,
+            n_agents: self.na,
+            dimension: n,
+            horizon: sys.horizon,
+            step: sys.step,
+            steps: sys.steps,
+            min_distance,
+            min_distance_pair: min_pair,
+            min_distance_time: min_time,
+            r,
+            r_star: sys.regions.r_star,
+            detection_radius: sys.regions.big_r,
+            separation_holds: min_distance.is_none_or(|d| d > r),
+            collision_free: min_distance.is_none_or(|d| d > sys.regions.r_star),
+            max_input_ratio: self.max_ratio.0,
+            max_input_ratio_agent: self.max_ratio.1,
+            max_input_ratio_time: self.max_ratio.2,
+            input_bound_holds: self.max_ratio.0 <= 1.0,
+            lyapunov_max_increase: self.lyap.max_increase,
+            lyapunov: self.lyap.clone(),
+            max_sensing_error: self.max_d,
+            sensing_declared_bound: sys.sensing.declared_bound(n),
+            sensing_error_bound: sys.delta,
+            coincident_samples: self.coincident,
+            pairs: if self.dense { Some(self.pair_stats.clone()) } else { None },
+            agents: self.agent_stats.clone(),
+            integrator: self.integ.clone(),
+            wall_time_s: wall,
+            agent_steps,
+            agent_steps_per_second: if wall > 0.0 { agent_steps as f64 / wall } else { f64::INFINITY },
+        }
+    }
+}
+
+#[inline]
+fn note_ratio(stats: &mut [AgentStats], max: &mut (f64, usize, f64), i: usize, ratio: f64, t: f64) {
+    let s = &mut stats[i];
+    if ratio > s.max_input_ratio {
+        s.max_input_ratio = ratio;
+    }
+    if ratio > max.0 {
+        *max = (ratio, i, t);
+    }
+}
+
+/// Right-hand side of the continuous closed loop with the Filippov treatment of theta.
+struct ContinuousRhs<'s> {
+    sys: &'s System,
+    n: usize,
+    na: usize,
+    /// The input of the last evaluation.
+    u: Vec<f64>,
+    /// |F_i| (input without theta) and f_i (theta magnitude) of the last evaluation.
+    force_norm: Vec<f64>,
+    friction: Vec<f64>,
+    zh: Vec<f64>,
+}
+
+impl ContinuousRhs<'_> {
+    fn eval(&mut self, y: &[f64], dy: &mut [f64], dtab: &[f64]) {
+        let (n, na) = (self.n, self.na);
+        let dim = na * n;
+        let (q, qd) = y.split_at(dim);
+        let sys = self.sys;
+        let big_r = sys.law.big_r;
+        for i in 0..na {
+            let qi = &q[i * n..(i + 1) * n];
+            let mut m = 0;
+            for j in 0..na {
+                if j == i {
+                    continue;
+                }
+                let qj = &q[j * n..(j + 1) * n];
+                if vecops::dist(qi, qj) > big_r {
+                    continue;
+                }
+                let d = &dtab[(i * na + j) * n..(i * na + j + 1) * n];
+                let zh = &mut self.zh[m * n..(m + 1) * n];
+                for c in 0..n {
+                    zh[c] = qi[c] - qj[c] - d[c];
+                }
+                m += 1;
+            }
+            let a = &sys.agents[i];
+            let u = &mut self.u[i * n..(i + 1) * n];
+            let terms = sys.law.smooth_part(&a.gains, &a.objective, qi, self.zh[..m * n].chunks_exact(n), u);
+            let f = sys.law.theta_magnitude(&a.gains, terms.theta_count);
+            let fnorm = vecops::norm(u);
+            self.force_norm[i] = fnorm;
+            self.friction[i] = f;
+            let qdi = &qd[i * n..(i + 1) * n];
+            if f > 0.0 {
+                let v = vecops::norm(qdi);
+                if v > 0.0 {
+                    vecops::axpy(-f / v, qdi, u);
+                } else if fnorm <= f {
+                    u.iter_mut().for_each(|x| *x = 0.0);
+                } else {
+                    let s = 1.0 - f / fnorm;
+                    u.iter_mut().for_each(|x| *x *= s);
+                }
+            }
+            dy[i * n..(i + 1) * n].copy_from_slice(qdi);
+            a.dynamics.acceleration(qi, qdi, u, &mut dy[dim + i * n..dim + (i + 1) * n]);
+        }
+    }
+}
