@@ -7,4 +7,7 @@ fn main() {
     let mut s2 = s.clone(); s2.pairs = None;
     println!("{}", serde_json::to_string_pretty(&s2).unwrap());
     for p in s.pairs.unwrap() { println!("{:?}", p); }
+    for c in cavoid::design::numeric_checks(&sys) { println!("{} {} {:.6} {}", c.id, c.holds, c.margin, c.claim); }
 }
+#[allow(dead_code)]
+fn checks() {}

@@ -1,4 +1,5 @@
 pub mod controller;
+pub mod design;
 pub mod dynamics;
 pub mod error;
 pub mod objective;
@@ -7,3 +8,5 @@ pub mod scenario;
 pub mod sensing;
 pub mod vecops;
 pub mod sim;
+#[cfg(feature = "cli")]
+pub mod cli;

@@ -1,0 +1,408 @@
+//! The `cavoid` command-line tool. Exit codes: 0 ok, 1 a checked property failed, 2 bad input.
+
+pub mod figures;
+pub mod output;
+
+use crate::design;
+use crate::scenario::{Mode, Scenario, System};
+use crate::sim::{self, Frame, MemoryTrace, Recorder, RunOptions, Summary};
+use clap::{Parser, Subcommand, ValueEnum};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+/// The paper's Example A (Section VI.A), embedded so that `cavoid` runs with no files.
+pub const EXAMPLE_A: &str = include_str!("../../scenarios/paper_example_a.json");
+/// The paper's Example B (Section VI.B).
+pub const EXAMPLE_B: &str = include_str!("../../scenarios/paper_example_b.json");
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "cavoid",
+    version,
+    about = "Prove and break cooperative collision-avoidance controllers",
+    long_about = "cavoid simulates the decentralized avoidance law of 'Lyapunov-Based Cooperative Avoidance \
+Control for Multiple Lagrangian Systems with Bounded Sensing Uncertainties' (equations (1)-(6), (14), (16), (17)) \
+and checks whether agents keep their separation r.\n\nWith no command it runs the default audit: the paper's \
+Example A (embedded), with figures and a JSON summary written to cavoid-out/.\n\nExit codes: 0 ok, 1 a checked \
+property failed (separation >= r or |u_i| <= mu_i), 2 bad input.",
+    after_help = "Examples:\n  cavoid                                  # audit of Example A -> cavoid-out/\n  cavoid simulate scenarios/paper_example_b.json --json\n  cavoid simulate my.json --mode sampled --seed 7 --trace run.csv\n  cavoid scenario example-a > my.json    # start a scenario from the paper's"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Simulate a scenario (default: the embedded Example A), write figures and summary.json.
+    Audit {
+        /// Scenario file (JSON); default: the paper's Example A.
+        scenario: Option<PathBuf>,
+        #[command(flatten)]
+        run: RunArgs,
+        /// Output directory.
+        #[arg(long, default_value = "cavoid-out")]
+        out: PathBuf,
+    },
+    /// Simulate a scenario and report its summary (text, or JSON with --json).
+    Simulate {
+        /// Scenario file (JSON), or `example-a` / `example-b` for the embedded paper examples.
+        scenario: String,
+        #[command(flatten)]
+        run: RunArgs,
+        /// Also write figures (SVG) and summary.json to this directory.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Write a CSV trace of every sample (t, q, q_dot, u, V, pair distances).
+        #[arg(long, value_name = "FILE.csv")]
+        trace: Option<PathBuf>,
+        /// Print the summary as one JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Validate a scenario and evaluate the design conditions in f64 (not a certificate).
+    Check {
+        scenario: String,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Print an embedded scenario (a starting point for your own).
+    Scenario { which: Embedded },
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum Embedded {
+    ExampleA,
+    ExampleB,
+}
+
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct RunArgs {
+    /// Seed of the random sensing errors (overrides the scenario's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Closed loop: sampled (zero-order hold) or continuous (overrides the scenario's).
+    #[arg(long, value_enum)]
+    pub mode: Option<ModeArg>,
+    /// Simulated time in seconds (overrides the scenario's).
+    #[arg(long)]
+    pub horizon: Option<f64>,
+    /// Sample period in seconds (overrides the scenario's).
+    #[arg(long)]
+    pub step: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum ModeArg {
+    Sampled,
+    Continuous,
+}
+
+/// An error with its exit code.
+pub struct Failure {
+    pub code: i32,
+    pub message: String,
+}
+
+fn bad_input(m: impl std::fmt::Display) -> Failure {
+    Failure { code: 2, message: m.to_string() }
+}
+
+fn read_scenario(arg: &str) -> Result<(Scenario, String), Failure> {
+    match arg {
+        "example-a" => return Ok((Scenario::from_json(EXAMPLE_A).map_err(bad_input)?, "example-a (embedded)".into())),
+        "example-b" => return Ok((Scenario::from_json(EXAMPLE_B).map_err(bad_input)?, "example-b (embedded)".into())),
+        _ => {}
+    }
+    let text = std::fs::read_to_string(arg).map_err(|e| bad_input(format!("cannot read scenario {arg}: {e}")))?;
+    let s = Scenario::from_json(&text).map_err(|e| bad_input(format!("{arg}: {e}")))?;
+    Ok((s, arg.to_string()))
+}
+
+fn apply_overrides(s: &mut Scenario, run: &RunArgs) {
+    if let Some(seed) = run.seed {
+        s.simulation.seed = seed;
+    }
+    if let Some(m) = run.mode {
+        s.simulation.mode = match m {
+            ModeArg::Sampled => Mode::Sampled,
+            ModeArg::Continuous => Mode::Continuous,
+        };
+    }
+    if let Some(h) = run.horizon {
+        s.simulation.horizon = h;
+    }
+    if let Some(st) = run.step {
+        s.simulation.step = st;
+    }
+}
+
+/// Records into memory every `every`-th frame and optionally all frames into a CSV file.
+struct Tee<'a> {
+    memory: &'a mut MemoryTrace,
+    every: u64,
+    count: u64,
+    /// The latest frame that was not kept, so the final state always reaches the figures.
+    skipped: MemoryTrace,
+    csv: Option<&'a mut output::CsvTrace>,
+}
+
+impl Tee<'_> {
+    fn finish(&mut self) {
+        if let Some(f) = self.skipped.frames.pop() {
+            self.memory.frames.push(f);
+        }
+    }
+}
+
+impl Recorder for Tee<'_> {
+    fn frame(&mut self, f: &Frame<'_>) {
+        if self.count % self.every == 0 {
+            self.memory.frame(f);
+            self.skipped.frames.clear();
+        } else {
+            self.skipped.frames.clear();
+            self.skipped.frame(f);
+        }
+        self.count += 1;
+        if let Some(c) = self.csv.as_deref_mut() {
+            c.frame(f);
+        }
+    }
+}
+
+struct Run {
+    summary: Summary,
+    frames: MemoryTrace,
+}
+
+fn run(sys: &System, csv: Option<&mut output::CsvTrace>) -> Result<Run, Failure> {
+    // Figures need about 20 frames per second of simulated time, at most ~6000 frames.
+    let per_frame = (sys.horizon / 6000.0).max(0.05);
+    let every_mem = ((per_frame / sys.step).round() as u64).max(1);
+    let mut memory = MemoryTrace::default();
+    let (record_every, tee_every) = if csv.is_some() { (1, every_mem) } else { (every_mem, 1) };
+    let show = std::io::stdout().is_terminal() && std::io::stderr().is_terminal();
+    let bar = if show {
+        let b = indicatif::ProgressBar::new(1000);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{spinner} simulating [{bar:40}] {percent:>3}% {elapsed_precise} eta {eta}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        Some(b)
+    } else {
+        None
+    };
+    let mut progress = |f: f64| {
+        if let Some(b) = &bar {
+            b.set_position((f * 1000.0) as u64);
+        }
+    };
+    let summary = {
+        let mut tee = Tee { memory: &mut memory, every: tee_every, count: 0, skipped: MemoryTrace::default(), csv };
+        let s = sim::simulate_with(
+            sys,
+            RunOptions { recorder: Some(&mut tee), record_every, progress: Some(&mut progress) },
+        )
+        .map_err(|e| Failure { code: 1, message: format!("simulation failed: {e}") })?;
+        tee.finish();
+        s
+    };
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    Ok(Run { summary, frames: memory })
+}
+
+fn write_outputs(dir: &Path, sys: &System, r: &Run, checks: &[design::Check], source: &str) -> Result<Vec<PathBuf>, Failure> {
+    std::fs::create_dir_all(dir).map_err(|e| bad_input(format!("cannot create {}: {e}", dir.display())))?;
+    let mut written = Vec::new();
+    let mut put = |name: &str, bytes: &[u8]| -> Result<(), Failure> {
+        let p = dir.join(name);
+        output::write_atomic(&p, bytes).map_err(|e| bad_input(format!("cannot write {}: {e}", p.display())))?;
+        written.push(p);
+        Ok(())
+    };
+    let doc = serde_json::json!({
+        "scenario_source": source,
+        "summary": r.summary,
+        "design_checks_f64": checks,
+    });
+    put("summary.json", serde_json::to_string_pretty(&doc).expect("serializable").as_bytes())?;
+    let frames = &r.frames.frames;
+    if sys.n_agents() <= 64 && !frames.is_empty() {
+        let marker = (sys.horizon / 240.0).max(sys.step);
+        let t = figures::trajectories(sys, frames, marker).map_err(|e| bad_input(format!("figure: {e}")))?;
+        put("trajectories.svg", t.as_bytes())?;
+        if frames[0].pair_distances.len() == sys.n_agents() * (sys.n_agents() - 1) / 2 {
+            let d = figures::distances(sys, frames).map_err(|e| bad_input(format!("figure: {e}")))?;
+            put("distances.svg", d.as_bytes())?;
+        }
+    }
+    if !frames.is_empty() {
+        let v = figures::lyapunov(frames).map_err(|e| bad_input(format!("figure: {e}")))?;
+        put("lyapunov.svg", v.as_bytes())?;
+    }
+    Ok(written)
+}
+
+fn opt(x: Option<f64>) -> String {
+    x.map(|v| format!("{v:.4}")).unwrap_or_else(|| "-".into())
+}
+
+fn print_summary(s: &Summary) {
+    println!("scenario       {} ({:?} mode, seed {}, {} agents, n = {})", s.scenario, s.mode, s.seed, s.n_agents, s.dimension);
+    println!("horizon        {} s, step {} s, {} steps", s.horizon, s.step, s.steps);
+    match (s.min_distance, s.min_distance_pair, s.min_distance_time) {
+        (Some(d), Some(p), Some(t)) => println!("min distance   {d:.6} m, agents {{{}, {}}} at t = {t:.4} s", p[0] + 1, p[1] + 1),
+        _ => println!("min distance   no pair came within R = {}", s.detection_radius),
+    }
+    println!("separation     {} (min distance > r = {})", if s.separation_holds { "holds" } else { "VIOLATED" }, s.r);
+    println!("collisions     {} (min distance > r* = {})", if s.collision_free { "none" } else { "COLLISION" }, s.r_star);
+    println!(
+        "input bound    {} (max |u_i|/mu_i = {:.6}, agent {} at t = {:.4} s)",
+        if s.input_bound_holds { "holds" } else { "VIOLATED" },
+        s.max_input_ratio,
+        s.max_input_ratio_agent + 1,
+        s.max_input_ratio_time
+    );
+    println!(
+        "Lyapunov V     V(0) = {:.6}, final {:.6}, largest increase {:.3e} (t {:.3} -> {:.3})",
+        s.lyapunov.initial, s.lyapunov.last, s.lyapunov.max_increase, s.lyapunov.max_increase_from, s.lyapunov.max_increase_to
+    );
+    println!(
+        "sensing        max |d_ij| produced {:.6} (model bound {}, Delta = {})",
+        s.max_sensing_error,
+        s.sensing_declared_bound.map(|b| format!("{b}")).unwrap_or_else(|| "none a priori".into()),
+        s.sensing_error_bound
+    );
+    println!(
+        "integrator     {}: {} steps accepted, {} rejected, {} stick events",
+        s.integrator.method, s.integrator.accepted_steps, s.integrator.rejected_steps, s.integrator.stick_events
+    );
+    if let Some(pairs) = &s.pairs {
+        println!("\npair      min dist   at t [s]   enters D (#)      W          Omega      T");
+        for p in pairs {
+            println!(
+                "{{{},{}}}{:>12.4} {:>10.3} {:>10} ({:>2}) {:>10} {:>10} {:>10}",
+                p.pair[0] + 1,
+                p.pair[1] + 1,
+                p.min_distance,
+                p.min_distance_time,
+                opt(p.first_detection),
+                p.detection_entries,
+                opt(p.first_conflict),
+                opt(p.first_avoidance),
+                opt(p.first_antitarget)
+            );
+        }
+    }
+    println!("\nagent  closest  partner  final |q - q^d|  max |u|/mu");
+    for a in s.agents.iter().take(64) {
+        println!(
+            "{:>5} {:>8} {:>8} {:>16.4} {:>11.6}",
+            a.agent + 1,
+            opt(a.closest_distance),
+            a.closest_partner.map(|p| (p + 1).to_string()).unwrap_or_else(|| "-".into()),
+            a.final_target_distance,
+            a.max_input_ratio
+        );
+    }
+    println!(
+        "\nwall time      {:.3} s, {:.3e} agent-steps/s",
+        s.wall_time_s, s.agent_steps_per_second
+    );
+}
+
+fn print_checks(checks: &[design::Check]) {
+    println!("\ndesign conditions, evaluated in f64 (NOT certificates):");
+    for c in checks {
+        println!("  {:<26} {:<6} margin {:>12.6}  {}", c.id, if c.holds { "holds" } else { "FAILS" }, c.margin, c.claim);
+    }
+}
+
+fn verdict(s: &Summary) -> i32 {
+    if s.separation_holds && s.input_bound_holds {
+        0
+    } else {
+        1
+    }
+}
+
+/// Run the CLI; returns the process exit code.
+pub fn main_with(cli: Cli) -> i32 {
+    match dispatch(cli) {
+        Ok(code) => code,
+        Err(f) => {
+            eprintln!("cavoid: {}", f.message);
+            f.code
+        }
+    }
+}
+
+fn dispatch(cli: Cli) -> Result<i32, Failure> {
+    let command = cli.command.unwrap_or(Command::Audit { scenario: None, run: RunArgs::default(), out: PathBuf::from("cavoid-out") });
+    match command {
+        Command::Audit { scenario, run: args, out } => {
+            let (mut s, source) = match scenario {
+                Some(p) => read_scenario(&p.to_string_lossy())?,
+                None => (Scenario::from_json(EXAMPLE_A).map_err(bad_input)?, "paper Example A (embedded)".to_string()),
+            };
+            apply_overrides(&mut s, &args);
+            let sys = s.validate().map_err(bad_input)?;
+            let r = run(&sys, None)?;
+            let checks = design::numeric_checks(&sys);
+            println!("cavoid audit: {source}\n");
+            print_summary(&r.summary);
+            print_checks(&checks);
+            let files = write_outputs(&out, &sys, &r, &checks, &source)?;
+            println!("\nwrote:");
+            for f in files {
+                println!("  {}", f.display());
+            }
+            Ok(verdict(&r.summary))
+        }
+        Command::Simulate { scenario, run: args, out, trace, json } => {
+            let (mut s, source) = read_scenario(&scenario)?;
+            apply_overrides(&mut s, &args);
+            let sys = s.validate().map_err(bad_input)?;
+            let mut csv = match &trace {
+                Some(p) => Some(output::CsvTrace::create(p, sys.n, sys.n_agents()).map_err(|e| bad_input(format!("cannot create {}: {e}", p.display())))?),
+                None => None,
+            };
+            let r = run(&sys, csv.as_mut())?;
+            if let (Some(c), Some(p)) = (csv, &trace) {
+                c.finish().map_err(|e| bad_input(format!("cannot write {}: {e}", p.display())))?;
+            }
+            if let Some(dir) = &out {
+                let checks = design::numeric_checks(&sys);
+                write_outputs(dir, &sys, &r, &checks, &source)?;
+            }
+            if json {
+                println!("{}", serde_json::to_string(&r.summary).expect("serializable"));
+            } else {
+                print_summary(&r.summary);
+            }
+            Ok(verdict(&r.summary))
+        }
+        Command::Check { scenario, json } => {
+            let (s, _) = read_scenario(&scenario)?;
+            let sys = s.validate().map_err(bad_input)?;
+            let checks = design::numeric_checks(&sys);
+            if json {
+                println!("{}", serde_json::json!({ "valid": true, "design_checks_f64": checks }));
+            } else {
+                println!("{}: valid scenario ({} agents, n = {})", scenario, sys.n_agents(), sys.n);
+                print_checks(&checks);
+            }
+            Ok(0)
+        }
+        Command::Scenario { which } => {
+            print!("{}", match which {
+                Embedded::ExampleA => EXAMPLE_A,
+                Embedded::ExampleB => EXAMPLE_B,
+            });
+            Ok(0)
+        }
+    }
+}
