@@ -28,7 +28,13 @@ pub struct Check {
 }
 
 fn check(id: &str, claim: String, margin: f64, agent: Option<usize>) -> Check {
-    Check { id: id.into(), claim, holds: margin >= 0.0 && margin.is_finite(), margin, agent }
+    Check {
+        id: id.into(),
+        claim,
+        holds: margin >= 0.0 && margin.is_finite(),
+        margin,
+        agent,
+    }
 }
 
 /// The printed h-bounds of condition (ii): (h_lower, h_upper) as the min/max over the two
@@ -63,8 +69,14 @@ pub fn numeric_checks(sys: &System) -> Vec<Check> {
     let n = sys.n;
     let na = sys.n_agents();
     let nm1 = na as f64 - 1.0;
-    let (r, r_star, big_r, h, delta, eps) =
-        (sys.regions.r, sys.regions.r_star, sys.regions.big_r, sys.h, sys.delta, sys.law.epsilon);
+    let (r, r_star, big_r, h, delta, eps) = (
+        sys.regions.r,
+        sys.regions.r_star,
+        sys.regions.big_r,
+        sys.h,
+        sys.delta,
+        sys.law.epsilon,
+    );
     let rd = sys.r_delta;
     let mut out = Vec::new();
 
@@ -75,30 +87,50 @@ pub fn numeric_checks(sys: &System) -> Vec<Check> {
             min_sep = min_sep.min(vecops::dist(&sys.agents[i].q0, &sys.agents[j].q0));
         }
     }
-    out.push(check("initial_separation", format!("|q_i(0) - q_j(0)| >= R = {big_r} for all pairs (min {min_sep:.6})"), min_sep - big_r, None));
+    out.push(check(
+        "initial_separation",
+        format!("|q_i(0) - q_j(0)| >= R = {big_r} for all pairs (min {min_sep:.6})"),
+        min_sep - big_r,
+        None,
+    ));
     for (i, a) in sys.agents.iter().enumerate() {
         let s = vecops::norm(&a.qd0);
-        out.push(check("initial_speed", format!("|q_dot_{i}(0)| = {s:.6} <= eta_{i} = {}", a.eta), a.eta - s, Some(i)));
+        out.push(check(
+            "initial_speed",
+            format!("|q_dot_{i}(0)| = {s:.6} <= eta_{i} = {}", a.eta),
+            a.eta - s,
+            Some(i),
+        ));
     }
     // Property 4.2 and the input bound.
     for (i, a) in sys.agents.iter().enumerate() {
         let b = a.objective.beta_estimate().value;
         out.push(check(
             "objective_gradient_bound",
-            format!("sup |grad V^o_{i}| ~ {b:.9} <= beta_{i} = {} (f64 estimate)", a.gains.beta),
+            format!(
+                "sup |grad V^o_{i}| ~ {b:.9} <= beta_{i} = {} (f64 estimate)",
+                a.gains.beta
+            ),
             a.gains.beta - b,
             Some(i),
         ));
         let need = a.gains.mu_bar * (nm1 + eps + b);
         out.push(check(
             "input_bound",
-            format!("mu_bar_{i} (N-1+eps+beta~) = {need:.6} <= mu_{i} = {}", a.gains.mu),
+            format!(
+                "mu_bar_{i} (N-1+eps+beta~) = {need:.6} <= mu_{i} = {}",
+                a.gains.mu
+            ),
             a.gains.mu - need,
             Some(i),
         ));
     }
     // (iii) / (15).
-    let kinetic: f64 = sys.agents.iter().map(|a| a.dynamics.inertia_bounds().lambda_max * a.eta * a.eta / (2.0 * a.gains.mu_bar)).sum();
+    let kinetic: f64 = sys
+        .agents
+        .iter()
+        .map(|a| a.dynamics.inertia_bounds().lambda_max * a.eta * a.eta / (2.0 * a.gains.mu_bar))
+        .sum();
     let alphas: f64 = sys.agents.iter().map(|a| a.objective.alpha).sum();
     if delta == 0.0 {
         let budget = (big_r + h) / 2.0 - r - kinetic;
@@ -117,7 +149,9 @@ pub fn numeric_checks(sys: &System) -> Vec<Check> {
             Some((lo, hi)) => (lo - r).min(h - lo).min(hi - h).min(rd - hi),
             None => f64::NEG_INFINITY,
         };
-        let hb = printed_h_bounds(l_bar, rd, n).map(|(a, b)| format!("[{a:.6}, {b:.6}]")).unwrap_or_else(|| "undefined (both discriminants negative)".into());
+        let hb = printed_h_bounds(l_bar, rd, n)
+            .map(|(a, b)| format!("[{a:.6}, {b:.6}]"))
+            .unwrap_or_else(|| "undefined (both discriminants negative)".into());
         out.push(check("theorem_5_1_ii", format!("r < h_lower <= h = {h} <= h_upper < R_Delta, printed (h_lower, h_upper) = {hb}, L_bar = {l_bar:.6}"), m, None));
         let budget = (rd + h) / 2.0 - r - kinetic;
         out.push(check("theorem_5_1_iii", format!("sum alpha = {alphas} < (R_Delta+h)/2 - r - sum lambda eta^2/(2 mu_bar) = {budget:.6}"), budget - alphas, None));

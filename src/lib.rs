@@ -1,12 +1,13 @@
+#[cfg(feature = "cli")]
+pub mod cli;
 pub mod controller;
 pub mod design;
 pub mod dynamics;
 pub mod error;
+pub mod generators;
 pub mod objective;
 pub mod regions;
 pub mod scenario;
 pub mod sensing;
-pub mod vecops;
 pub mod sim;
-#[cfg(feature = "cli")]
-pub mod cli;
+pub mod vecops;

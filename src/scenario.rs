@@ -323,7 +323,11 @@ impl Scenario {
         }
         let na = self.agents.len();
         if na < 2 {
-            return Err(ScenarioError::invalid("agents", "a list of at least 2 agents (N >= 2)", format!("{na} agents")));
+            return Err(ScenarioError::invalid(
+                "agents",
+                "a list of at least 2 agents (N >= 2)",
+                format!("{na} agents"),
+            ));
         }
         let big_r = positive("detection_radius", self.detection_radius)?;
         let delta = nonneg("sensing_error_bound", self.sensing_error_bound)?;
@@ -336,14 +340,26 @@ impl Scenario {
         }
         let r_star = positive("safe_distance", self.safe_distance)?;
         if r_star >= big_r {
-            return Err(ScenarioError::invalid("safe_distance", format!("< detection_radius ({big_r})"), r_star));
+            return Err(ScenarioError::invalid(
+                "safe_distance",
+                format!("< detection_radius ({big_r})"),
+                r_star,
+            ));
         }
         let r = finite("avoidance_radius", self.avoidance_radius)?;
         if r < r_star {
-            return Err(ScenarioError::invalid("avoidance_radius", format!(">= safe_distance ({r_star})"), r));
+            return Err(ScenarioError::invalid(
+                "avoidance_radius",
+                format!(">= safe_distance ({r_star})"),
+                r,
+            ));
         }
         if r >= big_r {
-            return Err(ScenarioError::invalid("avoidance_radius", format!("< detection_radius ({big_r})"), r));
+            return Err(ScenarioError::invalid(
+                "avoidance_radius",
+                format!("< detection_radius ({big_r})"),
+                r,
+            ));
         }
         let r_delta = big_r - delta;
         let h = positive("h", self.h)?;
@@ -368,15 +384,18 @@ impl Scenario {
                     mass: positive(&p("dynamics.mass"), *mass)?,
                     damping: nonneg(&p("dynamics.damping"), *damping)?,
                 }),
-                DynamicsSpec::AddedMassField { mass, added_mass, wavenumber, damping } => {
-                    Dynamics::AddedMassField(AddedMassField {
-                        n,
-                        mass: positive(&p("dynamics.mass"), *mass)?,
-                        added_mass: nonneg(&p("dynamics.added_mass"), *added_mass)?,
-                        wavenumber: finite(&p("dynamics.wavenumber"), *wavenumber)?,
-                        damping: nonneg(&p("dynamics.damping"), *damping)?,
-                    })
-                }
+                DynamicsSpec::AddedMassField {
+                    mass,
+                    added_mass,
+                    wavenumber,
+                    damping,
+                } => Dynamics::AddedMassField(AddedMassField {
+                    n,
+                    mass: positive(&p("dynamics.mass"), *mass)?,
+                    added_mass: nonneg(&p("dynamics.added_mass"), *added_mass)?,
+                    wavenumber: finite(&p("dynamics.wavenumber"), *wavenumber)?,
+                    damping: nonneg(&p("dynamics.damping"), *damping)?,
+                }),
             };
             let mu = positive(&p("mu"), a.mu)?;
             let eta = nonneg(&p("eta"), a.eta)?;
@@ -420,7 +439,12 @@ impl Scenario {
             };
             agents.push(Agent {
                 dynamics,
-                gains: Gains { mu, beta, mu_bar, gamma },
+                gains: Gains {
+                    mu,
+                    beta,
+                    mu_bar,
+                    gamma,
+                },
                 eta,
                 objective,
                 q0,
@@ -435,15 +459,27 @@ impl Scenario {
         let horizon = positive("simulation.horizon", sim.horizon)?;
         let step = positive("simulation.step", sim.step)?;
         if step > horizon {
-            return Err(ScenarioError::invalid("simulation.step", format!("<= simulation.horizon ({horizon})"), step));
+            return Err(ScenarioError::invalid(
+                "simulation.step",
+                format!("<= simulation.horizon ({horizon})"),
+                step,
+            ));
         }
         let steps_f = (horizon / step).round();
         if steps_f > 1e9 {
-            return Err(ScenarioError::invalid("simulation.horizon / simulation.step", "<= 1e9 steps", steps_f));
+            return Err(ScenarioError::invalid(
+                "simulation.horizon / simulation.step",
+                "<= 1e9 steps",
+                steps_f,
+            ));
         }
         let tolerance = positive("simulation.tolerance", sim.tolerance)?;
         if tolerance > 1e-2 || tolerance < 1e-14 {
-            return Err(ScenarioError::invalid("simulation.tolerance", "in [1e-14, 1e-2]", tolerance));
+            return Err(ScenarioError::invalid(
+                "simulation.tolerance",
+                "in [1e-14, 1e-2]",
+                tolerance,
+            ));
         }
         if sim.mode == Mode::Continuous && na > MAX_AGENTS_CONTINUOUS {
             return Err(ScenarioError::invalid(
@@ -459,8 +495,18 @@ impl Scenario {
         Ok(System {
             name: self.name.clone(),
             n,
-            law: ControlLaw { n_agents: na, big_r, epsilon: eps, avoidance },
-            regions: Regions { r_star, r, r_bar: h - delta, big_r },
+            law: ControlLaw {
+                n_agents: na,
+                big_r,
+                epsilon: eps,
+                avoidance,
+            },
+            regions: Regions {
+                r_star,
+                r,
+                r_bar: h - delta,
+                big_r,
+            },
             delta,
             r_delta,
             h,
@@ -476,7 +522,13 @@ impl Scenario {
         })
     }
 
-    fn sensing_model(&self, n: usize, na: usize, delta: f64, step: f64) -> Result<SensingModel, ScenarioError> {
+    fn sensing_model(
+        &self,
+        n: usize,
+        na: usize,
+        delta: f64,
+        step: f64,
+    ) -> Result<SensingModel, ScenarioError> {
         let check_bound = |field: &str, bound: f64, allow: bool| -> Result<(), ScenarioError> {
             if !allow && bound > delta {
                 Err(ScenarioError::invalid(
@@ -492,36 +544,77 @@ impl Scenario {
         };
         Ok(match &self.sensing {
             SensingSpec::None => SensingModel::None,
-            SensingSpec::UniformBall { radius, allow_exceeding_bound } => {
+            SensingSpec::UniformBall {
+                radius,
+                allow_exceeding_bound,
+            } => {
                 let radius = nonneg("sensing.radius", radius.unwrap_or(delta))?;
                 check_bound("sensing.radius", radius, *allow_exceeding_bound)?;
                 SensingModel::UniformBall { radius }
             }
-            SensingSpec::Bias { vector: v, allow_exceeding_bound } => {
+            SensingSpec::Bias {
+                vector: v,
+                allow_exceeding_bound,
+            } => {
                 let v = vector("sensing.vector", v, n)?;
-                check_bound("|sensing.vector|", crate::vecops::norm(&v), *allow_exceeding_bound)?;
+                check_bound(
+                    "|sensing.vector|",
+                    crate::vecops::norm(&v),
+                    *allow_exceeding_bound,
+                )?;
                 SensingModel::Bias { vector: v }
             }
             SensingSpec::Delay { samples } => {
                 if *samples > 1_000_000 {
-                    return Err(ScenarioError::invalid("sensing.samples", "<= 1000000", samples));
+                    return Err(ScenarioError::invalid(
+                        "sensing.samples",
+                        "<= 1000000",
+                        samples,
+                    ));
                 }
                 SensingModel::Delay { samples: *samples }
             }
-            SensingSpec::Quantization { step: qs, allow_exceeding_bound } => {
+            SensingSpec::Quantization {
+                step: qs,
+                allow_exceeding_bound,
+            } => {
                 let qs = positive("sensing.step", *qs)?;
-                check_bound("sensing.step * sqrt(n) / 2", qs * (n as f64).sqrt() / 2.0, *allow_exceeding_bound)?;
+                check_bound(
+                    "sensing.step * sqrt(n) / 2",
+                    qs * (n as f64).sqrt() / 2.0,
+                    *allow_exceeding_bound,
+                )?;
                 SensingModel::Quantization { step: qs }
             }
-            SensingSpec::Sequence { period, pairs, allow_exceeding_bound } => {
+            SensingSpec::Sequence {
+                period,
+                pairs,
+                allow_exceeding_bound,
+            } => {
                 let period = positive("sensing.period", *period)?;
                 if period < step {
-                    return Err(ScenarioError::invalid("sensing.period", format!(">= simulation.step ({step})"), period));
+                    return Err(ScenarioError::invalid(
+                        "sensing.period",
+                        format!(">= simulation.step ({step})"),
+                        period,
+                    ));
                 }
-                let knots = pairs.iter().map(|p| p.values.len()).max().unwrap_or(1).max(1);
-                let size = na.saturating_mul(na).saturating_mul(knots).saturating_mul(n);
+                let knots = pairs
+                    .iter()
+                    .map(|p| p.values.len())
+                    .max()
+                    .unwrap_or(1)
+                    .max(1);
+                let size = na
+                    .saturating_mul(na)
+                    .saturating_mul(knots)
+                    .saturating_mul(n);
                 if size > 50_000_000 {
-                    return Err(ScenarioError::invalid("sensing.pairs", "at most 5e7 numbers in the dense table N*N*knots*n", size));
+                    return Err(ScenarioError::invalid(
+                        "sensing.pairs",
+                        "at most 5e7 numbers in the dense table N*N*knots*n",
+                        size,
+                    ));
                 }
                 let mut values = vec![0.0; size];
                 for (pi, ps) in pairs.iter().enumerate() {
@@ -530,25 +623,52 @@ impl Scenario {
                         return Err(ScenarioError::invalid(f("i"), format!("< N ({na})"), ps.i));
                     }
                     if ps.j >= na || ps.j == ps.i {
-                        return Err(ScenarioError::invalid(f("j"), format!("< N ({na}) and != i"), ps.j));
+                        return Err(ScenarioError::invalid(
+                            f("j"),
+                            format!("< N ({na}) and != i"),
+                            ps.j,
+                        ));
                     }
                     if ps.values.is_empty() {
-                        return Err(ScenarioError::invalid(f("values"), "a non-empty list", "[]"));
+                        return Err(ScenarioError::invalid(
+                            f("values"),
+                            "a non-empty list",
+                            "[]",
+                        ));
                     }
                     for m in 0..knots {
                         let src = &ps.values[m.min(ps.values.len() - 1)];
-                        let v = vector(&f(&format!("values[{}]", m.min(ps.values.len() - 1))), src, n)?;
-                        check_bound(&format!("|{}|", f(&format!("values[{m}]"))), crate::vecops::norm(&v), *allow_exceeding_bound)?;
+                        let v = vector(
+                            &f(&format!("values[{}]", m.min(ps.values.len() - 1))),
+                            src,
+                            n,
+                        )?;
+                        check_bound(
+                            &format!("|{}|", f(&format!("values[{m}]"))),
+                            crate::vecops::norm(&v),
+                            *allow_exceeding_bound,
+                        )?;
                         let base = ((ps.i * na + ps.j) * knots + m) * n;
                         values[base..base + n].copy_from_slice(&v);
                     }
                 }
-                SensingModel::Sequence { period, knots, values }
+                SensingModel::Sequence {
+                    period,
+                    knots,
+                    values,
+                }
             }
-            SensingSpec::Adversary { kind, radius, allow_exceeding_bound } => {
+            SensingSpec::Adversary {
+                kind,
+                radius,
+                allow_exceeding_bound,
+            } => {
                 let radius = nonneg("sensing.radius", radius.unwrap_or(delta))?;
                 check_bound("sensing.radius", radius, *allow_exceeding_bound)?;
-                SensingModel::Adversary { kind: *kind, radius }
+                SensingModel::Adversary {
+                    kind: *kind,
+                    radius,
+                }
             }
         })
     }

@@ -69,12 +69,9 @@ impl SensingModel {
                 }
             }
             SensingModel::Quantization { step } => Some(step * (n as f64).sqrt() / 2.0),
-            SensingModel::Sequence { values, .. } => Some(
-                values
-                    .chunks(n)
-                    .map(vecops::norm)
-                    .fold(0.0, f64::max),
-            ),
+            SensingModel::Sequence { values, .. } => {
+                Some(values.chunks(n).map(vecops::norm).fold(0.0, f64::max))
+            }
             SensingModel::Adversary { radius, .. } => Some(*radius),
         }
     }
@@ -185,7 +182,8 @@ pub fn uniform_in_ball(rng: &mut impl Rng, radius: f64, out: &mut [f64]) {
             }
             k += 2;
         }
-        let rad = radius * rng.random::<f64>().powf(1.0 / n as f64) / s.sqrt().max(f64::MIN_POSITIVE);
+        let rad =
+            radius * rng.random::<f64>().powf(1.0 / n as f64) / s.sqrt().max(f64::MIN_POSITIVE);
         out.iter_mut().for_each(|o| *o *= rad);
     }
 }
@@ -235,7 +233,9 @@ fn direction_set(n: usize) -> Vec<f64> {
 impl Sensor {
     pub fn new(model: SensingModel, seed: u64, n: usize, n_agents: usize, step: f64) -> Self {
         let (history, history_len) = match &model {
-            SensingModel::Delay { samples } => (vec![0.0; (samples + 1) * n_agents * n], samples + 1),
+            SensingModel::Delay { samples } => {
+                (vec![0.0; (samples + 1) * n_agents * n], samples + 1)
+            }
             _ => (Vec::new(), 0),
         };
         let directions = match &model {
@@ -306,15 +306,26 @@ impl Sensor {
                 }
             }
             SensingModel::Sequence { knots, values, .. } => {
-                let m = ((self.sample as f64 / self.period_samples).floor() as usize).min(knots - 1);
+                let m =
+                    ((self.sample as f64 / self.period_samples).floor() as usize).min(knots - 1);
                 let base = ((i * ctx.n_agents + j) * knots + m) * n;
                 out.copy_from_slice(&values[base..base + n]);
             }
-            SensingModel::Adversary { kind, radius } => self.adversary(*kind, *radius, ctx, i, j, out),
+            SensingModel::Adversary { kind, radius } => {
+                self.adversary(*kind, *radius, ctx, i, j, out)
+            }
         }
     }
 
-    fn adversary(&mut self, kind: Adversary, radius: f64, ctx: &SenseContext, i: usize, j: usize, out: &mut [f64]) {
+    fn adversary(
+        &mut self,
+        kind: Adversary,
+        radius: f64,
+        ctx: &SenseContext,
+        i: usize,
+        j: usize,
+        out: &mut [f64],
+    ) {
         let n = self.n;
         let qi = &ctx.q[i * n..(i + 1) * n];
         let qj = &ctx.q[j * n..(j + 1) * n];
@@ -419,8 +430,13 @@ mod tests {
 
     #[test]
     fn pair_rng_is_a_pure_function_of_its_key() {
-        let a: Vec<u64> = (0..4).map(|_| PairRng::new(1, 2, 3, 4).next_u64()).collect();
+        let a: Vec<u64> = (0..4)
+            .map(|_| PairRng::new(1, 2, 3, 4).next_u64())
+            .collect();
         assert!(a.windows(2).all(|w| w[0] == w[1]));
-        assert_ne!(PairRng::new(1, 2, 3, 4).next_u64(), PairRng::new(1, 2, 4, 3).next_u64());
+        assert_ne!(
+            PairRng::new(1, 2, 3, 4).next_u64(),
+            PairRng::new(1, 2, 4, 3).next_u64()
+        );
     }
 }

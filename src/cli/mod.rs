@@ -105,16 +105,30 @@ pub struct Failure {
 }
 
 fn bad_input(m: impl std::fmt::Display) -> Failure {
-    Failure { code: 2, message: m.to_string() }
+    Failure {
+        code: 2,
+        message: m.to_string(),
+    }
 }
 
 fn read_scenario(arg: &str) -> Result<(Scenario, String), Failure> {
     match arg {
-        "example-a" => return Ok((Scenario::from_json(EXAMPLE_A).map_err(bad_input)?, "example-a (embedded)".into())),
-        "example-b" => return Ok((Scenario::from_json(EXAMPLE_B).map_err(bad_input)?, "example-b (embedded)".into())),
+        "example-a" => {
+            return Ok((
+                Scenario::from_json(EXAMPLE_A).map_err(bad_input)?,
+                "example-a (embedded)".into(),
+            ))
+        }
+        "example-b" => {
+            return Ok((
+                Scenario::from_json(EXAMPLE_B).map_err(bad_input)?,
+                "example-b (embedded)".into(),
+            ))
+        }
         _ => {}
     }
-    let text = std::fs::read_to_string(arg).map_err(|e| bad_input(format!("cannot read scenario {arg}: {e}")))?;
+    let text = std::fs::read_to_string(arg)
+        .map_err(|e| bad_input(format!("cannot read scenario {arg}: {e}")))?;
     let s = Scenario::from_json(&text).map_err(|e| bad_input(format!("{arg}: {e}")))?;
     Ok((s, arg.to_string()))
 }
@@ -181,13 +195,19 @@ fn run(sys: &System, csv: Option<&mut output::CsvTrace>) -> Result<Run, Failure>
     let per_frame = (sys.horizon / 6000.0).max(0.05);
     let every_mem = ((per_frame / sys.step).round() as u64).max(1);
     let mut memory = MemoryTrace::default();
-    let (record_every, tee_every) = if csv.is_some() { (1, every_mem) } else { (every_mem, 1) };
+    let (record_every, tee_every) = if csv.is_some() {
+        (1, every_mem)
+    } else {
+        (every_mem, 1)
+    };
     let show = std::io::stdout().is_terminal() && std::io::stderr().is_terminal();
     let bar = if show {
         let b = indicatif::ProgressBar::new(1000);
         b.set_style(
-            indicatif::ProgressStyle::with_template("{spinner} simulating [{bar:40}] {percent:>3}% {elapsed_precise} eta {eta}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            indicatif::ProgressStyle::with_template(
+                "{spinner} simulating [{bar:40}] {percent:>3}% {elapsed_precise} eta {eta}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         Some(b)
     } else {
@@ -199,27 +219,51 @@ fn run(sys: &System, csv: Option<&mut output::CsvTrace>) -> Result<Run, Failure>
         }
     };
     let summary = {
-        let mut tee = Tee { memory: &mut memory, every: tee_every, count: 0, skipped: MemoryTrace::default(), csv };
+        let mut tee = Tee {
+            memory: &mut memory,
+            every: tee_every,
+            count: 0,
+            skipped: MemoryTrace::default(),
+            csv,
+        };
         let s = sim::simulate_with(
             sys,
-            RunOptions { recorder: Some(&mut tee), record_every, progress: Some(&mut progress) },
+            RunOptions {
+                recorder: Some(&mut tee),
+                record_every,
+                progress: Some(&mut progress),
+            },
         )
-        .map_err(|e| Failure { code: 1, message: format!("simulation failed: {e}") })?;
+        .map_err(|e| Failure {
+            code: 1,
+            message: format!("simulation failed: {e}"),
+        })?;
         tee.finish();
         s
     };
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    Ok(Run { summary, frames: memory })
+    Ok(Run {
+        summary,
+        frames: memory,
+    })
 }
 
-fn write_outputs(dir: &Path, sys: &System, r: &Run, checks: &[design::Check], source: &str) -> Result<Vec<PathBuf>, Failure> {
-    std::fs::create_dir_all(dir).map_err(|e| bad_input(format!("cannot create {}: {e}", dir.display())))?;
+fn write_outputs(
+    dir: &Path,
+    sys: &System,
+    r: &Run,
+    checks: &[design::Check],
+    source: &str,
+) -> Result<Vec<PathBuf>, Failure> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| bad_input(format!("cannot create {}: {e}", dir.display())))?;
     let mut written = Vec::new();
     let mut put = |name: &str, bytes: &[u8]| -> Result<(), Failure> {
         let p = dir.join(name);
-        output::write_atomic(&p, bytes).map_err(|e| bad_input(format!("cannot write {}: {e}", p.display())))?;
+        output::write_atomic(&p, bytes)
+            .map_err(|e| bad_input(format!("cannot write {}: {e}", p.display())))?;
         written.push(p);
         Ok(())
     };
@@ -228,14 +272,21 @@ fn write_outputs(dir: &Path, sys: &System, r: &Run, checks: &[design::Check], so
         "summary": r.summary,
         "design_checks_f64": checks,
     });
-    put("summary.json", serde_json::to_string_pretty(&doc).expect("serializable").as_bytes())?;
+    put(
+        "summary.json",
+        serde_json::to_string_pretty(&doc)
+            .expect("serializable")
+            .as_bytes(),
+    )?;
     let frames = &r.frames.frames;
     if sys.n_agents() <= 64 && !frames.is_empty() {
         let marker = (sys.horizon / 240.0).max(sys.step);
-        let t = figures::trajectories(sys, frames, marker).map_err(|e| bad_input(format!("figure: {e}")))?;
+        let t = figures::trajectories(sys, frames, marker)
+            .map_err(|e| bad_input(format!("figure: {e}")))?;
         put("trajectories.svg", t.as_bytes())?;
         if frames[0].pair_distances.len() == sys.n_agents() * (sys.n_agents() - 1) / 2 {
-            let d = figures::distances(sys, frames).map_err(|e| bad_input(format!("figure: {e}")))?;
+            let d =
+                figures::distances(sys, frames).map_err(|e| bad_input(format!("figure: {e}")))?;
             put("distances.svg", d.as_bytes())?;
         }
     }
@@ -251,34 +302,76 @@ fn opt(x: Option<f64>) -> String {
 }
 
 fn print_summary(s: &Summary) {
-    println!("scenario       {} ({:?} mode, seed {}, {} agents, n = {})", s.scenario, s.mode, s.seed, s.n_agents, s.dimension);
-    println!("horizon        {} s, step {} s, {} steps", s.horizon, s.step, s.steps);
+    println!(
+        "scenario       {} ({:?} mode, seed {}, {} agents, n = {})",
+        s.scenario, s.mode, s.seed, s.n_agents, s.dimension
+    );
+    println!(
+        "horizon        {} s, step {} s, {} steps",
+        s.horizon, s.step, s.steps
+    );
     match (s.min_distance, s.min_distance_pair, s.min_distance_time) {
-        (Some(d), Some(p), Some(t)) => println!("min distance   {d:.6} m, agents {{{}, {}}} at t = {t:.4} s", p[0] + 1, p[1] + 1),
-        _ => println!("min distance   no pair came within R = {}", s.detection_radius),
+        (Some(d), Some(p), Some(t)) => println!(
+            "min distance   {d:.6} m, agents {{{}, {}}} at t = {t:.4} s",
+            p[0] + 1,
+            p[1] + 1
+        ),
+        _ => println!(
+            "min distance   no pair came within R = {}",
+            s.detection_radius
+        ),
     }
-    println!("separation     {} (min distance > r = {})", if s.separation_holds { "holds" } else { "VIOLATED" }, s.r);
-    println!("collisions     {} (min distance > r* = {})", if s.collision_free { "none" } else { "COLLISION" }, s.r_star);
+    println!(
+        "separation     {} (min distance > r = {})",
+        if s.separation_holds {
+            "holds"
+        } else {
+            "VIOLATED"
+        },
+        s.r
+    );
+    println!(
+        "collisions     {} (min distance > r* = {})",
+        if s.collision_free {
+            "none"
+        } else {
+            "COLLISION"
+        },
+        s.r_star
+    );
     println!(
         "input bound    {} (max |u_i|/mu_i = {:.6}, agent {} at t = {:.4} s)",
-        if s.input_bound_holds { "holds" } else { "VIOLATED" },
+        if s.input_bound_holds {
+            "holds"
+        } else {
+            "VIOLATED"
+        },
         s.max_input_ratio,
         s.max_input_ratio_agent + 1,
         s.max_input_ratio_time
     );
     println!(
         "Lyapunov V     V(0) = {:.6}, final {:.6}, largest increase {:.3e} (t {:.3} -> {:.3})",
-        s.lyapunov.initial, s.lyapunov.last, s.lyapunov.max_increase, s.lyapunov.max_increase_from, s.lyapunov.max_increase_to
+        s.lyapunov.initial,
+        s.lyapunov.last,
+        s.lyapunov.max_increase,
+        s.lyapunov.max_increase_from,
+        s.lyapunov.max_increase_to
     );
     println!(
         "sensing        max |d_ij| produced {:.6} (model bound {}, Delta = {})",
         s.max_sensing_error,
-        s.sensing_declared_bound.map(|b| format!("{b}")).unwrap_or_else(|| "none a priori".into()),
+        s.sensing_declared_bound
+            .map(|b| format!("{b}"))
+            .unwrap_or_else(|| "none a priori".into()),
         s.sensing_error_bound
     );
     println!(
         "integrator     {}: {} steps accepted, {} rejected, {} stick events",
-        s.integrator.method, s.integrator.accepted_steps, s.integrator.rejected_steps, s.integrator.stick_events
+        s.integrator.method,
+        s.integrator.accepted_steps,
+        s.integrator.rejected_steps,
+        s.integrator.stick_events
     );
     if let Some(pairs) = &s.pairs {
         println!("\npair      min dist   at t [s]   enters D (#)      W          Omega      T");
@@ -303,7 +396,9 @@ fn print_summary(s: &Summary) {
             "{:>5} {:>8} {:>8} {:>16.4} {:>11.6}",
             a.agent + 1,
             opt(a.closest_distance),
-            a.closest_partner.map(|p| (p + 1).to_string()).unwrap_or_else(|| "-".into()),
+            a.closest_partner
+                .map(|p| (p + 1).to_string())
+                .unwrap_or_else(|| "-".into()),
             a.final_target_distance,
             a.max_input_ratio
         );
@@ -317,7 +412,13 @@ fn print_summary(s: &Summary) {
 fn print_checks(checks: &[design::Check]) {
     println!("\ndesign conditions, evaluated in f64 (NOT certificates):");
     for c in checks {
-        println!("  {:<26} {:<6} margin {:>12.6}  {}", c.id, if c.holds { "holds" } else { "FAILS" }, c.margin, c.claim);
+        println!(
+            "  {:<26} {:<6} margin {:>12.6}  {}",
+            c.id,
+            if c.holds { "holds" } else { "FAILS" },
+            c.margin,
+            c.claim
+        );
     }
 }
 
@@ -341,12 +442,23 @@ pub fn main_with(cli: Cli) -> i32 {
 }
 
 fn dispatch(cli: Cli) -> Result<i32, Failure> {
-    let command = cli.command.unwrap_or(Command::Audit { scenario: None, run: RunArgs::default(), out: PathBuf::from("cavoid-out") });
+    let command = cli.command.unwrap_or(Command::Audit {
+        scenario: None,
+        run: RunArgs::default(),
+        out: PathBuf::from("cavoid-out"),
+    });
     match command {
-        Command::Audit { scenario, run: args, out } => {
+        Command::Audit {
+            scenario,
+            run: args,
+            out,
+        } => {
             let (mut s, source) = match scenario {
                 Some(p) => read_scenario(&p.to_string_lossy())?,
-                None => (Scenario::from_json(EXAMPLE_A).map_err(bad_input)?, "paper Example A (embedded)".to_string()),
+                None => (
+                    Scenario::from_json(EXAMPLE_A).map_err(bad_input)?,
+                    "paper Example A (embedded)".to_string(),
+                ),
             };
             apply_overrides(&mut s, &args);
             let sys = s.validate().map_err(bad_input)?;
@@ -362,24 +474,37 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
             }
             Ok(verdict(&r.summary))
         }
-        Command::Simulate { scenario, run: args, out, trace, json } => {
+        Command::Simulate {
+            scenario,
+            run: args,
+            out,
+            trace,
+            json,
+        } => {
             let (mut s, source) = read_scenario(&scenario)?;
             apply_overrides(&mut s, &args);
             let sys = s.validate().map_err(bad_input)?;
             let mut csv = match &trace {
-                Some(p) => Some(output::CsvTrace::create(p, sys.n, sys.n_agents()).map_err(|e| bad_input(format!("cannot create {}: {e}", p.display())))?),
+                Some(p) => Some(
+                    output::CsvTrace::create(p, sys.n, sys.n_agents())
+                        .map_err(|e| bad_input(format!("cannot create {}: {e}", p.display())))?,
+                ),
                 None => None,
             };
             let r = run(&sys, csv.as_mut())?;
             if let (Some(c), Some(p)) = (csv, &trace) {
-                c.finish().map_err(|e| bad_input(format!("cannot write {}: {e}", p.display())))?;
+                c.finish()
+                    .map_err(|e| bad_input(format!("cannot write {}: {e}", p.display())))?;
             }
             if let Some(dir) = &out {
                 let checks = design::numeric_checks(&sys);
                 write_outputs(dir, &sys, &r, &checks, &source)?;
             }
             if json {
-                println!("{}", serde_json::to_string(&r.summary).expect("serializable"));
+                println!(
+                    "{}",
+                    serde_json::to_string(&r.summary).expect("serializable")
+                );
             } else {
                 print_summary(&r.summary);
             }
@@ -390,18 +515,29 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
             let sys = s.validate().map_err(bad_input)?;
             let checks = design::numeric_checks(&sys);
             if json {
-                println!("{}", serde_json::json!({ "valid": true, "design_checks_f64": checks }));
+                println!(
+                    "{}",
+                    serde_json::json!({ "valid": true, "design_checks_f64": checks })
+                );
             } else {
-                println!("{}: valid scenario ({} agents, n = {})", scenario, sys.n_agents(), sys.n);
+                println!(
+                    "{}: valid scenario ({} agents, n = {})",
+                    scenario,
+                    sys.n_agents(),
+                    sys.n
+                );
                 print_checks(&checks);
             }
             Ok(0)
         }
         Command::Scenario { which } => {
-            print!("{}", match which {
-                Embedded::ExampleA => EXAMPLE_A,
-                Embedded::ExampleB => EXAMPLE_B,
-            });
+            print!(
+                "{}",
+                match which {
+                    Embedded::ExampleA => EXAMPLE_A,
+                    Embedded::ExampleB => EXAMPLE_B,
+                }
+            );
             Ok(0)
         }
     }

@@ -20,11 +20,21 @@ pub struct AtomicFile {
 
 impl AtomicFile {
     pub fn create(dest: &Path) -> std::io::Result<Self> {
-        let dir = dest.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        let name = dest.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
+        let dir = dest
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        let name = dest
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "out".into());
         let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
         let file = std::fs::File::create(&tmp)?;
-        Ok(AtomicFile { tmp, dest: dest.to_path_buf(), file: Some(std::io::BufWriter::new(file)) })
+        Ok(AtomicFile {
+            tmp,
+            dest: dest.to_path_buf(),
+            file: Some(std::io::BufWriter::new(file)),
+        })
     }
 
     pub fn commit(mut self) -> std::io::Result<()> {
@@ -65,7 +75,14 @@ pub struct CsvTrace {
 
 impl CsvTrace {
     pub fn create(path: &Path, n: usize, na: usize) -> std::io::Result<Self> {
-        Ok(CsvTrace { out: AtomicFile::create(path)?, n, na, header_done: false, error: None, line: String::new() })
+        Ok(CsvTrace {
+            out: AtomicFile::create(path)?,
+            n,
+            na,
+            header_done: false,
+            error: None,
+            line: String::new(),
+        })
     }
     pub fn finish(mut self) -> std::io::Result<()> {
         if let Some(e) = self.error.take() {

@@ -60,7 +60,13 @@ impl Dp54 {
 
     /// One trial step of size h from y with an autonomous right-hand side f(y, dy).
     /// Returns the scaled error norm (accept if <= 1); the trial solution is in `y_new`.
-    pub fn try_step(&mut self, f: &mut impl FnMut(&[f64], &mut [f64]), y: &[f64], h: f64, tol: f64) -> f64 {
+    pub fn try_step(
+        &mut self,
+        f: &mut impl FnMut(&[f64], &mut [f64]),
+        y: &[f64],
+        h: f64,
+        tol: f64,
+    ) -> f64 {
         let d = y.len();
         if !self.fsal_valid {
             f(y, &mut self.k[0]);
@@ -82,7 +88,11 @@ impl Dp54 {
         stage!(5, A61 => 0, A62 => 1, A63 => 2, A64 => 3, A65 => 4);
         for i in 0..d {
             self.y_new[i] = y[i]
-                + h * (B1 * self.k[0][i] + B3 * self.k[2][i] + B4 * self.k[3][i] + B5 * self.k[4][i] + B6 * self.k[5][i]);
+                + h * (B1 * self.k[0][i]
+                    + B3 * self.k[2][i]
+                    + B4 * self.k[3][i]
+                    + B5 * self.k[4][i]
+                    + B6 * self.k[5][i]);
         }
         {
             let (yn, ks) = (&self.y_new, &mut self.k);
@@ -91,7 +101,11 @@ impl Dp54 {
         let mut err: f64 = 0.0;
         for i in 0..d {
             let e = h
-                * (E1 * self.k[0][i] + E3 * self.k[2][i] + E4 * self.k[3][i] + E5 * self.k[4][i] + E6 * self.k[5][i]
+                * (E1 * self.k[0][i]
+                    + E3 * self.k[2][i]
+                    + E4 * self.k[3][i]
+                    + E5 * self.k[4][i]
+                    + E6 * self.k[5][i]
                     + E7 * self.k[6][i]);
             let sc = tol + tol * y[i].abs().max(self.y_new[i].abs());
             err = err.max(e.abs() / sc);
@@ -174,6 +188,9 @@ mod tests {
         };
         let t = 10.0;
         integrate(&mut dp, &mut f, &mut y, t, &mut h, 1e-10).unwrap();
-        assert!((y[0] - t.cos()).abs() < 1e-8 && (y[1] + t.sin()).abs() < 1e-8, "{y:?}");
+        assert!(
+            (y[0] - t.cos()).abs() < 1e-8 && (y[1] + t.sin()).abs() < 1e-8,
+            "{y:?}"
+        );
     }
 }

@@ -195,7 +195,9 @@ impl<'s> Engine<'s> {
             .collect::<Vec<_>>();
         let needs_agent_dp = sys.mode == Mode::Sampled && zoh.iter().any(|z| z.is_none());
         let method = match sys.mode {
-            Mode::Sampled if needs_agent_dp => "zero-order hold; exact for (16), Dormand-Prince 5(4) otherwise",
+            Mode::Sampled if needs_agent_dp => {
+                "zero-order hold; exact for (16), Dormand-Prince 5(4) otherwise"
+            }
             Mode::Sampled => "zero-order hold, exact solution of (16)",
             Mode::Continuous => "Dormand-Prince 5(4), Filippov treatment of theta",
         };
@@ -224,7 +226,11 @@ impl<'s> Engine<'s> {
             nbr: Vec::new(),
             edges: Vec::new(),
             cand: Vec::new(),
-            grid: if all_pairs { None } else { Some(Grid::new(n, sys.law.big_r)) },
+            grid: if all_pairs {
+                None
+            } else {
+                Some(Grid::new(n, sys.law.big_r))
+            },
             zh: Vec::new(),
             dtmp: vec![0.0; n],
             dense,
@@ -251,7 +257,11 @@ impl<'s> Engine<'s> {
                 tolerance: sys.tolerance,
                 ..Default::default()
             },
-            agent_dp: if needs_agent_dp { Some(Dp54::new(2 * n)) } else { None },
+            agent_dp: if needs_agent_dp {
+                Some(Dp54::new(2 * n))
+            } else {
+                None
+            },
             agent_h: vec![sys.step; na],
         }
     }
@@ -468,7 +478,10 @@ impl<'s> Engine<'s> {
                 self.nbr[self.nbr_start[a]..self.nbr_start[a + 1]].sort_unstable();
             }
         }
-        let max_deg = (0..na).map(|a| self.nbr_start[a + 1] - self.nbr_start[a]).max().unwrap_or(0);
+        let max_deg = (0..na)
+            .map(|a| self.nbr_start[a + 1] - self.nbr_start[a])
+            .max()
+            .unwrap_or(0);
         self.zh.resize(max_deg.max(na) * self.n, 0.0);
     }
 
@@ -507,7 +520,14 @@ impl<'s> Engine<'s> {
             }
             let a = &sys.agents[i];
             let u = &mut self.u[i * n..(i + 1) * n];
-            sys.law.control(&a.gains, &a.objective, qi, &self.qd[i * n..(i + 1) * n], self.zh[..m * n].chunks_exact(n), u);
+            sys.law.control(
+                &a.gains,
+                &a.objective,
+                qi,
+                &self.qd[i * n..(i + 1) * n],
+                self.zh[..m * n].chunks_exact(n),
+                u,
+            );
             let ratio = vecops::norm(u) / a.gains.mu;
             note_ratio(&mut self.agent_stats, &mut self.max_ratio, i, ratio, t);
         }
@@ -526,7 +546,11 @@ impl<'s> Engine<'s> {
                 qd: &self.qd,
                 u: &self.u,
                 lyapunov: self.v_now,
-                pair_distances: if self.dense { Some(&self.pair_dist) } else { None },
+                pair_distances: if self.dense {
+                    Some(&self.pair_dist)
+                } else {
+                    None
+                },
             });
         }
     }
@@ -557,7 +581,8 @@ impl<'s> Engine<'s> {
                 let r = i * n..(i + 1) * n;
                 match self.zoh[i] {
                     Some(c) => {
-                        let (q, qd, u) = (&mut self.q[r.clone()], &mut self.qd[r.clone()], &self.u[r]);
+                        let (q, qd, u) =
+                            (&mut self.q[r.clone()], &mut self.qd[r.clone()], &self.u[r]);
                         for c_ in 0..n {
                             let v = qd[c_];
                             q[c_] += c.phi_q * v + c.b_q * u[c_];
@@ -588,8 +613,13 @@ impl<'s> Engine<'s> {
             dy[..n].copy_from_slice(&y[n..]);
             dynm.acceleration(&y[..n], &y[n..], u, &mut dy[n..]);
         };
-        let (acc, rej) = dp54::integrate(dp, &mut f, y, dt, &mut self.agent_h[i], self.sys.tolerance)
-            .map_err(|s| SimError::StepUnderflow { time: t + s, step: self.agent_h[i] })?;
+        let (acc, rej) =
+            dp54::integrate(dp, &mut f, y, dt, &mut self.agent_h[i], self.sys.tolerance).map_err(
+                |s| SimError::StepUnderflow {
+                    time: t + s,
+                    step: self.agent_h[i],
+                },
+            )?;
         self.integ.rejected_steps += rej;
         let _ = acc;
         self.q[i * n..(i + 1) * n].copy_from_slice(&y[..n]);
@@ -722,7 +752,11 @@ impl<'s> Engine<'s> {
                 for i in 0..na {
                     let v = &mut y[dim + i * n..dim + (i + 1) * n];
                     let sp = vecops::norm(v);
-                    if rhs.friction[i] > 0.0 && sp > 0.0 && sp <= v_snap && rhs.force_norm[i] <= rhs.friction[i] {
+                    if rhs.friction[i] > 0.0
+                        && sp > 0.0
+                        && sp <= v_snap
+                        && rhs.force_norm[i] <= rhs.friction[i]
+                    {
                         v.iter_mut().for_each(|x| *x = 0.0);
                         snapped = true;
                         self.integ.stick_events += 1;
@@ -748,7 +782,8 @@ impl<'s> Engine<'s> {
         let sys = self.sys;
         let n = self.n;
         for (i, a) in sys.agents.iter().enumerate() {
-            self.agent_stats[i].final_target_distance = vecops::dist(&self.q[i * n..(i + 1) * n], &a.objective.target);
+            self.agent_stats[i].final_target_distance =
+                vecops::dist(&self.q[i * n..(i + 1) * n], &a.objective.target);
         }
         let (min_distance, min_pair, min_time) = match self.global_min {
             Some((d, i, j, t)) => (Some(d), Some([i, j]), Some(t)),
@@ -783,12 +818,20 @@ impl<'s> Engine<'s> {
             sensing_declared_bound: sys.sensing.declared_bound(n),
             sensing_error_bound: sys.delta,
             coincident_samples: self.coincident,
-            pairs: if self.dense { Some(self.pair_stats.clone()) } else { None },
+            pairs: if self.dense {
+                Some(self.pair_stats.clone())
+            } else {
+                None
+            },
             agents: self.agent_stats.clone(),
             integrator: self.integ.clone(),
             wall_time_s: wall,
             agent_steps,
-            agent_steps_per_second: if wall > 0.0 { agent_steps as f64 / wall } else { f64::INFINITY },
+            agent_steps_per_second: if wall > 0.0 {
+                agent_steps as f64 / wall
+            } else {
+                f64::INFINITY
+            },
         }
     }
 }
@@ -844,7 +887,13 @@ impl ContinuousRhs<'_> {
             }
             let a = &sys.agents[i];
             let u = &mut self.u[i * n..(i + 1) * n];
-            let terms = sys.law.smooth_part(&a.gains, &a.objective, qi, self.zh[..m * n].chunks_exact(n), u);
+            let terms = sys.law.smooth_part(
+                &a.gains,
+                &a.objective,
+                qi,
+                self.zh[..m * n].chunks_exact(n),
+                u,
+            );
             let f = sys.law.theta_magnitude(&a.gains, terms.theta_count);
             let fnorm = vecops::norm(u);
             self.force_norm[i] = fnorm;
@@ -862,7 +911,8 @@ impl ContinuousRhs<'_> {
                 }
             }
             dy[i * n..(i + 1) * n].copy_from_slice(qdi);
-            a.dynamics.acceleration(qi, qdi, u, &mut dy[dim + i * n..dim + (i + 1) * n]);
+            a.dynamics
+                .acceleration(qi, qdi, u, &mut dy[dim + i * n..dim + (i + 1) * n]);
         }
     }
 }

@@ -105,7 +105,10 @@ impl Grid {
                     continue;
                 }
                 seen_buckets.push(b);
-                let (s, e) = (self.starts[b as usize] as usize, self.starts[b as usize + 1] as usize);
+                let (s, e) = (
+                    self.starts[b as usize] as usize,
+                    self.starts[b as usize + 1] as usize,
+                );
                 for &j in &self.order[s..e] {
                     let j = j as usize;
                     if j <= i {

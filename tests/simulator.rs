@@ -1,0 +1,244 @@
+//! Simulator behaviour: determinism, neighbour-search independence, dimension n = 3, general
+//! Lagrangian agents, and the Filippov treatment of the theta discontinuity.
+
+use cavoid::generators::crowd;
+use cavoid::scenario::{
+    DynamicsSpec, InitialVelocity, Mode, NeighborSearch, Scenario, SensingSpec,
+};
+use cavoid::sim::{simulate, simulate_with, MemoryTrace, RunOptions, Summary};
+
+fn example_a() -> Scenario {
+    Scenario::from_json(&std::fs::read_to_string("scenarios/paper_example_a.json").unwrap())
+        .unwrap()
+}
+
+fn without_timing(mut s: Summary) -> String {
+    s.wall_time_s = 0.0;
+    s.agent_steps_per_second = 0.0;
+    serde_json::to_string(&s).unwrap()
+}
+
+fn last_state(s: &Scenario) -> (Summary, Vec<u64>) {
+    let sys = s.validate().unwrap();
+    let mut tr = MemoryTrace::default();
+    let sum = simulate_with(
+        &sys,
+        RunOptions {
+            recorder: Some(&mut tr),
+            record_every: u64::MAX,
+            progress: None,
+        },
+    )
+    .unwrap();
+    let f = tr.frames.last().unwrap();
+    (sum, f.q.iter().chain(&f.qd).map(|x| x.to_bits()).collect())
+}
+
+#[test]
+fn same_scenario_and_seed_give_bit_identical_summaries() {
+    for mode in [Mode::Sampled, Mode::Continuous] {
+        let mut s = example_a();
+        s.simulation.mode = mode;
+        s.simulation.horizon = 30.0;
+        let a = without_timing(simulate(&s.validate().unwrap()).unwrap());
+        let b = without_timing(simulate(&s.validate().unwrap()).unwrap());
+        assert_eq!(a, b);
+        s.simulation.seed += 1;
+        let c = without_timing(simulate(&s.validate().unwrap()).unwrap());
+        assert_ne!(a, c, "the seed must matter for uniform noise");
+    }
+}
+
+#[test]
+fn grid_and_all_pairs_neighbour_search_give_bit_identical_runs() {
+    for n in [2, 3] {
+        let mut s = crowd(150, n, 10.0, 5);
+        s.simulation.horizon = 0.5;
+        s.simulation.neighbor_search = NeighborSearch::AllPairs;
+        let (a, qa) = last_state(&s);
+        s.simulation.neighbor_search = NeighborSearch::Grid;
+        let (b, qb) = last_state(&s);
+        assert_eq!(qa, qb, "n = {n}");
+        assert_eq!(a.max_input_ratio.to_bits(), b.max_input_ratio.to_bits());
+        assert_eq!(a.lyapunov.last.to_bits(), b.lyapunov.last.to_bits());
+        assert_eq!(
+            a.min_distance.map(f64::to_bits),
+            b.min_distance.map(f64::to_bits)
+        );
+    }
+}
+
+/// Four agents swap places through the centre of a cube in R^3.
+#[test]
+fn three_dimensional_swap_keeps_separation_in_both_modes() {
+    let mut s = example_a();
+    s.dimension = 3;
+    let corners = [
+        [20.0, 20.0, 20.0],
+        [-20.0, -20.0, 20.0],
+        [20.0, -20.0, -20.0],
+        [-20.0, 20.0, -20.0],
+    ];
+    for (a, c) in s.agents.iter_mut().zip(corners) {
+        a.initial_position = c.to_vec();
+        a.objective.target = c.iter().map(|x| -x).collect();
+        a.objective.sigma = 15.0;
+        a.initial_velocity = InitialVelocity::Vector(vec![0.0; 3]);
+        a.beta = None; // estimated from (17)
+        a.mu_bar = None;
+        a.gamma = None;
+    }
+    s.simulation.horizon = 80.0;
+    for mode in [Mode::Sampled, Mode::Continuous] {
+        s.simulation.mode = mode;
+        let sum = simulate(&s.validate().unwrap()).unwrap();
+        assert!(
+            sum.separation_holds && sum.input_bound_holds,
+            "{mode:?}: {:?}",
+            sum.min_distance
+        );
+        assert!(
+            sum.pairs
+                .as_ref()
+                .unwrap()
+                .iter()
+                .any(|p| p.first_detection.is_some()),
+            "agents must interact"
+        );
+    }
+}
+
+#[test]
+fn added_mass_agents_run_in_both_modes_and_agree() {
+    let mut s = example_a();
+    for a in &mut s.agents {
+        a.dynamics = DynamicsSpec::AddedMassField {
+            mass: 1.5,
+            added_mass: 0.5,
+            wavenumber: 0.2,
+            damping: 1.0 / 15.0,
+        };
+        a.mu_bar = None;
+        a.gamma = None;
+    }
+    s.sensing = SensingSpec::None;
+    s.simulation.horizon = 20.0;
+    s.simulation.step = 0.001;
+    s.simulation.mode = Mode::Sampled;
+    let (a, qa) = last_state(&s);
+    s.simulation.mode = Mode::Continuous;
+    let (b, qb) = last_state(&s);
+    assert!(a.separation_holds && b.separation_holds);
+    // Sampled (held input, 1 ms) and continuous agree to first order in the period.
+    for (x, y) in qa.iter().zip(&qb).take(8) {
+        let (x, y) = (f64::from_bits(*x), f64::from_bits(*y));
+        assert!((x - y).abs() < 0.05, "{x} vs {y}");
+    }
+    // Property 2.1 makes V non-increasing along the continuous loop (Delta = 0).
+    assert!(
+        b.lyapunov_max_increase <= 1e-6,
+        "{}",
+        b.lyapunov_max_increase
+    );
+}
+
+/// Two agents at rest or slowing down inside each other's detection region, with an avoidance
+/// force (1.5 N) far below the theta "friction" (gamma = 31.7 N): the Filippov solution sticks.
+fn sticking_scenario() -> Scenario {
+    let mut s = example_a();
+    s.agents.truncate(2);
+    s.epsilon = 0.5;
+    s.h = 5.0;
+    s.sensing = SensingSpec::None;
+    let specs = [([0.0, 0.0], [0.5, 0.0]), ([19.5, 0.0], [0.0, 0.0])];
+    for (a, (q, v)) in s.agents.iter_mut().zip(specs) {
+        a.initial_position = q.to_vec();
+        a.objective.target = q.to_vec();
+        a.objective.alpha = 1.0;
+        a.initial_velocity = InitialVelocity::Vector(v.to_vec());
+        a.beta = None;
+        a.mu_bar = None;
+        a.gamma = None;
+    }
+    s.simulation.horizon = 2.0;
+    s
+}
+
+#[test]
+fn continuous_mode_sticks_at_zero_velocity_instead_of_chattering() {
+    let mut s = sticking_scenario();
+    s.simulation.mode = Mode::Continuous;
+    let sys = s.validate().unwrap();
+    let mut tr = MemoryTrace::default();
+    let sum = simulate_with(
+        &sys,
+        RunOptions {
+            recorder: Some(&mut tr),
+            record_every: 1,
+            progress: None,
+        },
+    )
+    .unwrap();
+    assert!(sum.integrator.stick_events >= 1, "{:?}", sum.integrator);
+    let last = tr.frames.last().unwrap();
+    assert!(last.qd.iter().all(|v| *v == 0.0), "{:?}", last.qd);
+    // Stopping distance v0^2 m / (2 (f + F)) with f = gamma (one neighbour, N - 1 = 1) and the
+    // avoidance push F = mu_bar |dV^a/dq| ~ 1.5 N opposing the motion, and the damping of (16):
+    // x = (m/rho) (v0 - (c/rho) ln(1 + rho v0 / c)), c = f + F; about 5.65 mm.
+    let a = &sys.agents[0];
+    let push = a.gains.mu_bar * (1.0 - sys.r_delta / 19.5).abs() / (sys.r_delta - sys.h) * 19.5;
+    let (m, rho, c, v0) = (1.5, 1.0 / 15.0, a.gains.gamma + push, 0.5);
+    let expected = m / rho * (v0 - c / rho * (1.0 + rho * v0 / c).ln());
+    assert!(
+        (last.q[0] - expected).abs() < 1e-3 * expected,
+        "{} vs {expected}",
+        last.q[0]
+    );
+    assert!(
+        sum.lyapunov_max_increase <= 1e-9,
+        "{}",
+        sum.lyapunov_max_increase
+    );
+    // The event logic costs a handful of rejected steps, not a cascade.
+    assert!(sum.integrator.rejected_steps < 100, "{:?}", sum.integrator);
+}
+
+#[test]
+fn sampled_mode_chatters_and_injects_energy_as_a_digital_theta_would() {
+    let mut s = sticking_scenario();
+    s.simulation.mode = Mode::Sampled;
+    let sys = s.validate().unwrap();
+    let mut tr = MemoryTrace::default();
+    let sum = simulate_with(
+        &sys,
+        RunOptions {
+            recorder: Some(&mut tr),
+            record_every: 1,
+            progress: None,
+        },
+    )
+    .unwrap();
+    let last = tr.frames.last().unwrap();
+    let speed = (last.qd[0].powi(2) + last.qd[1].powi(2)).sqrt();
+    assert!(
+        speed > 0.01,
+        "held theta keeps flipping the velocity: {speed}"
+    );
+    assert!(
+        sum.lyapunov_max_increase > 1e-4,
+        "{}",
+        sum.lyapunov_max_increase
+    );
+}
+
+#[test]
+fn delay_model_reports_the_error_it_produced() {
+    let mut s = example_a();
+    s.sensing = SensingSpec::Delay { samples: 50 };
+    s.simulation.mode = Mode::Sampled;
+    s.simulation.horizon = 40.0;
+    let sum = simulate(&s.validate().unwrap()).unwrap();
+    assert_eq!(sum.sensing_declared_bound, None);
+    // 0.5 s of delay at a few m/s: well above Delta = 0.15.
+    assert!(sum.max_sensing_error > 0.5, "{}", sum.max_sensing_error);
+}
