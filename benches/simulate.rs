@@ -1,1 +1,47 @@
-fn main() {}
+//! Throughput benchmarks (criterion).
+//!
+//! * `example_a_sampled`: the paper's Example A in sampled mode (T_s = 0.01 s, 120 s, uniform
+//!   noise), throughput in agent-steps (noise generation included).
+//! * `crowd_2d/N`: N agents in 2-D with about 10 neighbours within R, uniform-grid neighbour
+//!   search, 20 sampled steps per iteration; throughput in steps (so "elem/s" = steps/s).
+//!
+//! Run: `cargo bench --bench simulate`; medians are in target/criterion/*/new/estimates.json.
+
+use cavoid::generators::crowd;
+use cavoid::scenario::{Mode, Scenario};
+use cavoid::sim::simulate;
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+
+fn example_a(c: &mut Criterion) {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/paper_example_a.json"
+    ))
+    .unwrap();
+    let mut s = Scenario::from_json(&text).unwrap();
+    s.simulation.mode = Mode::Sampled;
+    let sys = s.validate().unwrap();
+    let mut g = c.benchmark_group("example_a_sampled");
+    g.throughput(Throughput::Elements(sys.steps * sys.n_agents() as u64));
+    g.sample_size(30);
+    g.bench_function("120s_dt0.01", |b| b.iter(|| simulate(&sys).unwrap()));
+    g.finish();
+}
+
+fn crowd_scaling(c: &mut Criterion) {
+    let mut g = c.benchmark_group("crowd_2d");
+    g.sample_size(10);
+    for na in [100usize, 1_000, 10_000] {
+        let mut s = crowd(na, 2, 10.0, 1);
+        s.simulation.horizon = 0.2;
+        let sys = s.validate().unwrap();
+        g.throughput(Throughput::Elements(sys.steps));
+        g.bench_with_input(BenchmarkId::from_parameter(na), &sys, |b, sys| {
+            b.iter(|| simulate(sys).unwrap())
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, example_a, crowd_scaling);
+criterion_main!(benches);

@@ -23,12 +23,18 @@ use crate::vecops;
 pub struct AvoidanceFunction {
     pub h: f64,
     pub r_delta: f64,
+    /// 1 / (R_Delta - h), precomputed for the hot loop.
+    inv_band: f64,
 }
 
 impl AvoidanceFunction {
     /// Requires 0 < h < r_delta (checked by scenario validation).
     pub fn new(h: f64, r_delta: f64) -> Self {
-        AvoidanceFunction { h, r_delta }
+        AvoidanceFunction {
+            h,
+            r_delta,
+            inv_band: 1.0 / (r_delta - h),
+        }
     }
 
     /// V^a_ij as a function of the distance d = ||q_i - q_j||, equation (5).
@@ -56,7 +62,7 @@ impl AvoidanceFunction {
         } else if d < h {
             -1.0 / d
         } else {
-            (1.0 - rd / d) / (rd - h)
+            (1.0 - rd / d) * self.inv_band
         }
     }
 
@@ -101,12 +107,14 @@ pub struct ControlLaw {
     pub avoidance: AvoidanceFunction,
 }
 
-/// The parts of u_i that the simulator needs separately: the smooth part (everything but theta)
-/// and the number of neighbours for which theta_ij is switched on (sensed distance <= R).
+/// What [`ControlLaw::smooth_part`] reports besides the input: the number of neighbours for
+/// which theta_ij is switched on (sensed distance <= R), and V^o_i.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ControlTerms {
     /// Number of j with ||q_i - q^_j|| <= R (the theta terms of (4)).
     pub theta_count: usize,
+    /// V^o_i(q_i), computed alongside its gradient (the simulator's Lyapunov function needs it).
+    pub objective_value: f64,
 }
 
 impl ControlLaw {
@@ -130,7 +138,7 @@ impl ControlLaw {
         out: &mut [f64],
     ) -> ControlTerms {
         // (3): u^o = -mu_bar dV^o/dq_i
-        objective.gradient(q_i, out);
+        let objective_value = objective.value_and_gradient(q_i, out);
         let mut theta_count = 0;
         // (4), first sum: -mu_bar sum_j dV^a(q_i, q^_j)/dq_i, with (6) = s(|z^|) z^.
         for zh in sensed_rel {
@@ -146,7 +154,10 @@ impl ControlLaw {
         for o in out.iter_mut() {
             *o *= -gains.mu_bar;
         }
-        ControlTerms { theta_count }
+        ControlTerms {
+            theta_count,
+            objective_value,
+        }
     }
 
     /// (4), second sum: u -= gamma sum_j theta_ij, theta_ij = q_dot/((N-1)|q_dot|) when

@@ -26,8 +26,11 @@ pub struct Objective {
 /// `(1 - sech x, sech x, tanh x)` for x >= 0, accurate for small x.
 #[inline]
 fn sech_terms(x: f64) -> (f64, f64, f64) {
-    let e = (-x).exp();
-    let one_minus_e = -(-x).exp_m1();
+    // One transcendental call: e^{-x} = 1 + expm1(-x) (absolute error <= 1 ulp of 1, which
+    // leaves sech and tanh accurate to ~1e-16 absolute where they matter).
+    let em1 = (-x).exp_m1();
+    let one_minus_e = -em1;
+    let e = 1.0 + em1;
     let e2 = e * e;
     let den = 1.0 + e2;
     let one_minus_sech = one_minus_e * one_minus_e / den;
@@ -81,6 +84,12 @@ impl Objective {
     /// out = dV^o/dq (q), the gradient used by the objective control (3). Zero at the target.
     #[inline]
     pub fn gradient(&self, q: &[f64], out: &mut [f64]) {
+        self.value_and_gradient(q, out);
+    }
+
+    /// V^o(q) (17), with its gradient written to `out`; one evaluation of the sech terms.
+    #[inline]
+    pub fn value_and_gradient(&self, q: &[f64], out: &mut [f64]) -> f64 {
         let mut d2 = 0.0;
         for k in 0..q.len() {
             let d = q[k] - self.target[k];
@@ -90,10 +99,13 @@ impl Objective {
         let d = d2.sqrt();
         if d == 0.0 {
             out.iter_mut().for_each(|o| *o = 0.0);
-            return;
+            return 0.0;
         }
-        let s = self.gradient_norm_at(d / self.sigma) / d;
+        let (oms, sech, tanh) = sech_terms(d / self.sigma);
+        let p = self.pow_dm1(oms);
+        let s = self.alpha * self.delta / self.sigma * p * sech * tanh / d;
         out.iter_mut().for_each(|o| *o *= s);
+        self.alpha * oms * p
     }
 
     /// Numerical estimate of beta = sup_q |dV^o/dq| (Property 4.2), to a relative tolerance of

@@ -122,10 +122,10 @@ pub struct PairRng {
 impl PairRng {
     #[inline]
     pub fn new(seed: u64, k: u64, i: usize, j: usize) -> Self {
-        let mut s = mix64(seed ^ 0x6a09_e667_f3bc_c909);
-        s = mix64(s ^ k.wrapping_mul(0x9e37_79b9_7f4a_7c15));
-        s = mix64(s ^ ((i as u64) << 32 | j as u64));
-        PairRng { state: s }
+        let s = mix64(seed ^ k.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ 0x6a09_e667_f3bc_c909);
+        PairRng {
+            state: mix64(s ^ ((i as u64) << 32 | j as u64)),
+        }
     }
 }
 

@@ -75,19 +75,31 @@ fn example_a_pairs_23_34_12_enter_detection_and_never_come_closer_than_r() {
 }
 
 #[test]
-fn example_a_sampled_at_10ms_keeps_separation_but_diverges_from_the_continuous_loop() {
-    let mut sys = load("scenarios/paper_example_a.json");
-    sys.mode = Mode::Sampled;
-    let s = simulate(&sys).unwrap();
-    assert!(s.separation_holds && s.collision_free && s.input_bound_holds);
-    // The {1,2} encounter of the paper does not happen at T_s = 0.01 s with this seed: the
-    // trajectories separate after the 15-20 s interactions (sensitivity, not an integration
-    // error: T_s = 0.005 s and 0.001 s reproduce the continuous loop).
-    assert!(pair(&s, 1, 2).first_detection.is_none());
-    sys.step = 0.001;
-    sys.steps = 120_000;
-    let fine = simulate(&sys).unwrap();
-    assert!(pair(&fine, 1, 2).first_detection.is_some());
+fn example_a_event_times_are_robust_to_the_noise_and_sampled_loops_stay_safe() {
+    // The continuous loop puts the {1,2} encounter at 40-47 s for every noise seed; the sampled
+    // loop at T_s = 0.01 s keeps the separation for every seed too (where exactly the encounters
+    // happen then varies with the seed: the README's "sampled vs continuous" note), and at
+    // T_s = 0.001 s it follows the continuous loop.
+    for seed in 1..=4 {
+        let mut sys = load("scenarios/paper_example_a.json");
+        sys.seed = seed;
+        let c = simulate(&sys).unwrap();
+        let t12 = pair(&c, 1, 2).first_detection.expect("pair {1,2} meets");
+        assert!((40.0..47.0).contains(&t12), "seed {seed}: {t12}");
+        sys.mode = Mode::Sampled;
+        let s = simulate(&sys).unwrap();
+        assert!(
+            s.separation_holds && s.collision_free && s.input_bound_holds,
+            "seed {seed}"
+        );
+        if seed == 1 {
+            sys.step = 0.001;
+            sys.steps = 120_000;
+            let fine = simulate(&sys).unwrap();
+            let f12 = pair(&fine, 1, 2).first_detection.expect("pair {1,2} meets");
+            assert!((f12 - t12).abs() < 1.0, "{f12} vs {t12}");
+        }
+    }
 }
 
 #[test]

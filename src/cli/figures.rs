@@ -206,7 +206,6 @@ pub fn distances(sys: &System, frames: &[OwnedFrame]) -> Res {
             .margin(12)
             .x_label_area_size(36)
             .y_label_area_size(50)
-            .right_y_label_area_size(10)
             .build_cartesian_2d(0.0..t_end, 0.0..ymax)
             .map_err(err)?;
         chart

@@ -15,11 +15,14 @@
 //! explicit integrator stepping across q_dot_i = 0 flips the force back and forth (chattering)
 //! and injects energy the real system does not have. In continuous mode we therefore use the
 //! Filippov solution: (a) a step in which an agent's velocity reverses is shortened to end at
-//! the estimated zero crossing (repeated until |q_dot_i| <= 10 tol); (b) there, if the theta
-//! terms can hold the agent (|F_i| <= f_i, with F_i the rest of the input), the velocity is set
-//! to exactly 0 and the agent sticks; (c) at q_dot_i = 0 the theta sum is the Filippov selection
-//! -min(f_i, |F_i|) F_i/|F_i| (so a stuck agent stays put until |F_i| > f_i and then breaks
-//! away along F_i). The paper's theta = 0 at q_dot = 0 is a measure-zero choice that has no
+//! the estimated zero crossing (repeated until |q_dot_i| <= v_band = 1e-6 max(1, max eta_i));
+//! (b) there, if the theta terms can hold the agent (|F_i| <= f_i, with F_i the rest of the
+//! input), the velocity is set to exactly 0 and the agent sticks; (c) for |q_dot_i| <= v_band
+//! the theta sum is the Filippov selection -min(f_i, |F_i|) F_i/|F_i| (a stuck agent stays put
+//! until |F_i| > f_i and then breaks away along F_i). Using the breakaway direction inside the
+//! band, not q_dot/|q_dot|, matters when |F_i| is barely above f_i: the agent then creeps, the
+//! direction of a tiny velocity turns arbitrarily fast, and an explicit integrator would need
+//! steps of ~1e-8 s. The band changes positions by at most v_band times the time spent in it. The paper's theta = 0 at q_dot = 0 is a measure-zero choice that has no
 //! effect except here. Stick events are counted in the summary. In sampled mode theta is
 //! evaluated at the sample and held, which is exactly what a digital controller does.
 //!
@@ -138,8 +141,12 @@ struct Engine<'s> {
     nbr_start: Vec<usize>,
     nbr: Vec<u32>,
     edges: Vec<(u32, u32)>,
-    cand: Vec<(u32, u32)>,
     grid: Option<Grid>,
+    verlet: Vec<u64>,
+    verlet_valid: bool,
+    verlet_rebuilds: u64,
+    q_build: Vec<f64>,
+    skin: f64,
     zh: Vec<f64>,
     dtmp: Vec<f64>,
     // Metrics.
@@ -150,6 +157,8 @@ struct Engine<'s> {
     global_min: Option<(f64, usize, usize, f64)>,
     va_sum: f64,
     v_now: f64,
+    v_partial: f64,
+    lyap_started: bool,
     lyap: LyapunovStats,
     v_low: (f64, f64),
     max_ratio: (f64, usize, f64),
@@ -225,12 +234,17 @@ impl<'s> Engine<'s> {
             nbr_start: vec![0; na + 1],
             nbr: Vec::new(),
             edges: Vec::new(),
-            cand: Vec::new(),
+            // Verlet skin 0.1 R: lists are rebuilt when an agent has moved 0.05 R.
             grid: if all_pairs {
                 None
             } else {
-                Some(Grid::new(n, sys.law.big_r))
+                Some(Grid::new(n, 1.1 * sys.law.big_r))
             },
+            verlet: Vec::new(),
+            verlet_valid: false,
+            verlet_rebuilds: 0,
+            q_build: vec![0.0; na * n],
+            skin: 0.1 * sys.law.big_r,
             zh: Vec::new(),
             dtmp: vec![0.0; n],
             dense,
@@ -240,6 +254,8 @@ impl<'s> Engine<'s> {
             global_min: None,
             va_sum: 0.0,
             v_now: 0.0,
+            v_partial: 0.0,
+            lyap_started: false,
             lyap: LyapunovStats {
                 initial: 0.0,
                 last: 0.0,
@@ -284,15 +300,13 @@ impl<'s> Engine<'s> {
     fn pair_pass(&mut self, t: f64, interval: Option<f64>) {
         self.edges.clear();
         self.va_sum = 0.0;
-        if let Some(grid) = self.grid.as_mut() {
-            grid.build(&self.q);
-            let cand = &mut self.cand;
-            cand.clear();
-            grid.for_each_candidate(|i, j| cand.push((i as u32, j as u32)));
-            for c in 0..self.cand.len() {
-                let (i, j) = self.cand[c];
-                self.visit(i as usize, j as usize, t, interval);
+        if self.grid.is_some() {
+            self.refresh_verlet();
+            let list = std::mem::take(&mut self.verlet);
+            for &p in &list {
+                self.visit((p >> 32) as usize, (p & 0xffff_ffff) as usize, t, interval);
             }
+            self.verlet = list;
         } else {
             for i in 0..self.na {
                 for j in i + 1..self.na {
@@ -301,16 +315,48 @@ impl<'s> Engine<'s> {
             }
         }
         self.build_neighbor_lists();
-        // V (14) = sum_{i<j} V^a + sum_i V^o_i + sum_i q_dot^T M q_dot / (2 mu_bar_i)
+        // V (14) = sum_{i<j} V^a + sum_i V^o_i + sum_i q_dot^T M q_dot / (2 mu_bar_i).
+        // V^a vanishes beyond R_Delta < R, so the sorted neighbour lists hold every nonzero
+        // term, in an order that does not depend on the neighbour search.
+        let n = self.n;
+        for i in 0..self.na {
+            for idx in self.nbr_start[i]..self.nbr_start[i + 1] {
+                let j = self.nbr[idx] as usize;
+                if j > i {
+                    let d = vecops::dist(&self.q[i * n..(i + 1) * n], &self.q[j * n..(j + 1) * n]);
+                    if d < self.sys.r_delta {
+                        self.va_sum += self.sys.law.avoidance.value(d);
+                    }
+                }
+            }
+        }
         let mut v = self.va_sum;
         for (i, a) in self.sys.agents.iter().enumerate() {
             let r = i * self.n..(i + 1) * self.n;
-            v += a.objective.value(&self.q[r.clone()]);
             v += a.dynamics.kinetic_energy(&self.q[r.clone()], &self.qd[r]) / a.gains.mu_bar;
         }
+        self.v_partial = v;
+        // In sampled mode the control pass at this same state evaluates (17) anyway and adds
+        // sum V^o_i before the value is recorded (one evaluation of sech per agent, not two).
+        if self.sys.mode == Mode::Continuous {
+            let vo: f64 = self
+                .sys
+                .agents
+                .iter()
+                .enumerate()
+                .map(|(i, a)| a.objective.value(&self.q[i * n..(i + 1) * n]))
+                .sum();
+            self.note_lyapunov(t, vo);
+        }
+    }
+
+    /// Complete V(t) = (V^a + kinetic part) + sum V^o and update the statistics.
+    fn note_lyapunov(&mut self, t: f64, objective_sum: f64) {
+        let v = self.v_partial + objective_sum;
         self.v_now = v;
-        if interval.is_none() && self.lyap.max == f64::NEG_INFINITY {
+        if !self.lyap_started {
             self.lyap.initial = v;
+            self.lyap_started = true;
         }
         self.lyap.last = v;
         self.lyap.max = self.lyap.max.max(v);
@@ -329,13 +375,21 @@ impl<'s> Engine<'s> {
         let n = self.n;
         let qi = &self.q[i * n..(i + 1) * n];
         let qj = &self.q[j * n..(j + 1) * n];
-        let d = vecops::dist(qi, qj);
+        let mut d2 = 0.0;
+        for k in 0..n {
+            let e = qi[k] - qj[k];
+            d2 += e * e;
+        }
         let regions = self.sys.regions;
+        // Without per-pair statistics only pairs within R matter (a pair cannot get closer
+        // than R between samples unless it is within R at one end or crosses, and a crossing
+        // pair is caught at the step's end).
+        if !self.dense && d2 > regions.big_r * regions.big_r {
+            return;
+        }
+        let d = d2.sqrt();
         if d <= regions.big_r {
             self.edges.push((i as u32, j as u32));
-        }
-        if d < self.sys.r_delta {
-            self.va_sum += self.sys.law.avoidance.value(d);
         }
         if d == 0.0 {
             self.coincident += 1;
@@ -450,6 +504,43 @@ impl<'s> Engine<'s> {
         }
     }
 
+    /// Verlet list (grid mode): all pairs within R + skin at the last rebuild, sorted. It is
+    /// rebuilt (with the uniform grid, cell side R + skin) as soon as some agent has moved more
+    /// than skin/2 since then, so every pair within R now is on the list.
+    fn refresh_verlet(&mut self) {
+        let n = self.n;
+        let skin = self.skin;
+        if self.verlet_valid {
+            let mut max_d2: f64 = 0.0;
+            for (qa, qb) in self.q.chunks_exact(n).zip(self.q_build.chunks_exact(n)) {
+                let mut d2 = 0.0;
+                for k in 0..n {
+                    let e = qa[k] - qb[k];
+                    d2 += e * e;
+                }
+                max_d2 = max_d2.max(d2);
+            }
+            if 4.0 * max_d2 <= skin * skin {
+                return;
+            }
+        }
+        let reach = self.sys.law.big_r + skin;
+        let grid = self.grid.as_mut().expect("grid mode");
+        grid.build(&self.q);
+        let q = &self.q;
+        let list = &mut self.verlet;
+        list.clear();
+        grid.for_each_candidate(|i, j| {
+            if vecops::dist(&q[i * n..(i + 1) * n], &q[j * n..(j + 1) * n]) <= reach {
+                list.push(((i as u64) << 32) | j as u64);
+            }
+        });
+        list.sort_unstable();
+        self.q_build.copy_from_slice(&self.q);
+        self.verlet_valid = true;
+        self.verlet_rebuilds += 1;
+    }
+
     fn build_neighbor_lists(&mut self) {
         let na = self.na;
         self.nbr_start.iter_mut().for_each(|s| *s = 0);
@@ -472,12 +563,8 @@ impl<'s> Engine<'s> {
             self.nbr[fill[j] as usize] = i as u32;
             fill[j] += 1.0;
         }
+        // Edges arrive sorted by (i, j) from both neighbour searches, so each list is sorted.
         self.zh = fill;
-        if self.grid.is_some() {
-            for a in 0..na {
-                self.nbr[self.nbr_start[a]..self.nbr_start[a + 1]].sort_unstable();
-            }
-        }
         let max_deg = (0..na)
             .map(|a| self.nbr_start[a + 1] - self.nbr_start[a])
             .max()
@@ -490,6 +577,7 @@ impl<'s> Engine<'s> {
     /// Sample the sensors at t_k and evaluate (2)-(4) for every agent into `u`.
     fn control_pass(&mut self, k: u64, t: f64) {
         let n = self.n;
+        let mut objective_sum = 0.0;
         self.sensor.begin_sample(k, &self.q);
         let sys = self.sys;
         let ctx = SenseContext {
@@ -520,7 +608,7 @@ impl<'s> Engine<'s> {
             }
             let a = &sys.agents[i];
             let u = &mut self.u[i * n..(i + 1) * n];
-            sys.law.control(
+            let terms = sys.law.control(
                 &a.gains,
                 &a.objective,
                 qi,
@@ -528,9 +616,11 @@ impl<'s> Engine<'s> {
                 self.zh[..m * n].chunks_exact(n),
                 u,
             );
+            objective_sum += terms.objective_value;
             let ratio = vecops::norm(u) / a.gains.mu;
             note_ratio(&mut self.agent_stats, &mut self.max_ratio, i, ratio, t);
         }
+        self.note_lyapunov(t, objective_sum);
     }
 
     #[inline]
@@ -636,13 +726,15 @@ impl<'s> Engine<'s> {
         let every = opts.record_every.max(1);
         let tick = (steps / 200).max(1);
         let tol = sys.tolerance;
-        let v_snap = 10.0 * tol;
+        let eta_max = sys.agents.iter().map(|a| a.eta).fold(1.0, f64::max);
+        let v_band = 1e-6 * eta_max;
         let mut dtab = vec![0.0; na * na * n];
         let mut y = vec![0.0; 2 * dim];
         y[..dim].copy_from_slice(&self.q);
         y[dim..].copy_from_slice(&self.qd);
         let mut rhs = ContinuousRhs {
             sys,
+            v_band,
             n,
             na,
             u: vec![0.0; dim],
@@ -728,7 +820,7 @@ impl<'s> Engine<'s> {
                         let v1 = &dp.y_new[dim + i * n..dim + (i + 1) * n];
                         let p0 = vecops::norm2(v0);
                         let p1 = vecops::dot(v0, v1);
-                        if p0.sqrt() > v_snap && p1 < 0.0 {
+                        if p0.sqrt() > v_band && p1 < 0.0 {
                             h_event = h_event.min(0.999 * hh * p0 / (p0 - p1));
                         }
                     }
@@ -754,7 +846,7 @@ impl<'s> Engine<'s> {
                     let sp = vecops::norm(v);
                     if rhs.friction[i] > 0.0
                         && sp > 0.0
-                        && sp <= v_snap
+                        && sp <= v_band
                         && rhs.force_norm[i] <= rhs.friction[i]
                     {
                         v.iter_mut().for_each(|x| *x = 0.0);
@@ -850,6 +942,8 @@ fn note_ratio(stats: &mut [AgentStats], max: &mut (f64, usize, f64), i: usize, r
 /// Right-hand side of the continuous closed loop with the Filippov treatment of theta.
 struct ContinuousRhs<'s> {
     sys: &'s System,
+    /// Below this speed the theta direction is the Filippov one (see the module docs).
+    v_band: f64,
     n: usize,
     na: usize,
     /// The input of the last evaluation.
@@ -901,7 +995,7 @@ impl ContinuousRhs<'_> {
             let qdi = &qd[i * n..(i + 1) * n];
             if f > 0.0 {
                 let v = vecops::norm(qdi);
-                if v > 0.0 {
+                if v > self.v_band {
                     vecops::axpy(-f / v, qdi, u);
                 } else if fnorm <= f {
                     u.iter_mut().for_each(|x| *x = 0.0);

@@ -34,13 +34,21 @@ fn hash_cell(c: &[i64]) -> u64 {
 
 impl Grid {
     pub fn new(n: usize, cell: f64) -> Self {
+        // Half shell: the offsets o != 0 whose first nonzero component is positive. Each pair
+        // of distinct adjacent cells is then visited once, from its lexicographically smaller end.
         let mut offsets = Vec::new();
         let count = 3usize.pow(n as u32);
         for m in 0..count {
             let mut r = m;
-            for _ in 0..n {
-                offsets.push((r % 3) as i64 - 1);
-                r /= 3;
+            let o: Vec<i64> = (0..n)
+                .map(|_| {
+                    let v = (r % 3) as i64 - 1;
+                    r /= 3;
+                    v
+                })
+                .collect();
+            if o.iter().find(|&&v| v != 0).is_some_and(|&v| v > 0) {
+                offsets.extend_from_slice(&o);
             }
         }
         Grid {
@@ -85,39 +93,55 @@ impl Grid {
         std::mem::swap(&mut fill, &mut self.bucket_of);
     }
 
-    /// Call `f(i, j)` for every candidate pair i < j whose cells are adjacent (including
-    /// the same cell). Each pair is produced exactly once; the caller filters by distance.
+    /// Call `f(i, j)` (i < j) for every pair of agents in the same or in adjacent cells.
+    /// Each pair is produced exactly once; the caller filters by distance. Agents are visited
+    /// bucket by bucket; the half-shell neighbour buckets are computed once per run of agents in
+    /// the same cell.
     pub fn for_each_candidate(&self, mut f: impl FnMut(usize, usize)) {
         let n = self.n;
-        let na = self.coords.len() / n.max(1);
         let mut cell = vec![0i64; n];
-        let mut seen_buckets: Vec<u32> = Vec::with_capacity(self.offsets.len() / n.max(1));
-        for i in 0..na {
+        let mut cached: Vec<i64> = vec![i64::MIN; n];
+        let mut buckets: Vec<(u32, usize)> = Vec::with_capacity(self.offsets.len() / n.max(1));
+        let pair = |f: &mut dyn FnMut(usize, usize), a: usize, b: usize| {
+            if a < b {
+                f(a, b)
+            } else {
+                f(b, a)
+            }
+        };
+        for (pos, &i) in self.order.iter().enumerate() {
+            let i = i as usize;
             let ci = &self.coords[i * n..(i + 1) * n];
-            seen_buckets.clear();
-            for off in self.offsets.chunks(n) {
-                for k in 0..n {
-                    cell[k] = ci[k] + off[k];
+            let same = |j: usize| self.coords[j * n..(j + 1) * n] == *ci;
+            // Same cell: the agents after i in i's bucket that share its cell.
+            let b_end = self.starts[self.bucket_of[i] as usize + 1] as usize;
+            for &j in &self.order[pos + 1..b_end] {
+                if same(j as usize) {
+                    pair(&mut f, i, j as usize);
                 }
-                let b = (hash_cell(&cell) & self.mask) as u32;
-                // Two neighbouring cells may hash to one bucket: visit each bucket once.
-                if seen_buckets.contains(&b) {
-                    continue;
+            }
+            if ci != &cached[..] {
+                cached.copy_from_slice(ci);
+                buckets.clear();
+                for (m, off) in self.offsets.chunks(n).enumerate() {
+                    for k in 0..n {
+                        cell[k] = ci[k] + off[k];
+                    }
+                    buckets.push(((hash_cell(&cell) & self.mask) as u32, m));
                 }
-                seen_buckets.push(b);
+            }
+            for &(b, m) in &buckets {
+                let off = &self.offsets[m * n..(m + 1) * n];
                 let (s, e) = (
                     self.starts[b as usize] as usize,
                     self.starts[b as usize + 1] as usize,
                 );
                 for &j in &self.order[s..e] {
                     let j = j as usize;
-                    if j <= i {
-                        continue;
-                    }
-                    // Only agents whose cell really is adjacent (buckets can collide).
+                    // Only agents in exactly that cell (buckets can collide).
                     let cj = &self.coords[j * n..(j + 1) * n];
-                    if ci.iter().zip(cj).all(|(a, b)| (a - b).abs() <= 1) {
-                        f(i, j);
+                    if (0..n).all(|k| cj[k] == ci[k] + off[k]) {
+                        pair(&mut f, i, j);
                     }
                 }
             }
