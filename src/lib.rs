@@ -1,3 +1,40 @@
+//! # cavoid — prove and break cooperative collision-avoidance controllers
+//!
+//! This crate implements the decentralized avoidance law of *Lyapunov-Based Cooperative
+//! Avoidance Control for Multiple Lagrangian Systems with Bounded Sensing Uncertainties* and a
+//! faithful simulator for it. Equation numbers in the docs are the paper's.
+//!
+//! The pieces, in the order the paper introduces them:
+//!
+//! * [`dynamics`]: the Lagrangian agent (1) with Properties 2.1/2.2; the point mass (16) and a
+//!   nonlinear model with configuration-dependent inertia.
+//! * [`regions`]: antitarget T, avoidance Omega, conflict W, detection D (Fig. 1).
+//! * [`controller`]: the control law (2)-(6) in one file: objective control (3), avoidance
+//!   control (4) with theta, the avoidance function (5) and its gradient (6).
+//! * [`objective`]: the objective function (17) and an f64 estimate of its gradient bound beta.
+//! * [`sensing`]: sensing-error models d_ij (uniform in the Delta-ball as in Section VI, bias,
+//!   delay, quantization, explicit sequences, closed-loop worst-case adversaries).
+//! * [`scenario`]: JSON scenarios, validated with errors that name the field.
+//! * [`sim`]: sampled-data and continuous-time closed loops, the Lyapunov function (14) along
+//!   the run, and a [`sim::Summary`] of what happened.
+//! * [`design`]: the conditions of Theorem 5.1 / Corollary 5.1 evaluated in f64 (numbers for a
+//!   quick look; certificates come from the `cavoid-proofs` crate).
+//!
+//! ## Example: build a scenario, run it, read its summary
+//!
+//! ```
+//! use cavoid::scenario::{Mode, Scenario};
+//!
+//! let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/paper_example_b.json"))?;
+//! let mut scenario = Scenario::from_json(&text)?;
+//! scenario.simulation.mode = Mode::Sampled;
+//! scenario.simulation.horizon = 10.0;
+//! let system = scenario.validate()?; // rejects bad input with the field named
+//! let summary = cavoid::sim::simulate(&system)?;
+//! assert!(summary.separation_holds);
+//! println!("closest approach {:?} m between agents {:?}", summary.min_distance, summary.min_distance_pair);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 #[cfg(feature = "cli")]
 pub mod cli;
 pub mod controller;

@@ -474,7 +474,7 @@ impl Scenario {
             ));
         }
         let tolerance = positive("simulation.tolerance", sim.tolerance)?;
-        if tolerance > 1e-2 || tolerance < 1e-14 {
+        if !(1e-14..=1e-2).contains(&tolerance) {
             return Err(ScenarioError::invalid(
                 "simulation.tolerance",
                 "in [1e-14, 1e-2]",

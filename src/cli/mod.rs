@@ -171,7 +171,7 @@ impl Tee<'_> {
 
 impl Recorder for Tee<'_> {
     fn frame(&mut self, f: &Frame<'_>) {
-        if self.count % self.every == 0 {
+        if self.count.is_multiple_of(self.every) {
             self.memory.frame(f);
             self.skipped.frames.clear();
         } else {

@@ -2,6 +2,7 @@
 //! for agents other than (16) and for the continuous-time closed loop. The caller owns the
 //! step-size loop so that it can add event logic (the theta discontinuity) between a trial
 //! step and its acceptance.
+#![allow(clippy::needless_range_loop)] // stage formulas read best indexed like the tableau
 
 const C2: f64 = 1.0 / 5.0;
 const A21: f64 = 1.0 / 5.0;

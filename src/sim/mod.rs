@@ -423,10 +423,8 @@ impl<'s> Engine<'s> {
                 ps.first_antitarget = Some(tm);
             }
         }
-        if self.dense || dm <= regions.big_r {
-            if self.global_min.is_none_or(|g| dm < g.0) {
-                self.global_min = Some((dm, i, j, tm));
-            }
+        if (self.dense || dm <= regions.big_r) && self.global_min.is_none_or(|g| dm < g.0) {
+            self.global_min = Some((dm, i, j, tm));
         }
         if dm <= regions.big_r {
             for (a, b) in [(i, j), (j, i)] {
