@@ -3,7 +3,7 @@
 //! * `example_a_sampled`: the paper's Example A in sampled mode (T_s = 0.01 s, 120 s, uniform
 //!   noise), throughput in agent-steps (noise generation included).
 //! * `crowd_2d/N`: N agents in 2-D with about 10 neighbours within R, uniform-grid neighbour
-//!   search, 20 sampled steps per iteration; throughput in steps (so "elem/s" = steps/s).
+//!   search, 100 sampled steps per iteration (setup included); throughput in steps (so "elem/s" = steps/s).
 //!
 //! Run: `cargo bench --bench simulate`; medians are in target/criterion/*/new/estimates.json.
 
@@ -33,7 +33,7 @@ fn crowd_scaling(c: &mut Criterion) {
     g.sample_size(10);
     for na in [100usize, 1_000, 10_000] {
         let mut s = crowd(na, 2, 10.0, 1);
-        s.simulation.horizon = 0.2;
+        s.simulation.horizon = 1.0;
         let sys = s.validate().unwrap();
         g.throughput(Throughput::Elements(sys.steps));
         g.bench_with_input(BenchmarkId::from_parameter(na), &sys, |b, sys| {

@@ -20,6 +20,10 @@ use serde::{Deserialize, Serialize};
 pub const MAX_DIMENSION: usize = 16;
 /// Largest N in continuous mode, where sensing errors are tabulated for all ordered pairs.
 pub const MAX_AGENTS_CONTINUOUS: usize = 512;
+/// Largest N at all.
+pub const MAX_AGENTS: usize = 1_000_000;
+/// Largest n for the uniform grid (it visits 3^n cells per agent).
+pub const MAX_GRID_DIMENSION: usize = 6;
 
 /// A scenario document. Field names follow the paper: R = `detection_radius`,
 /// Delta = `sensing_error_bound`, r* = `safe_distance`, r = `avoidance_radius`, h, epsilon.
@@ -179,7 +183,7 @@ pub enum Mode {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum NeighborSearch {
-    /// All pairs for N <= 64, uniform grid above.
+    /// All pairs for N <= 64 (or n > 6), uniform grid with Verlet lists above.
     #[default]
     Auto,
     AllPairs,

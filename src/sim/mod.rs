@@ -183,7 +183,7 @@ impl<'s> Engine<'s> {
         let all_pairs = match sys.neighbor_search {
             NeighborSearch::AllPairs => true,
             NeighborSearch::Grid => false,
-            NeighborSearch::Auto => na <= 64,
+            NeighborSearch::Auto => na <= 64 || n > crate::scenario::MAX_GRID_DIMENSION,
         };
         let dense = all_pairs;
         let mut pair_stats = Vec::new();
