@@ -7,7 +7,8 @@ use proptest::prelude::*;
 use serde_json::{json, Value};
 
 fn base() -> Value {
-    serde_json::from_str(&std::fs::read_to_string("scenarios/paper_example_a.json").unwrap()).unwrap()
+    serde_json::from_str(&std::fs::read_to_string("scenarios/paper_example_a.json").unwrap())
+        .unwrap()
 }
 
 fn extreme() -> impl Strategy<Value = Value> {

@@ -1,6 +1,25 @@
-//! `cavoid-proofs`: interval-arithmetic certificates of the paper's sufficient conditions.
+//! `cavoid-proofs`: interval-arithmetic certificates (inari, outward rounding) of the sufficient
+//! conditions of the paper for a concrete design.
 //!
-//! This crate is a placeholder for issue 3 (inari-based branch-and-bound proofs of Lemma 4.1,
-//! the h-bounds, Theorem 5.1 and Corollary 5.1). It deliberately contains no claims yet: nothing
-//! here certifies anything, and the core crate does not present any of its f64 design checks as
-//! certificates.
+//! * [`bnb`]: branch and bound over boxes (exact dyadic bisection; prove `sup f <= c` or refute it
+//!   with a witness; certified enclosures of a supremum).
+//! * [`objective`]: Properties 4.1 and 4.2 for the objective (17), beta over all of R^n.
+//! * [`avoidance`] and [`lemma41`]: Lemma 4.1, its intermediate claims, and the tight constant
+//!   L* = max(1/(r - Delta), 1/h, 1/(R_Delta - h)) with its radial reduction.
+//! * [`hbounds`]: condition (ii) as a certified union of intervals of admissible h.
+//! * [`theorem`]: Theorem 5.1 (i)-(iii), Corollary 5.1, the hypotheses and the input bound.
+//!
+//! Every verdict is three-valued ([`certificate::Verdict`]); nothing here is decided by an f64
+//! comparison of f64 results. This crate knows nothing of the simulator: the core crate converts
+//! a scenario into a [`theorem::Design`].
+
+pub mod avoidance;
+pub mod bnb;
+pub mod certificate;
+pub mod hbounds;
+pub mod lemma41;
+pub mod objective;
+pub mod theorem;
+
+pub use certificate::{Certificate, Verdict};
+pub use theorem::{AgentDesign, CertifyReport, Design, Variant};

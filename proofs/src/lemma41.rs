@@ -1,0 +1,374 @@
+//! Lemma 4.1: the Lipschitz constant of (6) in q_j on Y = {|q_i - q_j| >= r - Delta}.
+//!
+//! Certified claims (n = 2 and 3 by branch and bound over the full relative position z; any n by
+//! the radial reduction documented in [`crate::avoidance`]):
+//!
+//! * `lemma_4_1`: ||d^2 V^a / dq_i dq_j||_2 <= L = max(L1, min(L2a, L2b)) on Y (7)-(10);
+//!   piece by piece `lemma_4_1_y1` (<= L1 on Y1), `lemma_4_1_y2a` (<= L2a on Y2),
+//!   `lemma_4_1_y2b` (<= L2b on Y2); zero on Y3 by (6).
+//! * The proof's intermediate claims: the 1-norm bounds on Y1 and Y2
+//!   (`lemma_4_1_one_norm_*`), and the step "the numerator is maximized at |x_l - y_l| = rho/2"
+//!   (`lemma_4_1_step_maximizer`), which is false for n >= 3 (the maximizer is
+//!   sqrt(n-1) rho / 2 and the maximum (n+3)/4 rho^2 exceeds the printed (3+2sqrt(n-1))/4 rho^2 by
+//!   (sqrt(n-1)-1)^2/4 rho^2) even though the final bound L1 still holds.
+//! * `gradient_norm`: |dV^a/dq_i| <= 1 on R^n minus the origin.
+//! * The tight constant: a certified enclosure [lo, hi] of sup_Y ||.||_2 (lo from the printed
+//!   entry formulas at a witness point, hi from branch and bound of the radial form), its closed
+//!   form L* = max(1/(r - Delta), 1/h, 1/(R_Delta - h)), and a full-dimensional cross-check.
+//!
+//! Why a 2-norm bound is a Lipschitz bound here: the proof of Theorem 5.1 compares (6) at q_j and
+//! at q^_j = q_j + d_ij with |d_ij| <= Delta while |q_i - q_j| >= r, so the segment between the two
+//! relative positions stays in Y, where (6) is C^1 except on the null set {h, R_Delta}.
+
+use crate::avoidance::{two_norm_at_most, AvoidanceParams, Piece};
+use crate::bnb::{decide_with_seeds, enclose_sup, iv, prove_le, pt, Budget, IBox, Proof, Tri};
+use crate::certificate::{pair, Certificate, Verdict, Work};
+use inari::Interval;
+use serde::Serialize;
+
+/// Inputs of Lemma 4.1 (f64 values; enclosed as point intervals).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LemmaParams {
+    pub n: usize,
+    pub r: f64,
+    pub delta: f64,
+    pub h: f64,
+    /// R (R_Delta = R - Delta is computed in interval arithmetic).
+    pub big_r: f64,
+}
+
+/// The printed constants (7)-(10), as enclosures.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaperConstants {
+    pub l1: Interval,
+    pub l2a: Interval,
+    pub l2b: Interval,
+    pub l: Interval,
+}
+
+/// Lipschitz constants as JSON.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LipschitzReport {
+    pub paper: [f64; 2],
+    pub l1: [f64; 2],
+    pub l2a: [f64; 2],
+    pub l2b: [f64; 2],
+    /// Certified enclosure of the true supremum.
+    pub tight: [f64; 2],
+    pub tight_relative_width: f64,
+    /// max(1/(r - Delta), 1/h, 1/(R_Delta - h)).
+    pub tight_closed_form: [f64; 2],
+    pub tight_witness_z: Vec<f64>,
+    /// paper L / tight L.
+    pub ratio_paper_over_tight: [f64; 2],
+}
+
+/// c(n) = 3 + 2 sqrt(n - 1), the constant of (8) and (10).
+pub fn c_n(n: usize) -> Interval {
+    pt(3.0) + pt(2.0) * pt(n as f64 - 1.0).sqrt()
+}
+
+impl LemmaParams {
+    pub fn r_delta(&self) -> Interval {
+        pt(self.big_r) - pt(self.delta)
+    }
+    pub fn avoidance(&self) -> AvoidanceParams {
+        AvoidanceParams {
+            n: self.n,
+            rho_min: pt(self.r) - pt(self.delta),
+            h: pt(self.h),
+            r_delta: self.r_delta(),
+        }
+    }
+
+    /// (8)-(10) and (7).
+    pub fn paper_constants(&self) -> PaperConstants {
+        let (rd, h) = (self.r_delta(), pt(self.h));
+        let sn = pt(self.n as f64).sqrt();
+        let l1 = c_n(self.n) / (pt(4.0) * (pt(self.r) - pt(self.delta)));
+        let l2a = h.recip() + rd * sn / (h * (rd - h));
+        let l2b = (rd - h).recip() + c_n(self.n) * rd / (pt(4.0) * h * (rd - h));
+        PaperConstants {
+            l1,
+            l2a,
+            l2b,
+            l: l1.max(l2a.min(l2b)),
+        }
+    }
+
+    /// L* = max(1/(r - Delta), 1/h, 1/(R_Delta - h)) (n >= 2).
+    pub fn tight_closed_form(&self) -> Interval {
+        let rd = self.r_delta();
+        let a = (pt(self.r) - pt(self.delta)).recip();
+        let b = pt(self.h).recip();
+        let c = (rd - pt(self.h)).recip();
+        if self.n >= 2 {
+            a.max(b).max(c)
+        } else {
+            c
+        }
+    }
+
+    fn domain(&self) -> IBox {
+        let m = self.r_delta().sup();
+        vec![iv(-m, m); self.n]
+    }
+
+    /// ||A||_2 <= c on a piece, full-dimensional (n <= 3) or radial (any n).
+    pub fn two_norm_le(&self, p: Piece, c: Interval, budget: Budget) -> Proof {
+        let av = self.avoidance();
+        if self.n <= 3 {
+            let test = |b: &IBox| -> Option<Tri> {
+                av.jacobian(b, p).map(|a| two_norm_at_most(&a, self.n, c))
+            };
+            // Candidate maximizers: the ends of the piece's radius range along the first axis.
+            let range = av.range(p);
+            let seeds: Vec<Vec<f64>> = [range.inf(), range.sup(), av.rho_min.sup(), self.h]
+                .iter()
+                .map(|&r| {
+                    let mut z = vec![0.0; self.n];
+                    z[0] = r;
+                    z
+                })
+                .collect();
+            decide_with_seeds(self.domain(), &test, &seeds, budget)
+        } else {
+            let f = |b: &IBox| av.two_norm_radial(b[0], p);
+            prove_le(vec![av.range(p)], &f, c, budget)
+        }
+    }
+
+    fn cert(
+        &self,
+        id: &str,
+        claim: String,
+        proof: Proof,
+        domain: &str,
+        margin: Interval,
+    ) -> Certificate {
+        Certificate {
+            id: id.into(),
+            claim,
+            verdict: proof.verdict,
+            margin: pair(margin),
+            domain: domain.into(),
+            agent: None,
+            witness: proof.witness.map(|(w, _)| w),
+            work: proof.work,
+        }
+    }
+
+    fn describe(&self) -> String {
+        format!(
+            "n = {}, r = {}, Delta = {}, h = {}, R = {}",
+            self.n, self.r, self.delta, self.h, self.big_r
+        )
+    }
+
+    /// Everything Lemma 4.1 claims, plus the tight constant.
+    pub fn certify(&self, budget: Budget) -> (LipschitzReport, Vec<Certificate>) {
+        let k = self.paper_constants();
+        let tight = self.tight_enclosure(budget);
+        let t_iv = iv(tight.0.lo, tight.0.hi);
+        let mut certs = Vec::new();
+        let full = if self.n <= 3 {
+            "full-dimensional z"
+        } else {
+            "radial reduction"
+        };
+        let dom1 = format!("Y1: r - Delta <= |z| <= h, z in R^{} ({full})", self.n);
+        let dom2 = format!("Y2: h <= |z| <= R_Delta, z in R^{} ({full})", self.n);
+        let p = self.describe();
+
+        let y1 = self.two_norm_le(Piece::Y1, k.l, budget);
+        let y2 = self.two_norm_le(Piece::Y2, k.l, budget);
+        let v = y1.verdict.and(y2.verdict);
+        let work = y1.work.add(y2.work);
+        let witness = y1.witness.clone().or(y2.witness.clone()).map(|(w, _)| w);
+        certs.push(Certificate {
+            id: "lemma_4_1".into(),
+            claim: format!("||d^2 V^a/dq_i dq_j||_2 <= L = max(L1, min(L2a, L2b)) = {:.9} on Y ({p}); zero on Y3 by (6)", k.l.sup()),
+            verdict: v,
+            margin: pair(k.l - t_iv),
+            domain: format!("Y = Y1 u Y2 u Y3, |z| >= r - Delta ({full})"),
+            agent: None,
+            witness,
+            work,
+        });
+        for (id, piece, c, name, dom) in [
+            ("lemma_4_1_y1", Piece::Y1, k.l1, "L1 (8)", &dom1),
+            ("lemma_4_1_y2a", Piece::Y2, k.l2a, "L2a (9)", &dom2),
+            ("lemma_4_1_y2b", Piece::Y2, k.l2b, "L2b (10)", &dom2),
+        ] {
+            let pr = self.two_norm_le(piece, c, budget);
+            let sup_piece = self.tight_piece(piece);
+            certs.push(self.cert(
+                id,
+                format!("||d^2 V^a/dq_i dq_j||_2 <= {name} = {:.9} ({p})", c.sup()),
+                pr,
+                dom,
+                c - sup_piece,
+            ));
+        }
+        // The proof's route through the 1-norm (11)-(13).
+        if self.n <= 3 {
+            let av = self.avoidance();
+            for (id, piece, c, name, dom) in [
+                ("lemma_4_1_one_norm_y1", Piece::Y1, k.l1, "L1", &dom1),
+                (
+                    "lemma_4_1_one_norm_y2a",
+                    Piece::Y2,
+                    k.l2a,
+                    "L2a (12)",
+                    &dom2,
+                ),
+                (
+                    "lemma_4_1_one_norm_y2b",
+                    Piece::Y2,
+                    k.l2b,
+                    "L2b (13)",
+                    &dom2,
+                ),
+            ] {
+                let f = |b: &IBox| av.one_norm(b, piece);
+                let pr = prove_le(self.domain(), &f, c, budget);
+                let m = c - pt(pr.upper);
+                let margin = if pr.verdict == Verdict::Holds {
+                    iv(m.inf(), c.sup())
+                } else {
+                    Interval::ENTIRE
+                };
+                certs.push(self.cert(id, format!("||d^2 V^a/dq_i dq_j||_1 <= {name} = {:.9} (intermediate claim of the proof; {p})", c.sup()), pr, dom, margin));
+            }
+        }
+        // The step "numerator maximized at |x_l - y_l| = rho/2": true maximum (n+3)/4 rho^2 versus
+        // the printed (3 + 2 sqrt(n-1))/4 rho^2.
+        let printed = c_n(self.n) / pt(4.0);
+        let truth = (pt(self.n as f64) + pt(3.0)) / pt(4.0);
+        certs.push(Certificate::closed_form(
+            "lemma_4_1_step_maximizer",
+            format!(
+                "max_t (rho^2 - t^2 + sqrt(n-1) t rho) <= (3 + 2 sqrt(n-1)) rho^2 / 4, i.e. the printed maximizer t = rho/2 (n = {}); the true maximizer is t = sqrt(n-1) rho/2 with value (n+3)/4 rho^2",
+                self.n
+            ),
+            printed - truth,
+            false,
+        ));
+        // |dV^a/dq_i| <= 1 on R^n \ {0}: radial, |(6)| = |phi'(rho)|.
+        let av = self.avoidance();
+        let g = |b: &IBox| Some(av.gradient_norm_radial(b[0]));
+        let rmax = 2.0 * self.r_delta().sup() + 1.0;
+        let gp = prove_le(vec![iv(f64::MIN_POSITIVE, rmax)], &g, pt(1.0), budget);
+        certs.push(self.cert(
+            "gradient_norm",
+            format!("|dV^a_ij/dq_i| <= 1 for all q_i != q_j ({p}); |(6)| = |phi'(|z|)| is radial, 0 beyond R_Delta"),
+            gp,
+            &format!("|z| in (0, {rmax}] by branch and bound; 0 beyond R_Delta by (6)"),
+            iv(0.0, 1.0),
+        ));
+        // Full-dimensional cross-check of the tight constant (slack 1e-3 for n = 2, 0.3 for n = 3:
+        // the supremum is attained on a whole sphere, which boxes must cover at the slack's scale).
+        if self.n == 2 || self.n == 3 {
+            let slack = if self.n == 2 { 1e-3 } else { 0.3 };
+            let c = pt(tight.0.hi) * pt(1.0 + slack);
+            let a = self.two_norm_le(Piece::Y1, c, budget);
+            let b = self.two_norm_le(Piece::Y2, c, budget);
+            certs.push(Certificate {
+                id: "lemma_4_1_tight_full_dimensional".into(),
+                claim: format!(
+                    "||d^2 V^a/dq_i dq_j||_2 <= (1 + {slack}) tight_hi = {:.9} on Y, by full-dimensional branch and bound (independent of the radial reduction; {p})",
+                    c.sup()
+                ),
+                verdict: a.verdict.and(b.verdict),
+                margin: pair(c - t_iv),
+                domain: format!("Y1 and Y2, z in R^{}", self.n),
+                agent: None,
+                witness: a.witness.or(b.witness).map(|(w, _)| w),
+                work: a.work.add(b.work),
+            });
+        }
+        let closed = self.tight_closed_form();
+        let ratio = k.l / t_iv;
+        let report = LipschitzReport {
+            paper: pair(k.l),
+            l1: pair(k.l1),
+            l2a: pair(k.l2a),
+            l2b: pair(k.l2b),
+            tight: [tight.0.lo, tight.0.hi],
+            tight_relative_width: (tight.0.hi - tight.0.lo) / tight.0.hi,
+            tight_closed_form: pair(closed),
+            tight_witness_z: tight.1,
+            ratio_paper_over_tight: pair(ratio),
+        };
+        (report, certs)
+    }
+
+    /// sup of the radial form on one piece (closed form, used for margins).
+    fn tight_piece(&self, p: Piece) -> Interval {
+        let av = self.avoidance();
+        match p {
+            Piece::Y1 => av
+                .two_norm_radial(iv(av.rho_min.inf(), av.rho_min.sup()), p)
+                .unwrap_or(Interval::EMPTY),
+            Piece::Y2 => {
+                let rd = self.r_delta();
+                let h = pt(self.h);
+                if self.n >= 2 {
+                    (rd - h).recip().max(h.recip())
+                } else {
+                    (rd - h).recip()
+                }
+            }
+        }
+    }
+
+    /// Certified [lo, hi] of sup_Y ||A||_2: hi by best-first branch and bound on the radial
+    /// form over both pieces; lo from the printed entry formulas at the witness z = (rho*, 0, ...)
+    /// (a diagonal matrix there, so its 2-norm is the largest |a_kk|).
+    pub fn tight_enclosure(&self, budget: Budget) -> (crate::bnb::SupEnclosure, Vec<f64>) {
+        let av = self.avoidance();
+        let f = |b: &IBox| {
+            let a = av.two_norm_radial(b[0], Piece::Y1);
+            let c = av.two_norm_radial(b[0], Piece::Y2);
+            match (a, c) {
+                (Some(a), Some(c)) => Some(a.convex_hull(c)),
+                (a, c) => a.or(c),
+            }
+        };
+        let seeds = vec![
+            vec![av.rho_min.sup()],
+            vec![self.h],
+            vec![self.r_delta().inf()],
+        ];
+        let mut e = enclose_sup(
+            vec![iv(av.rho_min.inf(), self.r_delta().sup())],
+            &f,
+            &seeds,
+            1e-12,
+            budget,
+        );
+        // Lower bound from the paper's entries at z* on the first axis.
+        let rho_star = e.witness.first().copied().unwrap_or(av.rho_min.sup());
+        let mut z = vec![pt(0.0); self.n];
+        z[0] = pt(rho_star);
+        let mut lo_full = f64::NEG_INFINITY;
+        for p in [Piece::Y1, Piece::Y2] {
+            if let Some(a) = av.jacobian(&z, p) {
+                for k in 0..self.n {
+                    lo_full = lo_full.max(a[k * self.n + k].abs().inf());
+                }
+            }
+        }
+        if lo_full.is_finite() && lo_full <= e.hi {
+            e.lo = lo_full;
+        }
+        let mut zw = vec![0.0; self.n];
+        zw[0] = rho_star;
+        (e, zw)
+    }
+}
+
+/// Work of several certificates.
+pub fn total_work(c: &[Certificate]) -> Work {
+    c.iter().fold(Work::default(), |a, c| a.add(c.work))
+}
