@@ -86,6 +86,7 @@ pub fn crowd(n_agents: usize, dimension: usize, neighbours: f64, seed: u64) -> S
         avoidance_radius: 3.67,
         h: 10.19,
         epsilon: 0.16,
+        l_bar: None,
         agents,
         sensing: SensingSpec::UniformBall {
             radius: None,

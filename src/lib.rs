@@ -36,6 +36,8 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 #[cfg(feature = "cli")]
+pub mod certify;
+#[cfg(feature = "cli")]
 pub mod cli;
 pub mod controller;
 pub mod design;

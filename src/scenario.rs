@@ -50,6 +50,10 @@ pub struct Scenario {
     pub h: f64,
     /// epsilon in [0, 1).
     pub epsilon: f64,
+    /// L_bar of Theorem 5.1 as chosen by the design (the certificate then checks
+    /// 0 < L_bar <= eps/((N-1) Delta)); absent: the largest allowed value.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub l_bar: Option<f64>,
     pub agents: Vec<AgentSpec>,
     #[serde(default)]
     pub sensing: SensingSpec,
@@ -244,6 +248,7 @@ pub struct System {
     pub delta: f64,
     pub r_delta: f64,
     pub h: f64,
+    pub l_bar: Option<f64>,
     pub agents: Vec<Agent>,
     pub sensing: SensingModel,
     pub mode: Mode,
@@ -514,6 +519,10 @@ impl Scenario {
             delta,
             r_delta,
             h,
+            l_bar: match self.l_bar {
+                Some(l) => Some(positive("l_bar", l)?),
+                None => None,
+            },
             agents,
             sensing,
             mode: sim.mode,

@@ -61,6 +61,10 @@ pub struct LipschitzReport {
     pub tight_witness_z: Vec<f64>,
     /// paper L / tight L.
     pub ratio_paper_over_tight: [f64; 2],
+    /// Corroboration of the radial reduction by full-dimensional branch and bound at a slack
+    /// (n = 2, 3). Not one of the conditions: where the supremum is attained on a whole annulus
+    /// the boxes needed grow like slack^-n and the check may end undecided.
+    pub tight_full_dimensional_check: Option<Certificate>,
 }
 
 /// c(n) = 3 + 2 sqrt(n - 1), the constant of (8) and (10).
@@ -266,6 +270,7 @@ impl LemmaParams {
             &format!("|z| in (0, {rmax}] by branch and bound; 0 beyond R_Delta by (6)"),
             iv(0.0, 1.0),
         ));
+        let mut full_check = None;
         // Full-dimensional cross-check of the tight constant (slack 1e-3 for n = 2, 0.3 for n = 3:
         // the supremum is attained on a whole sphere, which boxes must cover at the slack's scale).
         if self.n == 2 || self.n == 3 {
@@ -273,7 +278,7 @@ impl LemmaParams {
             let c = pt(tight.0.hi) * pt(1.0 + slack);
             let a = self.two_norm_le(Piece::Y1, c, budget);
             let b = self.two_norm_le(Piece::Y2, c, budget);
-            certs.push(Certificate {
+            full_check = Some(Certificate {
                 id: "lemma_4_1_tight_full_dimensional".into(),
                 claim: format!(
                     "||d^2 V^a/dq_i dq_j||_2 <= (1 + {slack}) tight_hi = {:.9} on Y, by full-dimensional branch and bound (independent of the radial reduction; {p})",
@@ -299,6 +304,7 @@ impl LemmaParams {
             tight_closed_form: pair(closed),
             tight_witness_z: tight.1,
             ratio_paper_over_tight: pair(ratio),
+            tight_full_dimensional_check: full_check,
         };
         (report, certs)
     }

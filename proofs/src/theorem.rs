@@ -40,6 +40,8 @@ pub struct Design {
     pub r: f64,
     pub h: f64,
     pub epsilon: f64,
+    /// L_bar as chosen by the design; None: the largest allowed, eps / ((N - 1) Delta).
+    pub l_bar: Option<f64>,
     pub agents: Vec<AgentDesign>,
 }
 
@@ -112,8 +114,15 @@ impl Design {
         pt(self.big_r) - pt(self.delta)
     }
     /// The largest L_bar Theorem 5.1 allows: eps / ((N - 1) Delta).
-    pub fn l_bar(&self) -> Interval {
+    pub fn l_bar_max(&self) -> Interval {
         pt(self.epsilon) / (pt(self.n_agents() as f64 - 1.0) * pt(self.delta))
+    }
+    /// The L_bar the conditions are checked with.
+    pub fn l_bar(&self) -> Interval {
+        match self.l_bar {
+            Some(l) => pt(l),
+            None => self.l_bar_max(),
+        }
     }
     fn kinetic(&self) -> Interval {
         sum(self
@@ -219,6 +228,20 @@ impl Design {
         let mut admissible = vec![];
         if self.delta > 0.0 {
             let lb = self.l_bar();
+            if let Some(l) = self.l_bar {
+                let m = self.l_bar_max() - pt(l);
+                let v = Verdict::of_margin(m, false).and(if l > 0.0 {
+                    Verdict::Holds
+                } else {
+                    Verdict::Fails
+                });
+                conditions.push(cert(
+                    "l_bar_range",
+                    format!("0 < L_bar = {l} <= eps/((N-1) Delta)"),
+                    m,
+                    v,
+                ));
+            }
             let k = lp.paper_constants();
             let cn = c_n(self.n);
             let r_paper = cn / (pt(4.0) * lb) + pt(self.delta);
@@ -239,7 +262,14 @@ impl Design {
                 ]);
                 conditions.push(cert(
                     "theorem_5_1_i",
-                    format!("r* <= (3+2sqrt(n-1))/(4 L_bar) + Delta <= r < R_Delta with L_bar = eps/((N-1) Delta) in [{:.9}, {:.9}]; smallest r = [{:.9}, {:.9}]", lb.inf(), lb.sup(), r_paper.inf(), r_paper.sup()),
+                    format!(
+                        "r* <= (3+2sqrt(n-1))/(4 L_bar) + Delta <= r < R_Delta with L_bar = {} in [{:.9}, {:.9}]; smallest r = [{:.9}, {:.9}]",
+                        if self.l_bar.is_some() { "the stated value" } else { "eps/((N-1) Delta)" },
+                        lb.inf(),
+                        lb.sup(),
+                        r_paper.inf(),
+                        r_paper.sup()
+                    ),
                     min_iv(&parts),
                     v,
                 ));

@@ -66,8 +66,49 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Certify the design conditions with interval arithmetic (Lemma 4.1, Theorem 5.1 /
+    /// Corollary 5.1, beta, the input bound, the initial state). Exit 0 if every condition holds,
+    /// 1 if any fails or is undecided.
+    Certify {
+        scenario: String,
+        /// One JSON object with a `conditions` array instead of the table.
+        #[arg(long)]
+        json: bool,
+        /// Lipschitz constant for Theorem 5.1: the paper's (7), the certified tight one, or both.
+        #[arg(long, value_enum, default_value = "paper")]
+        variant: VariantArg,
+    },
+    /// Choose epsilon, r, h and the largest alpha budget satisfying Theorem 5.1 (Corollary 5.1
+    /// when Delta = 0) for physical specifications, and write a scenario that `certify` accepts.
+    Design {
+        /// Specification file (JSON): a scenario without avoidance_radius, h, epsilon, alpha,
+        /// beta, mu_bar, gamma; per agent sigma, delta and target of (17) directly.
+        spec: PathBuf,
+        #[arg(long, value_enum, default_value = "paper")]
+        variant: VariantArg,
+        /// Write the scenario here (default: stdout).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Print an embedded scenario (a starting point for your own).
     Scenario { which: Embedded },
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum VariantArg {
+    Paper,
+    Tight,
+    Both,
+}
+
+impl VariantArg {
+    fn variant(self) -> cavoid_proofs::Variant {
+        match self {
+            VariantArg::Paper => cavoid_proofs::Variant::Paper,
+            VariantArg::Tight => cavoid_proofs::Variant::Tight,
+            VariantArg::Both => cavoid_proofs::Variant::Both,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -422,6 +463,72 @@ fn print_checks(checks: &[design::Check]) {
     }
 }
 
+fn fmt_iv(m: [f64; 2]) -> String {
+    format!("[{:.6e}, {:.6e}]", m[0], m[1])
+}
+
+fn print_certificate(rep: &cavoid_proofs::CertifyReport) {
+    use cavoid_proofs::Verdict;
+    println!(
+        "certified conditions ({:?} variant; interval arithmetic, outward rounding)",
+        rep.variant
+    );
+    println!(
+        "  {:<34} {:>5} {:<9} {:<32} claim",
+        "condition", "agent", "verdict", "certified margin"
+    );
+    for c in &rep.conditions {
+        let v = match c.verdict {
+            Verdict::Holds => "holds",
+            Verdict::Fails => "FAILS",
+            Verdict::Undecided => "UNDECIDED",
+        };
+        let agent = c
+            .agent
+            .map(|a| (a + 1).to_string())
+            .unwrap_or_else(|| "-".into());
+        println!(
+            "  {:<34} {:>5} {:<9} {:<32} {}",
+            c.id,
+            agent,
+            v,
+            fmt_iv(c.margin),
+            c.claim
+        );
+    }
+    let l = &rep.lipschitz;
+    println!(
+        "Lipschitz constant: paper (7) {}, tight {} (closed form max(1/(r-Delta), 1/h, 1/(R_Delta-h)) = {}), paper/tight = {}",
+        fmt_iv(l.paper),
+        fmt_iv(l.tight),
+        fmt_iv(l.tight_closed_form),
+        fmt_iv(l.ratio_paper_over_tight)
+    );
+    for b in &rep.beta {
+        println!(
+            "beta agent {}: certified sup |grad V^o| in {}, stated {}",
+            b.agent + 1,
+            fmt_iv(b.certified),
+            b.stated
+        );
+    }
+    if let Some(hb) = &rep.h_bounds {
+        println!("admissible h (min(L2a, L2b) <= L_bar, r < h < R_Delta): {:?}; printed [h_lower, h_upper]: {:?}", hb.admissible, hb.printed);
+        println!("admissible h, tight constant: {:?}", hb.admissible_tight);
+    }
+    if let Some(sr) = &rep.smallest_r {
+        println!(
+            "smallest certified r: paper {}, tight {}",
+            fmt_iv(sr.paper),
+            fmt_iv(sr.tight)
+        );
+    }
+    println!(
+        "work: {} boxes in {:.3} s ({:.0} boxes/s); all conditions hold: {}",
+        rep.work.boxes, rep.work.seconds, rep.work.boxes_per_second, rep.all_hold
+    );
+}
+
 fn verdict(s: &Summary) -> i32 {
     if s.separation_holds && s.input_bound_holds {
         0
@@ -466,8 +573,19 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
             let checks = design::numeric_checks(&sys);
             println!("cavoid audit: {source}\n");
             print_summary(&r.summary);
-            print_checks(&checks);
-            let files = write_outputs(&out, &sys, &r, &checks, &source)?;
+            println!();
+            let cert = crate::certify::certify(&sys, cavoid_proofs::Variant::Both);
+            print_certificate(&cert);
+            let mut files = write_outputs(&out, &sys, &r, &checks, &source)?;
+            let p = out.join("certificate.json");
+            output::write_atomic(
+                &p,
+                serde_json::to_string_pretty(&cert)
+                    .expect("serializable")
+                    .as_bytes(),
+            )
+            .map_err(|e| bad_input(format!("cannot write {}: {e}", p.display())))?;
+            files.push(p);
             println!("\nwrote:");
             for f in files {
                 println!("  {}", f.display());
@@ -529,6 +647,49 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
                 print_checks(&checks);
             }
             Ok(0)
+        }
+        Command::Certify {
+            scenario,
+            json,
+            variant,
+        } => {
+            let (s, _) = read_scenario(&scenario)?;
+            let sys = s.validate().map_err(bad_input)?;
+            let rep = crate::certify::certify(&sys, variant.variant());
+            if json {
+                println!("{}", serde_json::to_string(&rep).expect("serializable"));
+            } else {
+                print_certificate(&rep);
+            }
+            Ok(if rep.all_hold { 0 } else { 1 })
+        }
+        Command::Design { spec, variant, out } => {
+            let text = std::fs::read_to_string(&spec)
+                .map_err(|e| bad_input(format!("cannot read {}: {e}", spec.display())))?;
+            let spec: crate::certify::DesignSpec = serde_json::from_str(&text)
+                .map_err(|e| bad_input(format!("{}: design spec JSON: {e}", spec.display())))?;
+            let syn = match crate::certify::synthesize(&spec, variant.variant()) {
+                Ok(s) => s,
+                Err(crate::certify::DesignError::Input(e)) => return Err(bad_input(e)),
+                Err(e) => {
+                    return Err(Failure {
+                        code: 1,
+                        message: e.to_string(),
+                    })
+                }
+            };
+            let json = syn.scenario.to_json_pretty() + "\n";
+            eprintln!(
+                "design ({:?}): epsilon = {}, r = {}, h = {}, alpha_i = {} (sum {:.6} of budget {:.6}); certify: {}",
+                syn.variant, syn.epsilon, syn.r, syn.h, syn.alpha, syn.alpha_sum, syn.alpha_budget,
+                if syn.all_hold { "all conditions hold" } else { "NOT all conditions hold" }
+            );
+            match out {
+                Some(p) => output::write_atomic(&p, json.as_bytes())
+                    .map_err(|e| bad_input(format!("cannot write {}: {e}", p.display())))?,
+                None => print!("{json}"),
+            }
+            Ok(if syn.all_hold { 0 } else { 1 })
         }
         Command::Scenario { which } => {
             print!(
