@@ -26,11 +26,15 @@ pub struct Objective {
 /// `(1 - sech x, sech x, tanh x)` for x >= 0, accurate for small x.
 #[inline]
 fn sech_terms(x: f64) -> (f64, f64, f64) {
-    // One transcendental call: e^{-x} = 1 + expm1(-x) (absolute error <= 1 ulp of 1, which
-    // leaves sech and tanh accurate to ~1e-16 absolute where they matter).
-    let em1 = (-x).exp_m1();
-    let one_minus_e = -em1;
-    let e = 1.0 + em1;
+    // One transcendental call. For small x, expm1 gives 1 - e^{-x} without cancellation; for
+    // larger x, exp gives e^{-x} to full relative accuracy (1 + expm1 would lose it as e -> 0).
+    let (e, one_minus_e) = if x < 0.5 {
+        let em1 = (-x).exp_m1();
+        (1.0 + em1, -em1)
+    } else {
+        let e = (-x).exp();
+        (e, 1.0 - e)
+    };
     let e2 = e * e;
     let den = 1.0 + e2;
     let one_minus_sech = one_minus_e * one_minus_e / den;

@@ -263,3 +263,126 @@ fn embedded_scenarios_round_trip_through_the_cli() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["valid"], true);
 }
+
+#[test]
+fn certify_json_reports_every_condition_and_fails_on_the_printed_example_a() {
+    let out = cavoid()
+        .args(["certify", "example-a", "--json", "--variant", "both"])
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "the printed design misses beta, (ii) and (iii)"
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let conds = v["conditions"].as_array().unwrap();
+    let ids: Vec<&str> = conds.iter().map(|c| c["id"].as_str().unwrap()).collect();
+    for id in [
+        "objective_gradient_bound",
+        "lemma_4_1",
+        "theorem_5_1_i",
+        "theorem_5_1_ii",
+        "theorem_5_1_iii",
+        "input_bound",
+        "initial_separation",
+        "initial_speed",
+        "theorem_5_1_i_tight",
+    ] {
+        assert!(ids.contains(&id), "missing {id}");
+    }
+    for c in conds {
+        assert!(["holds", "fails", "undecided"].contains(&c["verdict"].as_str().unwrap()));
+        assert_eq!(c["margin"].as_array().unwrap().len(), 2);
+        assert!(!c["claim"].as_str().unwrap().is_empty());
+    }
+    let beta_certs: Vec<_> = conds
+        .iter()
+        .filter(|c| c["id"] == "objective_gradient_bound")
+        .collect();
+    assert_eq!(beta_certs.len(), 4);
+    assert!(beta_certs
+        .iter()
+        .all(|c| c["agent"].is_u64() && c["verdict"] == "fails"));
+    let verdict = |id: &str| {
+        conds.iter().find(|c| c["id"] == id).unwrap()["verdict"]
+            .as_str()
+            .unwrap()
+            .to_string()
+    };
+    assert_eq!(verdict("lemma_4_1"), "holds");
+    assert_eq!(verdict("theorem_5_1_i"), "holds");
+    assert_eq!(verdict("theorem_5_1_ii"), "fails");
+    assert_eq!(verdict("theorem_5_1_iii"), "fails");
+    assert_eq!(verdict("theorem_5_1_ii_tight"), "holds");
+    let l = &v["lipschitz"];
+    assert!(l["paper"][0].as_f64().unwrap() > l["tight"][1].as_f64().unwrap());
+    assert_eq!(v["beta"].as_array().unwrap().len(), 4);
+    assert!(
+        v["beta"][0]["certified"][0].as_f64().unwrap() > v["beta"][0]["stated"].as_f64().unwrap()
+    );
+    assert!(!v["admissible_h"].as_array().unwrap().is_empty());
+}
+
+#[test]
+fn design_writes_a_scenario_that_certify_accepts_and_that_keeps_separation() {
+    let dir = tempfile::tempdir().unwrap();
+    for variant in ["paper", "tight"] {
+        let out_path = dir.path().join(format!("designed_{variant}.json"));
+        let out = cavoid()
+            .args([
+                "design",
+                "scenarios/design_spec_example_a.json",
+                "--variant",
+                variant,
+                "--out",
+            ])
+            .arg(&out_path)
+            .output()
+            .unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let cert = cavoid()
+            .args(["certify", "--variant", variant])
+            .arg(&out_path)
+            .output()
+            .unwrap();
+        assert_eq!(
+            cert.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&cert.stdout)
+        );
+        let sim = cavoid()
+            .args(["simulate", "--json", "--mode", "continuous"])
+            .arg(&out_path)
+            .output()
+            .unwrap();
+        assert_eq!(sim.status.code(), Some(0));
+    }
+}
+
+#[test]
+fn design_reports_infeasible_specifications_with_exit_1() {
+    let mut v: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string("scenarios/design_spec_example_a.json").unwrap(),
+    )
+    .unwrap();
+    // Delta almost as large as R leaves no room for r < h < R - Delta.
+    v["sensing_error_bound"] = serde_json::json!(17.5);
+    v["sensing"] = serde_json::json!({"model": "none"});
+    let dir = tempfile::tempdir().unwrap();
+    let p = write(dir.path(), "spec.json", &v);
+    let out = cavoid().args(["design", &p]).output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no design satisfies"));
+}

@@ -220,3 +220,45 @@ pub fn two_norm_at_most(a: &[Interval], n: usize, c: Interval) -> Tri {
         Tri::Unknown
     }
 }
+
+impl AvoidanceParams {
+    /// V^a (5) over a radius interval (all of [0, inf)).
+    pub fn value_radial(&self, rho: Interval) -> Interval {
+        let (h, rd) = (self.h, self.r_delta);
+        let mut out = Interval::EMPTY;
+        let y1 = rho.intersection(iv(0.0, h.sup()));
+        if !y1.is_empty() {
+            out = out.convex_hull((rd + h) / iv(2.0, 2.0) - y1);
+        }
+        let y2 = rho.intersection(iv(h.inf(), rd.sup()));
+        if !y2.is_empty() {
+            out = out.convex_hull((y2 - rd).sqr() / (iv(2.0, 2.0) * (rd - h)));
+        }
+        if !rho.intersection(iv(rd.inf(), f64::INFINITY)).is_empty() {
+            out = out.convex_hull(iv(0.0, 0.0));
+        }
+        out
+    }
+
+    /// The gradient (6) at a point box z (z != 0), componentwise enclosures.
+    pub fn gradient(&self, z: &IBox) -> Vec<Interval> {
+        let mut s2 = iv(0.0, 0.0);
+        for x in z {
+            s2 = s2 + x.sqr();
+        }
+        let rho = s2.sqrt();
+        let (h, rd) = (self.h, self.r_delta);
+        let mut s = Interval::EMPTY;
+        if !rho.intersection(iv(0.0, h.sup())).is_empty() {
+            s = s.convex_hull(-rho.recip());
+        }
+        let y2 = rho.intersection(iv(h.inf(), rd.sup()));
+        if !y2.is_empty() {
+            s = s.convex_hull((iv(1.0, 1.0) - rd / y2) / (rd - h));
+        }
+        if !rho.intersection(iv(rd.inf(), f64::INFINITY)).is_empty() {
+            s = s.convex_hull(iv(0.0, 0.0));
+        }
+        z.iter().map(|x| s * *x).collect()
+    }
+}

@@ -1,0 +1,88 @@
+//! The two formula sets stay honest: at random points, the interval enclosures of the proofs
+//! crate (V^a (5), its gradient (6), the objective (17) and its gradient norm) contain the core
+//! crate's f64 values. The f64 values carry rounding error, so each enclosure is widened by a
+//! stated bound on it (64 ulps relative plus 1e-300 absolute) before the containment check.
+
+use cavoid::controller::AvoidanceFunction;
+use cavoid::objective::Objective;
+use cavoid::sensing::{uniform_in_ball, PairRng};
+use cavoid_proofs::avoidance::AvoidanceParams;
+use cavoid_proofs::bnb::pt;
+use cavoid_proofs::objective::ObjectiveParams;
+use inari::Interval;
+
+fn contains_f64(e: Interval, x: f64) -> bool {
+    let slack = 64.0 * f64::EPSILON * x.abs().max(e.mag()) + 1e-300;
+    e.inf() - slack <= x && x <= e.sup() + slack
+}
+
+#[test]
+fn interval_enclosures_contain_the_core_f64_values() {
+    let mut checked = 0;
+    for k in 0..4000u64 {
+        let mut rng = PairRng::new(42, k, 0, 1);
+        let n = 2 + (k % 2) as usize;
+        let mut p = [0.0; 4];
+        uniform_in_ball(&mut rng, 1.0, &mut p);
+        let big_r = 5.0 + 30.0 * p[0].abs();
+        let delta = 0.3 * p[1].abs();
+        let rd = big_r - delta;
+        let h = rd * (0.1 + 0.8 * p[2].abs());
+        let mut z = vec![0.0; n];
+        uniform_in_ball(&mut rng, 1.2 * rd, &mut z);
+        let core = AvoidanceFunction::new(h, rd);
+        let av = AvoidanceParams {
+            n,
+            rho_min: pt(0.0),
+            h: pt(h),
+            r_delta: pt(big_r) - pt(delta),
+        };
+        let d = cavoid::vecops::norm(&z);
+        if d == 0.0 {
+            continue;
+        }
+        let zb: Vec<Interval> = z.iter().map(|&x| pt(x)).collect();
+        let mut s2 = pt(0.0);
+        for x in &zb {
+            s2 = s2 + x.sqr();
+        }
+        let v = av.value_radial(s2.sqrt());
+        assert!(
+            contains_f64(v, core.value(d)),
+            "V^a: {} not in {v:?} (z = {z:?}, h = {h}, R_D = {rd})",
+            core.value(d)
+        );
+        let mut g = vec![0.0; n];
+        core.gradient(&z, &mut g);
+        for (gi, e) in g.iter().zip(av.gradient(&zb)) {
+            assert!(contains_f64(e, *gi), "(6): {gi} not in {e:?}");
+        }
+        // (17)
+        let (alpha, sigma, dl) = (
+            0.1 + 5.0 * p[3].abs(),
+            0.5 + 10.0 * p[0].abs(),
+            [2.0, 7.0, 1.5][(k % 3) as usize],
+        );
+        let obj = Objective::new(alpha, sigma, dl, vec![0.0; n]);
+        let op = ObjectiveParams {
+            alpha,
+            sigma,
+            delta: dl,
+        };
+        let x = d / sigma;
+        let e = op.gradient_norm(pt(x));
+        assert!(
+            contains_f64(e, obj.gradient_norm_at(x)),
+            "|grad (17)|: {} not in {e:?} (x = {x})",
+            obj.gradient_norm_at(x)
+        );
+        let val = pt(alpha) * op.value_over_alpha(pt(x));
+        assert!(
+            contains_f64(val, obj.value(&z)),
+            "(17): {} not in {val:?}",
+            obj.value(&z)
+        );
+        checked += 1;
+    }
+    assert!(checked > 3900);
+}
