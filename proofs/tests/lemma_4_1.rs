@@ -48,7 +48,7 @@ fn lemma_4_1_holds_piece_by_piece_for_n_2_and_3() {
             assert_eq!(verdict(&certs, id), Verdict::Holds, "n = {n}: {id}");
         }
         assert_eq!(
-            verdict(&certs, "lemma_4_1_tight_full_dimensional"),
+            rep.tight_full_dimensional_check.as_ref().unwrap().verdict,
             Verdict::Holds,
             "n = {n}"
         );
