@@ -105,6 +105,9 @@ pub struct ControlLaw {
     pub big_r: f64,
     pub epsilon: f64,
     pub avoidance: AvoidanceFunction,
+    /// +1 as in (4). -1 is a deliberately wrong controller (theta pushing along the velocity),
+    /// a planted defect for the fuzz suite; scenario files cannot select it.
+    pub theta_sign: f64,
 }
 
 /// What [`ControlLaw::smooth_part`] reports besides the input: the number of neighbours for
@@ -122,7 +125,7 @@ impl ControlLaw {
     /// ||sum_j gamma theta_ij|| = gamma * count / (N - 1) when ||q_dot|| > 0.
     #[inline]
     pub fn theta_magnitude(&self, gains: &Gains, theta_count: usize) -> f64 {
-        gains.gamma * theta_count as f64 / (self.n_agents as f64 - 1.0)
+        self.theta_sign * gains.gamma * theta_count as f64 / (self.n_agents as f64 - 1.0)
     }
 
     /// Objective control (3) plus the gradient part of the avoidance control (4), written to
@@ -165,7 +168,7 @@ impl ControlLaw {
     #[inline]
     pub fn add_theta(&self, gains: &Gains, terms: ControlTerms, qd_i: &[f64], u: &mut [f64]) {
         let v = vecops::norm(qd_i);
-        if v > 0.0 && terms.theta_count > 0 {
+        if v > 0.0 && terms.theta_count > 0 && gains.gamma != 0.0 {
             let c = self.theta_magnitude(gains, terms.theta_count) / v;
             vecops::axpy(-c, qd_i, u);
         }

@@ -43,7 +43,10 @@ pub mod controller;
 pub mod design;
 pub mod dynamics;
 pub mod error;
+#[cfg(feature = "fuzzing")]
+pub mod fuzzing;
 pub mod generators;
+pub mod lyapunov;
 pub mod objective;
 pub mod regions;
 pub mod scenario;

@@ -119,7 +119,7 @@ impl Objective {
     /// tail bound 2 alpha delta e^{-x} / sigma is below 1e-18 of the grid maximum) locates the
     /// peak, then golden-section search refines it.
     pub fn beta_estimate(&self) -> BetaEstimate {
-        let grid = 20_000usize;
+        let grid = 2_000usize;
         // Tail: |grad| <= (alpha delta / sigma) * sech x <= 2 (alpha delta / sigma) e^{-x}.
         let mut x_max = 50.0f64.max(4.0 * self.delta);
         let scale = self.alpha * self.delta / self.sigma;

@@ -509,6 +509,7 @@ impl Scenario {
                 big_r,
                 epsilon: eps,
                 avoidance,
+                theta_sign: 1.0,
             },
             regions: Regions {
                 r_star,

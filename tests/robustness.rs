@@ -95,3 +95,18 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    /// Scenario files round-trip every f64 exactly (serde_json's default float parser does not;
+    /// we enable `float_roundtrip`). A counterexample's JSON rendering must decode to the same
+    /// numbers the fuzzer ran, or its replay would not be bit-identical.
+    #[test]
+    fn scenario_numbers_round_trip_exactly_through_json(bits in any::<u64>()) {
+        let x = f64::from_bits(bits);
+        prop_assume!(x.is_finite());
+        let mut s = Scenario::from_json(&std::fs::read_to_string("scenarios/paper_example_a.json").unwrap()).unwrap();
+        s.sensing_error_bound = x;
+        let back = Scenario::from_json(&s.to_json_pretty()).unwrap();
+        prop_assert_eq!(back.sensing_error_bound.to_bits(), x.to_bits());
+    }
+}

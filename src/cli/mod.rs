@@ -92,6 +92,30 @@ pub enum Command {
     },
     /// Print an embedded scenario (a starting point for your own).
     Scenario { which: Embedded },
+    /// Manage the counterexample corpus (corpus/counterexamples/).
+    #[command(subcommand)]
+    Corpus(CorpusCommand),
+}
+
+#[derive(Subcommand, Debug)]
+pub enum CorpusCommand {
+    /// Decode a fuzzer artifact, confirm its violation with a refined integrator, and save the raw
+    /// input and its JSON rendering (atomically). Exit 0 if added, 1 if it does not violate or
+    /// does not survive confirmation, 2 on bad input.
+    Add {
+        artifact: PathBuf,
+        /// adversarial_noise or adversarial_init.
+        #[arg(long)]
+        target: String,
+        #[arg(long, default_value = "corpus/counterexamples")]
+        dir: PathBuf,
+    },
+    /// Decode an input and print its case and verdict as JSON (no files written).
+    Show {
+        input: PathBuf,
+        #[arg(long)]
+        target: String,
+    },
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -537,6 +561,69 @@ fn verdict(s: &Summary) -> i32 {
     }
 }
 
+fn corpus_command(c: CorpusCommand) -> Result<i32, Failure> {
+    use crate::fuzzing::{corpus, decode, Target};
+    let parse_target = |t: &str| {
+        Target::from_name(t).ok_or_else(|| {
+            bad_input(format!(
+                "--target must be adversarial_noise or adversarial_init, got {t}"
+            ))
+        })
+    };
+    match c {
+        CorpusCommand::Add {
+            artifact,
+            target,
+            dir,
+        } => {
+            let t = parse_target(&target)?;
+            let data = std::fs::read(&artifact)
+                .map_err(|e| bad_input(format!("cannot read {}: {e}", artifact.display())))?;
+            match corpus::add_counterexample(&dir, t, &data) {
+                Ok((path, entry)) => {
+                    println!(
+                        "added {} ({:?} mode): {:?}",
+                        path.display(),
+                        entry.stress,
+                        entry.violation
+                    );
+                    Ok(0)
+                }
+                Err(corpus::AddError::Io(e)) => Err(bad_input(format!(
+                    "cannot write into {}: {e}",
+                    dir.display()
+                ))),
+                Err(corpus::AddError::Undecodable(_)) => Err(bad_input(format!(
+                    "{} does not decode to a case for {target}",
+                    artifact.display()
+                ))),
+                Err(e) => Err(Failure {
+                    code: 1,
+                    message: e.to_string(),
+                }),
+            }
+        }
+        CorpusCommand::Show { input, target } => {
+            let t = parse_target(&target)?;
+            let data = std::fs::read(&input)
+                .map_err(|e| bad_input(format!("cannot read {}: {e}", input.display())))?;
+            let case = decode(t, &data).ok_or_else(|| {
+                bad_input(format!(
+                    "{} does not decode to a case for {target}",
+                    input.display()
+                ))
+            })?;
+            let (_, v) = crate::fuzzing::check(&case).ok_or_else(|| bad_input("invalid case"))?;
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&serde_json::json!({ "case": case, "violations": v }))
+                    .expect("serializable")
+            );
+            Ok(if v.is_empty() { 0 } else { 1 })
+        }
+    }
+}
+
 /// Run the CLI; returns the process exit code.
 pub fn main_with(cli: Cli) -> i32 {
     match dispatch(cli) {
@@ -691,6 +778,7 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
             }
             Ok(if syn.all_hold { 0 } else { 1 })
         }
+        Command::Corpus(c) => corpus_command(c),
         Command::Scenario { which } => {
             print!(
                 "{}",

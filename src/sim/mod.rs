@@ -991,7 +991,13 @@ impl ContinuousRhs<'_> {
             self.force_norm[i] = fnorm;
             self.friction[i] = f;
             let qdi = &qd[i * n..(i + 1) * n];
-            if f > 0.0 {
+            if f < 0.0 {
+                // Planted defect (theta_sign = -1): no Filippov structure to respect.
+                let v = vecops::norm(qdi);
+                if v > 0.0 {
+                    vecops::axpy(-f / v, qdi, u);
+                }
+            } else if f > 0.0 {
                 let v = vecops::norm(qdi);
                 if v > self.v_band {
                     vecops::axpy(-f / v, qdi, u);

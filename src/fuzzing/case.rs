@@ -1,0 +1,405 @@
+//! Decoding fuzzer bytes into cases.
+
+use crate::scenario::{
+    AgentSpec, DynamicsSpec, InitialVelocity, Mode, NeighborSearch, ObjectiveSpec, PairSequence,
+    Scenario, SensingSpec, SimulationSpec,
+};
+use crate::sensing::Adversary;
+use arbitrary::{Arbitrary, Unstructured};
+use serde::{Deserialize, Serialize};
+
+/// Which fuzz target decoded the bytes (they read them differently).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Target {
+    /// The fuzzer chooses the scenario family and the sensing errors.
+    AdversarialNoise,
+    /// Zero or fixed noise; the fuzzer chooses initial positions, velocities and targets.
+    AdversarialInit,
+}
+
+impl Target {
+    pub fn name(self) -> &'static str {
+        match self {
+            Target::AdversarialNoise => "adversarial_noise",
+            Target::AdversarialInit => "adversarial_init",
+        }
+    }
+    pub fn from_name(s: &str) -> Option<Target> {
+        match s {
+            "adversarial_noise" => Some(Target::AdversarialNoise),
+            "adversarial_init" => Some(Target::AdversarialInit),
+            _ => None,
+        }
+    }
+}
+
+/// The assumption a case breaks on purpose (None: theorem mode).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Arbitrary)]
+#[serde(rename_all = "snake_case")]
+pub enum Stress {
+    None,
+    /// |d_ij| up to several Delta.
+    NoiseAboveDelta,
+    /// Sampled-data loop (controller held over the period) instead of the continuous one.
+    SampledData,
+    /// Measurement delay of a few samples (error not bounded by Delta).
+    MeasurementDelay,
+    /// eps = 0 although Delta > 0 (no theta damping).
+    EpsZeroWithNoise,
+    /// r (and h) well below what condition (i) requires.
+    RBelowConditionI,
+    /// sum alpha above the (iii) budget.
+    AlphaAboveBudget,
+    /// Initial separation below R.
+    SeparationBelowR,
+    /// Initial speeds above eta.
+    SpeedAboveEta,
+    /// Planted defect: theta with the wrong sign (a deliberately wrong controller).
+    ThetaWrongSign,
+}
+
+/// A decoded case: a scenario (as JSON-renderable data) plus what was done to it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Case {
+    pub target: Target,
+    pub stress: Stress,
+    pub scenario: Scenario,
+}
+
+impl Case {
+    /// The validated system, with the planted defect applied.
+    pub fn system(&self) -> Option<crate::scenario::System> {
+        let mut sys = self.scenario.validate().ok()?;
+        if self.stress == Stress::ThetaWrongSign {
+            sys.law.theta_sign = -1.0;
+        }
+        Some(sys)
+    }
+}
+
+fn unit(u: &mut Unstructured) -> f64 {
+    // 16 bits of resolution in [0, 1].
+    u.arbitrary::<u16>().unwrap_or(0) as f64 / 65535.0
+}
+
+fn range(u: &mut Unstructured, lo: f64, hi: f64) -> f64 {
+    lo + (hi - lo) * unit(u)
+}
+
+/// A vector in the ball of the given radius (n coordinates in [-1, 1]^n, scaled into the ball).
+fn in_ball(u: &mut Unstructured, n: usize, radius: f64) -> Vec<f64> {
+    let v: Vec<f64> = (0..n).map(|_| range(u, -1.0, 1.0)).collect();
+    let norm = crate::vecops::norm(&v);
+    let s = if norm > 1.0 { radius / norm } else { radius };
+    v.iter().map(|x| x * s).collect()
+}
+
+/// The physical part of a case: everything but the design.
+struct Physics {
+    r_star_frac: f64,
+    eps: f64,
+    masses: Vec<f64>,
+    dampings: Vec<f64>,
+    mus: Vec<f64>,
+    etas: Vec<f64>,
+    sigmas: Vec<f64>,
+    deltas: Vec<f64>,
+}
+
+/// Derive a design that satisfies Theorem 5.1 (Delta > 0) or Corollary 5.1 (Delta = 0) with
+/// margins, in f64: returns (r*, r, h, eps, alpha per agent, beta per agent) or None.
+#[allow(clippy::type_complexity)]
+pub fn theorem_design(
+    n: usize,
+    na: usize,
+    big_r: f64,
+    delta: f64,
+    eps: f64,
+    r_star_frac: f64,
+    lambda_max: &[f64],
+    mus: &[f64],
+    etas: &[f64],
+    objectives: &[(f64, f64)],
+    h_pos: f64,
+) -> Option<(f64, f64, f64, f64, Vec<f64>, Vec<f64>)> {
+    let nf = n as f64;
+    let cn = 3.0 + 2.0 * (nf - 1.0).sqrt();
+    let rd = big_r - delta;
+    // beta for alpha = 1, 1e-6 above the f64 estimate (whose relative accuracy is 1e-12).
+    let beta1: Vec<f64> = objectives
+        .iter()
+        .map(|&(sigma, dl)| {
+            crate::objective::Objective::new(1.0, sigma, dl, vec![0.0; n])
+                .beta_estimate()
+                .value
+                * (1.0 + 1e-6)
+        })
+        .collect();
+    let (eps, r_star, r, h) = if delta > 0.0 {
+        let lbar = eps / ((na as f64 - 1.0) * delta) * (1.0 - 1e-6);
+        let r = cn / (4.0 * lbar) + delta;
+        let r_star = (r_star_frac * r).max(1e-3 * r);
+        let (lo, hi) = crate::design::printed_h_bounds(lbar, rd, n)?;
+        // Keep away from the ends of the printed interval and require r < h_lower.
+        if !(r < lo && hi < rd && lo < hi) {
+            return None;
+        }
+        let w = hi - lo;
+        let h = lo + w * (0.01 + 0.98 * h_pos);
+        (eps, r_star, r, h)
+    } else {
+        let r_star = r_star_frac * big_r * 0.5;
+        let r = r_star;
+        let h = r + (big_r - r) * (0.05 + 0.9 * h_pos);
+        (0.0, r_star, r, h)
+    };
+    if !(r < h && h < rd) {
+        return None;
+    }
+    // (iii) / (15) with equal alpha: solve sum alpha = 0.9 * budget(alpha) by bisection.
+    let base = if delta > 0.0 {
+        (rd + h) / 2.0
+    } else {
+        (big_r + h) / 2.0
+    } - r;
+    let kinetic = |alpha: f64| -> f64 {
+        (0..na)
+            .map(|i| {
+                let mu_bar = mus[i] / ((na as f64 - 1.0) + eps + beta1[i] * alpha);
+                lambda_max[i] * etas[i] * etas[i] / (2.0 * mu_bar)
+            })
+            .sum()
+    };
+    let slack = |alpha: f64| 0.9 * (base - kinetic(alpha)) - na as f64 * alpha;
+    if slack(0.0) <= 0.0 {
+        return None;
+    }
+    let (mut lo, mut hi) = (0.0, base / na as f64);
+    for _ in 0..100 {
+        let m = 0.5 * (lo + hi);
+        if slack(m) > 0.0 {
+            lo = m;
+        } else {
+            hi = m;
+        }
+    }
+    if lo <= 1e-9 {
+        return None;
+    }
+    let alphas = vec![lo; na];
+    let betas = beta1.iter().map(|b| b * lo).collect();
+    Some((r_star, r, h, eps, alphas, betas))
+}
+
+/// Decode bytes into a case, or None when the bytes do not describe a feasible one.
+pub fn decode(target: Target, data: &[u8]) -> Option<Case> {
+    let mut u = Unstructured::new(data);
+    let stress: Stress = if u.arbitrary::<u8>().ok()? < 160 {
+        Stress::None
+    } else {
+        u.arbitrary().ok()?
+    };
+    let n = if u.arbitrary::<bool>().ok()? { 3 } else { 2 };
+    let na = 2 + (u.arbitrary::<u8>().ok()? % 7) as usize;
+    let big_r = range(&mut u, 5.0, 40.0);
+    let zero_noise = target == Target::AdversarialInit && u.arbitrary::<bool>().ok()?;
+    let delta = if zero_noise {
+        0.0
+    } else {
+        big_r * range(&mut u, 0.002, 0.03)
+    };
+    let p = Physics {
+        r_star_frac: range(&mut u, 0.2, 1.0),
+        eps: range(&mut u, 0.3, 0.95),
+        masses: (0..na).map(|_| range(&mut u, 0.5, 5.0)).collect(),
+        dampings: (0..na).map(|_| range(&mut u, 0.0, 1.0)).collect(),
+        mus: (0..na).map(|_| range(&mut u, 10.0, 200.0)).collect(),
+        etas: (0..na).map(|_| range(&mut u, 0.0, 3.0)).collect(),
+        sigmas: (0..na).map(|_| range(&mut u, 0.3, 1.5) * big_r).collect(),
+        deltas: (0..na).map(|_| range(&mut u, 1.0, 7.0).round()).collect(),
+    };
+    let h_pos = unit(&mut u);
+    let objectives: Vec<(f64, f64)> = p
+        .sigmas
+        .iter()
+        .copied()
+        .zip(p.deltas.iter().copied())
+        .collect();
+    let (r_star, mut r, mut h, mut eps, mut alphas, betas) = theorem_design(
+        n,
+        na,
+        big_r,
+        delta,
+        p.eps,
+        p.r_star_frac,
+        &p.masses,
+        &p.mus,
+        &p.etas,
+        &objectives,
+        h_pos,
+    )?;
+    let alpha_design = alphas.clone();
+    // Initial state: a lattice with spacing >= R (x (1 + gap)) and jitter that keeps pairs >= R.
+    let gap = range(&mut u, 0.01, 0.5);
+    let spacing = big_r * (1.0 + gap);
+    let side = (na as f64).powf(1.0 / n as f64).ceil() as usize;
+    let jitter = (spacing - big_r) / 2.0 * 0.999;
+    let mut q0 = Vec::new();
+    for i in 0..na {
+        let mut idx = i;
+        let off = in_ball(&mut u, n, jitter);
+        let mut q = vec![0.0; n];
+        for k in 0..n {
+            q[k] = (idx % side) as f64 * spacing + off[k];
+            idx /= side;
+        }
+        q0.push(q);
+    }
+    let extent = spacing * side as f64;
+    let targets: Vec<Vec<f64>> = (0..na)
+        .map(|_| {
+            (0..n)
+                .map(|_| range(&mut u, -0.25, 1.25) * extent)
+                .collect()
+        })
+        .collect();
+    let mut v0: Vec<Vec<f64>> = (0..na)
+        .map(|i| in_ball(&mut u, n, p.etas[i] * (1.0 - 1e-9)))
+        .collect();
+    // Sensing.
+    let mut sensing = if delta == 0.0 {
+        SensingSpec::None
+    } else if target == Target::AdversarialInit {
+        SensingSpec::Adversary {
+            kind: Adversary::Farther,
+            radius: None,
+            allow_exceeding_bound: false,
+        }
+    } else {
+        match u.arbitrary::<u8>().ok()? % 4 {
+            0 => SensingSpec::Adversary {
+                kind: Adversary::LyapunovAscent,
+                radius: None,
+                allow_exceeding_bound: false,
+            },
+            1 => SensingSpec::Adversary {
+                kind: Adversary::Farther,
+                radius: None,
+                allow_exceeding_bound: false,
+            },
+            _ => {
+                let knots = 1 + (u.arbitrary::<u8>().ok()? % 8) as usize;
+                let mut pairs = Vec::new();
+                for i in 0..na {
+                    for j in 0..na {
+                        if i != j {
+                            let values = (0..knots)
+                                .map(|_| in_ball(&mut u, n, delta * (1.0 - 1e-12)))
+                                .collect();
+                            pairs.push(PairSequence { i, j, values });
+                        }
+                    }
+                }
+                SensingSpec::Sequence {
+                    period: range(&mut u, 0.05, 2.0),
+                    pairs,
+                    allow_exceeding_bound: false,
+                }
+            }
+        }
+    };
+    let mut mode = Mode::Continuous;
+    let step = 0.01;
+    // Break one assumption if asked to.
+    match stress {
+        Stress::None | Stress::ThetaWrongSign => {}
+        Stress::NoiseAboveDelta => {
+            let k = range(&mut u, 2.0, 10.0);
+            sensing = SensingSpec::Adversary {
+                kind: Adversary::Farther,
+                radius: Some(k * delta.max(0.01 * big_r)),
+                allow_exceeding_bound: true,
+            };
+        }
+        Stress::SampledData => mode = Mode::Sampled,
+        Stress::MeasurementDelay => {
+            sensing = SensingSpec::Delay {
+                samples: 1 + (u.arbitrary::<u8>().ok()? % 50) as usize,
+            }
+        }
+        Stress::EpsZeroWithNoise => eps = 0.0,
+        Stress::RBelowConditionI => {
+            r = r_star.max(0.1 * r);
+            h = r + 0.2 * (h - r);
+        }
+        Stress::AlphaAboveBudget => alphas
+            .iter_mut()
+            .for_each(|a| *a *= range(&mut u, 3.0, 20.0)),
+        Stress::SeparationBelowR => {
+            let shrink = range(&mut u, 0.05, 0.9);
+            q0.iter_mut()
+                .for_each(|q| q.iter_mut().for_each(|x| *x *= shrink));
+        }
+        Stress::SpeedAboveEta => v0
+            .iter_mut()
+            .for_each(|v| v.iter_mut().for_each(|x| *x = *x * 5.0 + 3.0)),
+    }
+    let agents = (0..na)
+        .map(|i| {
+            // beta scales with alpha (only (iii) is broken by AlphaAboveBudget).
+            let beta = betas[i] * alphas[i] / alpha_design[i];
+            let mu_bar = p.mus[i] / ((na as f64 - 1.0) + eps + beta) * (1.0 - 1e-9);
+            AgentSpec {
+                dynamics: DynamicsSpec::PointMass {
+                    mass: p.masses[i],
+                    damping: p.dampings[i],
+                },
+                mu: p.mus[i],
+                eta: p.etas[i],
+                objective: ObjectiveSpec {
+                    alpha: alphas[i],
+                    sigma: p.sigmas[i],
+                    delta: p.deltas[i],
+                    target: targets[i].clone(),
+                },
+                beta: Some(beta),
+                mu_bar: Some(mu_bar),
+                gamma: Some(eps * mu_bar * (1.0 - 1e-9)),
+                initial_position: q0[i].clone(),
+                initial_velocity: InitialVelocity::Vector(v0[i].clone()),
+            }
+        })
+        .collect();
+    let horizon = range(&mut u, 2.0, 10.0);
+    let scenario = Scenario {
+        name: format!("fuzz_{}", target.name()),
+        description: String::new(),
+        notes: vec![],
+        dimension: n,
+        detection_radius: big_r,
+        sensing_error_bound: delta,
+        safe_distance: r_star,
+        avoidance_radius: r,
+        h,
+        epsilon: eps,
+        l_bar: None,
+        agents,
+        sensing,
+        simulation: SimulationSpec {
+            mode,
+            horizon,
+            step,
+            seed: 0,
+            tolerance: 1e-9,
+            neighbor_search: NeighborSearch::AllPairs,
+        },
+    };
+    // Reject what validation rejects (e.g. a stress value out of range).
+    scenario.validate().ok()?;
+    Some(Case {
+        target,
+        stress,
+        scenario,
+    })
+}

@@ -1,0 +1,191 @@
+//! The bodies of the fuzz targets, here so that `cargo test` can run them on saved inputs through
+//! the same code. Each returns `Err(message)` for a confirmed finding (the target panics with it).
+
+use super::case::{decode, Stress, Target};
+use super::oracle::{check, confirm, feedback, robustness_level};
+use crate::controller::AvoidanceFunction;
+use crate::vecops;
+use arbitrary::Unstructured;
+
+/// Report stress-mode violations too (hunting planted defects), not only theorem-mode ones.
+pub fn report_stress() -> bool {
+    static FLAG: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *FLAG.get_or_init(|| {
+        std::env::var("CAVOID_FUZZ_REPORT")
+            .map(|v| v == "all")
+            .unwrap_or(false)
+    })
+}
+
+/// Give libFuzzer the robustness feedback (default) or not (`CAVOID_FUZZ_FEEDBACK=0`, for the
+/// comparison in the README).
+pub fn feedback_enabled() -> bool {
+    static FLAG: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *FLAG.get_or_init(|| {
+        std::env::var("CAVOID_FUZZ_FEEDBACK")
+            .map(|v| v != "0")
+            .unwrap_or(true)
+    })
+}
+
+/// `adversarial_noise` / `adversarial_init`.
+pub fn closed_loop(target: Target, data: &[u8]) -> Result<(), String> {
+    let Some(case) = decode(target, data) else {
+        return Ok(());
+    };
+    let Some((result, violations)) = check(&case) else {
+        return Ok(());
+    };
+    if let (Ok(s), true) = (&result, feedback_enabled()) {
+        feedback(robustness_level(s));
+    }
+    let Some(first) = violations.first() else {
+        return Ok(());
+    };
+    if case.stress != Stress::None && !report_stress() {
+        return Ok(());
+    }
+    match confirm(&case, first) {
+        Some(v) => Err(format!(
+            "confirmed {:?} violation ({:?} mode): {:?}; add it with `cavoid corpus add <artifact> --target {}`",
+            v.kind,
+            case.stress,
+            v,
+            target.name()
+        )),
+        None => Ok(()),
+    }
+}
+
+/// `lipschitz`: |grad V^a(z1) - grad V^a(z2)| <= L |z1 - z2| on segments inside Y, for the
+/// paper's L (7) and the tight L* = max(1/(r-Delta), 1/h, 1/(R_Delta-h)), and |grad V^a| <= 1.
+pub fn lipschitz(data: &[u8]) -> Result<(), String> {
+    let mut u = Unstructured::new(data);
+    let f = |u: &mut Unstructured| u.arbitrary::<u32>().unwrap_or(0) as f64 / u32::MAX as f64;
+    let n = if u.arbitrary::<bool>().unwrap_or(false) {
+        3
+    } else {
+        2
+    };
+    let big_r = 1.0 + 50.0 * f(&mut u);
+    let delta = big_r * 0.2 * f(&mut u);
+    let rd = big_r - delta;
+    let h = rd * (0.05 + 0.9 * f(&mut u));
+    let r = delta + (h - delta) * (0.05 + 0.95 * f(&mut u));
+    if !(r - delta > 0.0 && r < h && h < rd) {
+        return Ok(());
+    }
+    let point = |u: &mut Unstructured| -> Vec<f64> {
+        (0..n).map(|_| (2.0 * f(u) - 1.0) * 1.2 * rd).collect()
+    };
+    let z1 = point(&mut u);
+    let z2 = if u.arbitrary::<bool>().unwrap_or(false) {
+        z1.iter()
+            .map(|x| x + (2.0 * f(&mut u) - 1.0) * 1e-3 * rd)
+            .collect()
+    } else {
+        point(&mut u)
+    };
+    // The segment must stay in Y: distance of the segment from the origin >= r - Delta.
+    let dz: Vec<f64> = z2.iter().zip(&z1).map(|(a, b)| a - b).collect();
+    let t = (-vecops::dot(&z1, &dz) / vecops::norm2(&dz).max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
+    let closest: Vec<f64> = z1.iter().zip(&dz).map(|(a, d)| a + t * d).collect();
+    if vecops::norm(&closest) < r - delta {
+        return Ok(());
+    }
+    let av = AvoidanceFunction::new(h, rd);
+    let (mut g1, mut g2) = (vec![0.0; n], vec![0.0; n]);
+    av.gradient(&z1, &mut g1);
+    av.gradient(&z2, &mut g2);
+    for g in [&g1, &g2] {
+        if vecops::norm(g) > 1.0 + 1e-12 {
+            return Err(format!(
+                "|grad V^a| = {} > 1 at z = {z1:?}",
+                vecops::norm(g)
+            ));
+        }
+    }
+    let sn = (n as f64).sqrt();
+    let cn = 3.0 + 2.0 * (n as f64 - 1.0).sqrt();
+    let l1 = cn / (4.0 * (r - delta));
+    let l2a = 1.0 / h + rd * sn / (h * (rd - h));
+    let l2b = 1.0 / (rd - h) + cn * rd / (4.0 * h * (rd - h));
+    let paper = l1.max(l2a.min(l2b));
+    let tight = (1.0 / (r - delta)).max(1.0 / h).max(1.0 / (rd - h));
+    let lhs = vecops::dist(&g1, &g2);
+    let dist = vecops::norm(&dz);
+    for (name, l) in [("paper", paper), ("tight", tight)] {
+        // f64 slack: a few ulps of the gradients' magnitude.
+        if lhs > l * dist * (1.0 + 1e-9) + 1e-14 {
+            return Err(format!("Lipschitz ({name}) violated: |dg| = {lhs} > {l} * {dist} (z1 = {z1:?}, z2 = {z2:?}, r = {r}, Delta = {delta}, h = {h}, R = {big_r})"));
+        }
+    }
+    Ok(())
+}
+
+/// `lyapunov_rate`: at random states of a theorem-mode design with errors |d_ij| <= Delta,
+/// V_dot (the proof's exact expression) <= 0 (up to rounding).
+pub fn lyapunov_rate(data: &[u8]) -> Result<(), String> {
+    let Some(case) = decode(Target::AdversarialNoise, data) else {
+        return Ok(());
+    };
+    if case.stress != Stress::None {
+        return Ok(());
+    }
+    let Some(sys) = case.system() else {
+        return Ok(());
+    };
+    let (n, na) = (sys.n, sys.n_agents());
+    let tail = &data[data.len().saturating_sub(512)..];
+    let mut u = Unstructured::new(tail);
+    let f = |u: &mut Unstructured| u.arbitrary::<u16>().unwrap_or(0) as f64 / 65535.0 * 2.0 - 1.0;
+    let span = 2.0 * sys.regions.big_r;
+    let q: Vec<f64> = (0..na * n).map(|_| f(&mut u) * span).collect();
+    // Only states outside Omega are covered by the proof (separation > r, errors in the ball).
+    for i in 0..na {
+        for j in i + 1..na {
+            if vecops::dist(&q[i * n..(i + 1) * n], &q[j * n..(j + 1) * n]) <= sys.regions.r {
+                return Ok(());
+            }
+        }
+    }
+    let qd: Vec<f64> = (0..na * n).map(|_| f(&mut u) * 5.0).collect();
+    let mut d: Vec<f64> = (0..na * na * n).map(|_| f(&mut u)).collect();
+    for c in d.chunks_mut(n) {
+        let m = vecops::norm(c);
+        if m > 1.0 {
+            c.iter_mut().for_each(|x| *x /= m);
+        }
+        c.iter_mut().for_each(|x| *x *= sys.delta * (1.0 - 1e-9));
+    }
+    let rate = crate::lyapunov::rate(&sys, &q, &qd, &d);
+    let scale: f64 = qd.iter().map(|v| v.abs()).sum::<f64>()
+        * (1.0 + sys.agents.iter().map(|a| a.gains.mu).fold(0.0, f64::max));
+    if rate > 1e-9 * scale {
+        return Err(format!("V_dot = {rate} > 0 at q = {q:?}, q_dot = {qd:?}"));
+    }
+    Ok(())
+}
+
+/// `scenario_json`: never a panic; Ok or a clear error.
+pub fn scenario_json(data: &[u8]) -> Result<(), String> {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return Ok(());
+    };
+    match crate::scenario::Scenario::load(text) {
+        Ok((_, sys)) => {
+            if sys.steps * sys.n_agents() as u64 <= 20_000 {
+                let _ = crate::sim::simulate(&sys);
+            }
+            Ok(())
+        }
+        Err(e) => {
+            let m = e.to_string();
+            if m.is_empty() {
+                Err("empty error message".into())
+            } else {
+                Ok(())
+            }
+        }
+    }
+}

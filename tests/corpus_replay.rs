@@ -1,0 +1,76 @@
+//! Replays every committed corpus file on stable Rust through the fuzz targets' own code path
+//! (`cavoid::fuzzing`), and asserts its recorded verdict: seeds still pass, counterexamples still
+//! violate, with the same case and the same violation, bit for bit.
+
+use cavoid::fuzzing::{check, decode, targets, CorpusEntry, ExpectedVerdict};
+use std::path::Path;
+
+fn files(dir: &str) -> Vec<std::path::PathBuf> {
+    let mut v: Vec<_> = match std::fs::read_dir(dir) {
+        Ok(rd) => rd
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.is_file())
+            .collect(),
+        Err(_) => vec![],
+    };
+    v.sort();
+    v
+}
+
+#[test]
+fn seed_corpora_still_pass() {
+    let mut n = 0;
+    for (dir, run) in [
+        (
+            "corpus/adversarial_noise",
+            &(|d: &[u8]| targets::closed_loop(cavoid::fuzzing::Target::AdversarialNoise, d))
+                as &dyn Fn(&[u8]) -> Result<(), String>,
+        ),
+        ("corpus/adversarial_init", &|d: &[u8]| {
+            targets::closed_loop(cavoid::fuzzing::Target::AdversarialInit, d)
+        }),
+        ("corpus/lipschitz", &targets::lipschitz),
+        ("corpus/lyapunov_rate", &targets::lyapunov_rate),
+        ("corpus/scenario_json", &targets::scenario_json),
+    ] {
+        for f in files(dir) {
+            let data = std::fs::read(&f).unwrap();
+            assert_eq!(run(&data), Ok(()), "{}", f.display());
+            n += 1;
+        }
+    }
+    assert!(n >= 20, "seed corpora missing ({n} files)");
+}
+
+#[test]
+fn counterexamples_still_violate_bit_identically() {
+    for f in files("corpus/counterexamples") {
+        if f.extension().and_then(|e| e.to_str()) != Some("json") {
+            continue;
+        }
+        let entry: CorpusEntry =
+            serde_json::from_str(&std::fs::read_to_string(&f).unwrap()).unwrap();
+        let raw = std::fs::read(Path::new("corpus/counterexamples").join(&entry.input)).unwrap();
+        let case = decode(entry.target, &raw).expect("the raw input still decodes");
+        assert_eq!(
+            serde_json::to_string(&case).unwrap(),
+            serde_json::to_string(&entry.case).unwrap(),
+            "{}: decoding changed",
+            f.display()
+        );
+        let (_, violations) = check(&case).unwrap();
+        match entry.expected {
+            ExpectedVerdict::Violates => {
+                let v = violations
+                    .first()
+                    .unwrap_or_else(|| panic!("{}: no longer violates", f.display()));
+                assert_eq!(Some(v), entry.violation.as_ref(), "{}", f.display());
+                assert_eq!(
+                    v.value.to_bits(),
+                    entry.violation.as_ref().unwrap().value.to_bits()
+                );
+            }
+            ExpectedVerdict::Passes => assert!(violations.is_empty(), "{}", f.display()),
+        }
+    }
+}
