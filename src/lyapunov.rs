@@ -2,8 +2,8 @@
 //! Theorem 5.1.
 //!
 //! With Property 2.1, d/dt (q_dot^T M q_dot / 2) = q_dot^T (u - rho q_dot), so
-//! $$\dot V = \sum_i \dot q_i^T\Big(\sum_{j} \frac{\partial V^a_{ij}(q_i,q_j)}{\partial q_i}
-//! + \frac{\partial V^o_i}{\partial q_i} + \frac{u_i - \rho_i\dot q_i}{\bar\mu_i}\Big),$$
+//! $$\dot V = \sum_i \dot q_i^T\Big(\sum_{j} \frac{\partial V^a_{ij}(q_i,q_j)}{\partial q_i} +
+//! \frac{\partial V^o_i}{\partial q_i} + \frac{u_i - \rho_i\dot q_i}{\bar\mu_i}\Big),$$
 //! where u_i is the input the controller actually applies (with the sensed positions). The first
 //! sum uses the symmetry V^a_ij = V^a_ji of the proof. The proof shows V_dot <= 0 under (i)-(ii).
 

@@ -44,7 +44,7 @@ fn interval_enclosures_contain_the_core_f64_values() {
         let zb: Vec<Interval> = z.iter().map(|&x| pt(x)).collect();
         let mut s2 = pt(0.0);
         for x in &zb {
-            s2 = s2 + x.sqr();
+            s2 += x.sqr();
         }
         let v = av.value_radial(s2.sqrt());
         assert!(

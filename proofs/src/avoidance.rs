@@ -52,7 +52,7 @@ impl AvoidanceParams {
     pub fn rho(&self, z: &IBox, p: Piece) -> Option<Interval> {
         let mut s = iv(0.0, 0.0);
         for x in z {
-            s = s + x.sqr();
+            s += x.sqr();
         }
         let rho = s.sqrt().intersection(self.range(p));
         if rho.is_empty() {
@@ -109,7 +109,7 @@ impl AvoidanceParams {
         for l in 0..n {
             let mut s = iv(0.0, 0.0);
             for k in 0..n {
-                s = s + a[k * n + l].abs();
+                s += a[k * n + l].abs();
             }
             best = Some(match best {
                 None => s,
@@ -186,8 +186,8 @@ fn leading_minors(m: &[Interval], n: usize) -> Vec<Interval> {
 
 /// ||A||_2 <= c for every matrix of the (symmetric) interval matrix A, n <= 3, decided by
 /// Sylvester's criterion on cI - A and cI + A: Yes if all their leading minors are certainly
-/// > 0 (both positive definite, so every eigenvalue of A lies in (-c, c)); No if some leading
-/// minor is certainly < 0 (then, by interlacing, cI - A or cI + A has a negative eigenvalue
+/// positive (both positive definite, so every eigenvalue of A lies in (-c, c)); No if some leading
+/// minor is certainly negative (then, by interlacing, cI - A or cI + A has a negative eigenvalue
 /// and ||A||_2 > c for every matrix in the box); Unknown otherwise.
 pub fn two_norm_at_most(a: &[Interval], n: usize, c: Interval) -> Tri {
     assert!(n <= 3, "the determinant test is written out for n <= 3");
@@ -244,7 +244,7 @@ impl AvoidanceParams {
     pub fn gradient(&self, z: &IBox) -> Vec<Interval> {
         let mut s2 = iv(0.0, 0.0);
         for x in z {
-            s2 = s2 + x.sqr();
+            s2 += x.sqr();
         }
         let rho = s2.sqrt();
         let (h, rd) = (self.h, self.r_delta);

@@ -69,7 +69,7 @@ impl Work {
             },
         }
     }
-    pub fn add(self, o: Work) -> Work {
+    pub fn plus(self, o: Work) -> Work {
         Work::new(self.boxes + o.boxes, self.seconds + o.seconds)
     }
 }

@@ -187,7 +187,7 @@ impl LemmaParams {
         let y1 = self.two_norm_le(Piece::Y1, k.l, budget);
         let y2 = self.two_norm_le(Piece::Y2, k.l, budget);
         let v = y1.verdict.and(y2.verdict);
-        let work = y1.work.add(y2.work);
+        let work = y1.work.plus(y2.work);
         let witness = y1.witness.clone().or(y2.witness.clone()).map(|(w, _)| w);
         certs.push(Certificate {
             id: "lemma_4_1".into(),
@@ -289,7 +289,7 @@ impl LemmaParams {
                 domain: format!("Y1 and Y2, z in R^{}", self.n),
                 agent: None,
                 witness: a.witness.or(b.witness).map(|(w, _)| w),
-                work: a.work.add(b.work),
+                work: a.work.plus(b.work),
             });
         }
         let closed = self.tight_closed_form();
@@ -376,5 +376,5 @@ impl LemmaParams {
 
 /// Work of several certificates.
 pub fn total_work(c: &[Certificate]) -> Work {
-    c.iter().fold(Work::default(), |a, c| a.add(c.work))
+    c.iter().fold(Work::default(), |a, c| a.plus(c.work))
 }

@@ -194,7 +194,7 @@ impl ObjectiveParams {
             ),
             agent: None,
             witness: None,
-            work: upper.work.add(nonneg.work),
+            work: upper.work.plus(nonneg.work),
         }
     }
 }

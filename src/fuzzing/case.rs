@@ -109,7 +109,7 @@ struct Physics {
 
 /// Derive a design that satisfies Theorem 5.1 (Delta > 0) or Corollary 5.1 (Delta = 0) with
 /// margins, in f64: returns (r*, r, h, eps, alpha per agent, beta per agent) or None.
-#[allow(clippy::type_complexity)]
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
 pub fn theorem_design(
     n: usize,
     na: usize,

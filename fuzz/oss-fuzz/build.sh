@@ -1,0 +1,11 @@
+#!/bin/bash -eu
+# OSS-Fuzz / ClusterFuzzLite build script for cavoid's cargo-fuzz targets.
+# Copy this directory to projects/cavoid in oss-fuzz (or .clusterfuzzlite/ in a fork) together
+# with project.yaml and Dockerfile. The fuzz crate builds the core without inari, so no GMP/m4.
+cd "$SRC/cavoid"
+cargo fuzz build -O --debug-assertions
+for t in adversarial_noise adversarial_init lipschitz lyapunov_rate scenario_json; do
+  cp "fuzz/target/x86_64-unknown-linux-gnu/release/$t" "$OUT/"
+  # Seed corpora committed in the repository.
+  (cd "corpus/$t" && zip -q -r "$OUT/${t}_seed_corpus.zip" .)
+done
