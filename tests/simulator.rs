@@ -18,6 +18,21 @@ fn without_timing(mut s: Summary) -> String {
     serde_json::to_string(&s).unwrap()
 }
 
+/// Simulate, keeping every `every`-th frame (and the last).
+fn traced(sys: &cavoid::scenario::System, every: u64) -> (Summary, MemoryTrace) {
+    let mut tr = MemoryTrace::default();
+    let sum = simulate_with(
+        sys,
+        RunOptions {
+            recorder: Some(&mut tr),
+            record_every: every,
+            progress: None,
+        },
+    )
+    .unwrap();
+    (sum, tr)
+}
+
 fn last_state(s: &Scenario) -> (Summary, Vec<u64>) {
     let sys = s.validate().unwrap();
     let mut tr = MemoryTrace::default();
@@ -169,16 +184,7 @@ fn continuous_mode_sticks_at_zero_velocity_instead_of_chattering() {
     let mut s = sticking_scenario();
     s.simulation.mode = Mode::Continuous;
     let sys = s.validate().unwrap();
-    let mut tr = MemoryTrace::default();
-    let sum = simulate_with(
-        &sys,
-        RunOptions {
-            recorder: Some(&mut tr),
-            record_every: 1,
-            progress: None,
-        },
-    )
-    .unwrap();
+    let (sum, tr) = traced(&sys, 1);
     assert!(sum.integrator.stick_events >= 1, "{:?}", sum.integrator);
     let last = tr.frames.last().unwrap();
     assert!(last.qd.iter().all(|v| *v == 0.0), "{:?}", last.qd);
@@ -208,16 +214,7 @@ fn sampled_mode_chatters_and_injects_energy_as_a_digital_theta_would() {
     let mut s = sticking_scenario();
     s.simulation.mode = Mode::Sampled;
     let sys = s.validate().unwrap();
-    let mut tr = MemoryTrace::default();
-    let sum = simulate_with(
-        &sys,
-        RunOptions {
-            recorder: Some(&mut tr),
-            record_every: 1,
-            progress: None,
-        },
-    )
-    .unwrap();
+    let (sum, tr) = traced(&sys, 1);
     let last = tr.frames.last().unwrap();
     let speed = (last.qd[0].powi(2) + last.qd[1].powi(2)).sqrt();
     assert!(

@@ -643,25 +643,33 @@ impl<'s> Engine<'s> {
         }
     }
 
+    /// Record sample k (every `record_every` samples, and the last) and report progress about
+    /// 200 times per run; true at the last sample.
+    fn at_sample(&mut self, opts: &mut RunOptions<'_>, k: u64, t: f64) -> bool {
+        let steps = self.sys.steps;
+        if k % opts.record_every.max(1) == 0 || k == steps {
+            self.record(opts, t);
+        }
+        if k == steps {
+            return true;
+        }
+        if let Some(p) = opts.progress.as_deref_mut() {
+            if k % (steps / 200).max(1) == 0 {
+                p(k as f64 / steps as f64);
+            }
+        }
+        false
+    }
+
     fn run_sampled(&mut self, opts: &mut RunOptions<'_>) -> Result<(), SimError> {
         let sys = self.sys;
         let (n, dt, steps) = (self.n, sys.step, sys.steps);
-        let every = opts.record_every.max(1);
-        let tick = (steps / 200).max(1);
         self.pair_pass(0.0, None);
         for k in 0..=steps {
             let t = k as f64 * dt;
             self.control_pass(k, t);
-            if k % every == 0 || k == steps {
-                self.record(opts, t);
-            }
-            if k == steps {
+            if self.at_sample(opts, k, t) {
                 break;
-            }
-            if let Some(p) = opts.progress.as_deref_mut() {
-                if k % tick == 0 {
-                    p(k as f64 / steps as f64);
-                }
             }
             self.q_prev.copy_from_slice(&self.q);
             self.qd_prev.copy_from_slice(&self.qd);
@@ -721,8 +729,6 @@ impl<'s> Engine<'s> {
         let sys = self.sys;
         let (n, na, ts, steps) = (self.n, self.na, sys.step, sys.steps);
         let dim = na * n;
-        let every = opts.record_every.max(1);
-        let tick = (steps / 200).max(1);
         let tol = sys.tolerance;
         let eta_max = sys.agents.iter().map(|a| a.eta).fold(1.0, f64::max);
         let v_band = 1e-6 * eta_max;
@@ -741,6 +747,7 @@ impl<'s> Engine<'s> {
             zh: vec![0.0; na * n],
         };
         let mut dp = Dp54::new(2 * dim);
+        let mut scratch = vec![0.0; 2 * dim];
         let mut h = ts.min(1e-3);
         self.pair_pass(0.0, None);
         for k in 0..=steps {
@@ -774,23 +781,14 @@ impl<'s> Engine<'s> {
                 }
             }
             // The input at t_k, for the record and the input-bound statistic.
-            let mut scratch = vec![0.0; 2 * dim];
             rhs.eval(&y, &mut scratch, &dtab);
             self.u.copy_from_slice(&rhs.u);
             for i in 0..na {
                 let ratio = vecops::norm(&self.u[i * n..(i + 1) * n]) / sys.agents[i].gains.mu;
                 self.note_ratio(i, ratio, t0);
             }
-            if k % every == 0 || k == steps {
-                self.record(opts, t0);
-            }
-            if k == steps {
+            if self.at_sample(opts, k, t0) {
                 break;
-            }
-            if let Some(p) = opts.progress.as_deref_mut() {
-                if k % tick == 0 {
-                    p(k as f64 / steps as f64);
-                }
             }
             let t_end = (k + 1) as f64 * ts;
             let mut t = t0;
