@@ -104,7 +104,7 @@ pub enum CorpusCommand {
     /// does not survive confirmation, 2 on bad input.
     Add {
         artifact: PathBuf,
-        /// adversarial_noise or adversarial_init.
+        /// adversarial_noise, adversarial_init, or planted:<stress mode> (e.g. planted:theta_wrong_sign).
         #[arg(long)]
         target: String,
         #[arg(long, default_value = "corpus/counterexamples")]

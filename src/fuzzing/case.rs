@@ -16,6 +16,9 @@ pub enum Target {
     AdversarialNoise,
     /// Zero or fixed noise; the fuzzer chooses initial positions, velocities and targets.
     AdversarialInit,
+    /// As `adversarial_noise`, with one stress mode forced (the planted-defect benchmark); the
+    /// forced mode is part of the target, so saved inputs replay the same way.
+    Planted(Stress),
 }
 
 impl Target {
@@ -23,13 +26,33 @@ impl Target {
         match self {
             Target::AdversarialNoise => "adversarial_noise",
             Target::AdversarialInit => "adversarial_init",
+            Target::Planted(_) => "planted",
         }
     }
+    /// `adversarial_noise`, `adversarial_init`, or `planted:<stress>` (e.g. `planted:theta_wrong_sign`).
     pub fn from_name(s: &str) -> Option<Target> {
         match s {
             "adversarial_noise" => Some(Target::AdversarialNoise),
             "adversarial_init" => Some(Target::AdversarialInit),
-            _ => None,
+            _ => {
+                let stress = s.strip_prefix("planted:")?;
+                let st: Stress =
+                    serde_json::from_value(serde_json::Value::String(stress.into())).ok()?;
+                Some(Target::Planted(st))
+            }
+        }
+    }
+    /// File-name stem: the name, and the forced stress for `planted`.
+    pub fn stem(self) -> String {
+        match self {
+            Target::Planted(s) => format!(
+                "planted-{}",
+                serde_json::to_value(s)
+                    .ok()
+                    .and_then(|v| v.as_str().map(String::from))
+                    .unwrap_or_default()
+            ),
+            t => t.name().to_string(),
         }
     }
 }

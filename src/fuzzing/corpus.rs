@@ -78,7 +78,7 @@ pub fn add_counterexample(
     let first = vs.first().cloned().ok_or(AddError::NoViolation)?;
     let confirmed = confirm(&case, &first).ok_or(AddError::Unconfirmed(first.clone()))?;
     let _ = confirmed;
-    let stem = format!("{}-{}", target.name(), content_hash(data));
+    let stem = format!("{}-{}", target.stem(), content_hash(data));
     let bin = dir.join(format!("{stem}.bin"));
     let entry = CorpusEntry {
         target,

@@ -42,7 +42,7 @@ pub fn closed_loop(target: Target, data: &[u8]) -> Result<(), String> {
     let Some(first) = violations.first() else {
         return Ok(());
     };
-    if case.stress != Stress::None && !report_stress() {
+    if case.stress != Stress::None && !report_stress() && !matches!(target, Target::Planted(_)) {
         return Ok(());
     }
     match confirm(&case, first) {
@@ -51,10 +51,23 @@ pub fn closed_loop(target: Target, data: &[u8]) -> Result<(), String> {
             v.kind,
             case.stress,
             v,
-            target.name()
+            match target {
+                Target::Planted(_) => target.stem().replacen("planted-", "planted:", 1),
+                t => t.name().to_string(),
+            }
         )),
         None => Ok(()),
     }
+}
+
+/// `planted`: the stress mode named by `CAVOID_PLANTED` (e.g. `theta_wrong_sign`), forced.
+pub fn planted_target() -> Option<Target> {
+    static T: std::sync::OnceLock<Option<Target>> = std::sync::OnceLock::new();
+    *T.get_or_init(|| {
+        std::env::var("CAVOID_PLANTED")
+            .ok()
+            .and_then(|s| Target::from_name(&format!("planted:{s}")))
+    })
 }
 
 /// `lipschitz`: |grad V^a(z1) - grad V^a(z2)| <= L |z1 - z2| on segments inside Y, for the
