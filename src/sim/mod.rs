@@ -647,14 +647,14 @@ impl<'s> Engine<'s> {
     /// 200 times per run; true at the last sample.
     fn at_sample(&mut self, opts: &mut RunOptions<'_>, k: u64, t: f64) -> bool {
         let steps = self.sys.steps;
-        if k % opts.record_every.max(1) == 0 || k == steps {
+        if k.is_multiple_of(opts.record_every.max(1)) || k == steps {
             self.record(opts, t);
         }
         if k == steps {
             return true;
         }
         if let Some(p) = opts.progress.as_deref_mut() {
-            if k % (steps / 200).max(1) == 0 {
+            if k.is_multiple_of((steps / 200).max(1)) {
                 p(k as f64 / steps as f64);
             }
         }
