@@ -13,7 +13,7 @@ one() {
   local st=$1 fb=$2 seed=$3 d
   d=$(mktemp -d)
   local t0=$(date +%s.%N)
-  CAVOID_PLANTED=$st CAVOID_FUZZ_FEEDBACK=$fb $bin -seed=$seed -max_total_time=$cap -artifact_prefix=$d/ $d ../corpus/adversarial_noise > $d/log 2>&1
+  CAVOID_PLANTED=$st CAVOID_FUZZ_FEEDBACK=$fb $bin -seed=$seed -max_total_time=$cap -artifact_prefix=$d/ $d ../corpus/adversarial_init > $d/log 2>&1
   local t1=$(date +%s.%N)
   local found=0; ls $d/crash-* >/dev/null 2>&1 && found=1
   local execs=$(grep -oE '^#[0-9]+' $d/log | tail -1 | tr -d '#')

@@ -16,7 +16,7 @@ pub enum Target {
     AdversarialNoise,
     /// Zero or fixed noise; the fuzzer chooses initial positions, velocities and targets.
     AdversarialInit,
-    /// As `adversarial_noise`, with one stress mode forced (the planted-defect benchmark); the
+    /// As `adversarial_init`, with one stress mode forced (the planted-defect benchmark); the
     /// forced mode is part of the target, so saved inputs replay the same way.
     Planted(Stress),
 }
@@ -226,7 +226,8 @@ pub fn decode(target: Target, data: &[u8]) -> Option<Case> {
     let n = if u.arbitrary::<bool>().ok()? { 3 } else { 2 };
     let na = 2 + (u.arbitrary::<u8>().ok()? % 7) as usize;
     let big_r = range(&mut u, 5.0, 40.0);
-    let zero_noise = target == Target::AdversarialInit && u.arbitrary::<bool>().ok()?;
+    let init_like = matches!(target, Target::AdversarialInit | Target::Planted(_));
+    let zero_noise = init_like && u.arbitrary::<bool>().ok()?;
     let delta = if zero_noise {
         0.0
     } else {
@@ -293,7 +294,7 @@ pub fn decode(target: Target, data: &[u8]) -> Option<Case> {
     // Sensing.
     let mut sensing = if delta == 0.0 {
         SensingSpec::None
-    } else if target == Target::AdversarialInit {
+    } else if init_like {
         SensingSpec::Adversary {
             kind: Adversary::Farther,
             radius: None,
