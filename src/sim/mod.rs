@@ -745,34 +745,24 @@ impl<'s> Engine<'s> {
             force_norm: vec![0.0; na],
             friction: vec![0.0; na],
             zh: vec![0.0; na * n],
+            missing: false,
         };
         let mut dp = Dp54::new(2 * dim);
         let mut scratch = vec![0.0; 2 * dim];
+        let mut dvalid = vec![false; na * na];
+        let (mut q_k, mut qd_k) = (vec![0.0; dim], vec![0.0; dim]);
         let mut h = ts.min(1e-3);
         self.pair_pass(0.0, None);
         for k in 0..=steps {
             let t0 = k as f64 * ts;
-            // Sample the sensors for every ordered pair and hold over [t_k, t_{k+1}).
-            self.sensor.begin_sample(k, &self.q);
-            {
-                let ctx = SenseContext {
-                    n,
-                    n_agents: na,
-                    q: &self.q,
-                    qd: &self.qd,
-                    avoidance: sys.law.avoidance,
-                    big_r: sys.law.big_r,
-                    epsilon: sys.law.epsilon,
-                };
-                for i in 0..na {
-                    for j in 0..na {
-                        if i != j {
-                            let d = &mut dtab[(i * na + j) * n..(i * na + j + 1) * n];
-                            self.sensor.error(&ctx, i, j, d);
-                        }
-                    }
-                }
-            }
+            // Sample the sensors and hold the errors over [t_k, t_{k+1}): now for the pairs that can
+            // come within R during the period; any other pair that does gets its error (from the
+            // same state at t_k) when the integrator first meets it, and that step is redone.
+            q_k.copy_from_slice(&self.q);
+            qd_k.copy_from_slice(&self.qd);
+            self.sensor.begin_sample(k, &q_k);
+            dvalid.iter_mut().for_each(|v| *v = false);
+            sense_pairs(&mut self.sensor, sys, &q_k, &qd_k, &mut dtab, &mut dvalid, false);
             for i in 0..na {
                 for j in self.nbr_start[i]..self.nbr_start[i + 1] {
                     let j = self.nbr[j] as usize;
@@ -781,7 +771,11 @@ impl<'s> Engine<'s> {
                 }
             }
             // The input at t_k, for the record and the input-bound statistic.
-            rhs.eval(&y, &mut scratch, &dtab);
+            rhs.eval(&y, &mut scratch, &dtab, &dvalid);
+            if std::mem::take(&mut rhs.missing) {
+                sense_pairs(&mut self.sensor, sys, &q_k, &qd_k, &mut dtab, &mut dvalid, true);
+                rhs.eval(&y, &mut scratch, &dtab, &dvalid);
+            }
             self.u.copy_from_slice(&rhs.u);
             for i in 0..na {
                 let ratio = vecops::norm(&self.u[i * n..(i + 1) * n]) / sys.agents[i].gains.mu;
@@ -798,8 +792,13 @@ impl<'s> Engine<'s> {
                 let remaining = t_end - t;
                 let last = h >= remaining;
                 let hh = if last { remaining } else { h };
-                let mut f = |yy: &[f64], dy: &mut [f64]| rhs.eval(yy, dy, &dtab);
+                let mut f = |yy: &[f64], dy: &mut [f64]| rhs.eval(yy, dy, &dtab, &dvalid);
                 let err = dp.try_step(&mut f, &y, hh, tol);
+                if std::mem::take(&mut rhs.missing) {
+                    sense_pairs(&mut self.sensor, sys, &q_k, &qd_k, &mut dtab, &mut dvalid, true);
+                    dp.invalidate();
+                    continue;
+                }
                 if err > 1.0 {
                     self.integ.rejected_steps += 1;
                     h = hh * Dp54::factor(err);
@@ -935,6 +934,39 @@ fn note_ratio(stats: &mut [AgentStats], max: &mut (f64, usize, f64), i: usize, r
     }
 }
 
+/// Sensing errors d_ij at the current sample for the ordered pairs not yet `valid`: all of them
+/// (`all`), or those that can come within R during the period (distance at t_k below
+/// R + 2 T_s (|v_i| + |v_j|) + 0.05 R); the rest are computed on demand.
+fn sense_pairs(sensor: &mut Sensor, sys: &System, q: &[f64], qd: &[f64], dtab: &mut [f64], valid: &mut [bool], all: bool) {
+    let (n, na) = (sys.n, sys.n_agents());
+    let ctx = SenseContext {
+        n,
+        n_agents: na,
+        q,
+        qd,
+        avoidance: sys.law.avoidance,
+        big_r: sys.law.big_r,
+        epsilon: sys.law.epsilon,
+    };
+    for i in 0..na {
+        let vi = vecops::norm(&qd[i * n..(i + 1) * n]);
+        for j in 0..na {
+            if i == j || valid[i * na + j] {
+                continue;
+            }
+            if !all {
+                let vj = vecops::norm(&qd[j * n..(j + 1) * n]);
+                let reach = sys.law.big_r * 1.05 + 2.0 * sys.step * (vi + vj);
+                if vecops::dist(&q[i * n..(i + 1) * n], &q[j * n..(j + 1) * n]) > reach {
+                    continue;
+                }
+            }
+            sensor.error(&ctx, i, j, &mut dtab[(i * na + j) * n..(i * na + j + 1) * n]);
+            valid[i * na + j] = true;
+        }
+    }
+}
+
 /// Right-hand side of the continuous closed loop with the Filippov treatment of theta.
 struct ContinuousRhs<'s> {
     sys: &'s System,
@@ -948,10 +980,12 @@ struct ContinuousRhs<'s> {
     force_norm: Vec<f64>,
     friction: Vec<f64>,
     zh: Vec<f64>,
+    /// Set when a pair within R had no sensing error for the current sample yet.
+    missing: bool,
 }
 
 impl ContinuousRhs<'_> {
-    fn eval(&mut self, y: &[f64], dy: &mut [f64], dtab: &[f64]) {
+    fn eval(&mut self, y: &[f64], dy: &mut [f64], dtab: &[f64], valid: &[bool]) {
         let (n, na) = (self.n, self.na);
         let dim = na * n;
         let (q, qd) = y.split_at(dim);
@@ -967,6 +1001,9 @@ impl ContinuousRhs<'_> {
                 let qj = &q[j * n..(j + 1) * n];
                 if vecops::dist(qi, qj) > big_r {
                     continue;
+                }
+                if !valid[i * na + j] {
+                    self.missing = true;
                 }
                 let d = &dtab[(i * na + j) * n..(i * na + j + 1) * n];
                 let zh = &mut self.zh[m * n..(m + 1) * n];
