@@ -125,9 +125,6 @@ impl Dp54 {
         self.fsal_valid = true;
     }
 
-    /// Reject the last trial (k1 stays valid).
-    pub fn reject(&mut self) {}
-
     /// Step-size factor from an error norm (safety 0.9, clamped to [0.2, 5]).
     pub fn factor(err: f64) -> f64 {
         if err == 0.0 {

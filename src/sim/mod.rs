@@ -732,7 +732,12 @@ impl<'s> Engine<'s> {
         let tol = sys.tolerance;
         let eta_max = sys.agents.iter().map(|a| a.eta).fold(1.0, f64::max);
         let v_band = 1e-6 * eta_max;
-        let mut dtab = vec![0.0; na * na * n];
+        let mut errs = HeldErrors {
+            q_k: vec![0.0; dim],
+            qd_k: vec![0.0; dim],
+            d: vec![0.0; na * na * n],
+            valid: vec![false; na * na],
+        };
         let mut y = vec![0.0; 2 * dim];
         y[..dim].copy_from_slice(&self.q);
         y[dim..].copy_from_slice(&self.qd);
@@ -749,8 +754,7 @@ impl<'s> Engine<'s> {
         };
         let mut dp = Dp54::new(2 * dim);
         let mut scratch = vec![0.0; 2 * dim];
-        let mut dvalid = vec![false; na * na];
-        let (mut q_k, mut qd_k) = (vec![0.0; dim], vec![0.0; dim]);
+
         let mut h = ts.min(1e-3);
         self.pair_pass(0.0, None);
         for k in 0..=steps {
@@ -758,23 +762,23 @@ impl<'s> Engine<'s> {
             // Sample the sensors and hold the errors over [t_k, t_{k+1}): now for the pairs that can
             // come within R during the period; any other pair that does gets its error (from the
             // same state at t_k) when the integrator first meets it, and that step is redone.
-            q_k.copy_from_slice(&self.q);
-            qd_k.copy_from_slice(&self.qd);
-            self.sensor.begin_sample(k, &q_k);
-            dvalid.iter_mut().for_each(|v| *v = false);
-            sense_pairs(&mut self.sensor, sys, &q_k, &qd_k, &mut dtab, &mut dvalid, false);
+            errs.q_k.copy_from_slice(&self.q);
+            errs.qd_k.copy_from_slice(&self.qd);
+            self.sensor.begin_sample(k, &errs.q_k);
+            errs.valid.iter_mut().for_each(|v| *v = false);
+            errs.fill(&mut self.sensor, sys, false);
             for i in 0..na {
                 for j in self.nbr_start[i]..self.nbr_start[i + 1] {
                     let j = self.nbr[j] as usize;
-                    let e = vecops::norm(&dtab[(i * na + j) * n..(i * na + j + 1) * n]);
+                    let e = vecops::norm(&errs.d[(i * na + j) * n..(i * na + j + 1) * n]);
                     self.max_d = self.max_d.max(e);
                 }
             }
             // The input at t_k, for the record and the input-bound statistic.
-            rhs.eval(&y, &mut scratch, &dtab, &dvalid);
+            rhs.eval(&y, &mut scratch, &errs);
             if std::mem::take(&mut rhs.missing) {
-                sense_pairs(&mut self.sensor, sys, &q_k, &qd_k, &mut dtab, &mut dvalid, true);
-                rhs.eval(&y, &mut scratch, &dtab, &dvalid);
+                errs.fill(&mut self.sensor, sys, true);
+                rhs.eval(&y, &mut scratch, &errs);
             }
             self.u.copy_from_slice(&rhs.u);
             for i in 0..na {
@@ -792,10 +796,10 @@ impl<'s> Engine<'s> {
                 let remaining = t_end - t;
                 let last = h >= remaining;
                 let hh = if last { remaining } else { h };
-                let mut f = |yy: &[f64], dy: &mut [f64]| rhs.eval(yy, dy, &dtab, &dvalid);
+                let mut f = |yy: &[f64], dy: &mut [f64]| rhs.eval(yy, dy, &errs);
                 let err = dp.try_step(&mut f, &y, hh, tol);
                 if std::mem::take(&mut rhs.missing) {
-                    sense_pairs(&mut self.sensor, sys, &q_k, &qd_k, &mut dtab, &mut dvalid, true);
+                    errs.fill(&mut self.sensor, sys, true);
                     dp.invalidate();
                     continue;
                 }
@@ -934,35 +938,53 @@ fn note_ratio(stats: &mut [AgentStats], max: &mut (f64, usize, f64), i: usize, r
     }
 }
 
-/// Sensing errors d_ij at the current sample for the ordered pairs not yet `valid`: all of them
-/// (`all`), or those that can come within R during the period (distance at t_k below
-/// R + 2 T_s (|v_i| + |v_j|) + 0.05 R); the rest are computed on demand.
-fn sense_pairs(sensor: &mut Sensor, sys: &System, q: &[f64], qd: &[f64], dtab: &mut [f64], valid: &mut [bool], all: bool) {
-    let (n, na) = (sys.n, sys.n_agents());
-    let ctx = SenseContext {
-        n,
-        n_agents: na,
-        q,
-        qd,
-        avoidance: sys.law.avoidance,
-        big_r: sys.law.big_r,
-        epsilon: sys.law.epsilon,
-    };
-    for i in 0..na {
-        let vi = vecops::norm(&qd[i * n..(i + 1) * n]);
-        for j in 0..na {
-            if i == j || valid[i * na + j] {
-                continue;
-            }
-            if !all {
-                let vj = vecops::norm(&qd[j * n..(j + 1) * n]);
-                let reach = sys.law.big_r * 1.05 + 2.0 * sys.step * (vi + vj);
-                if vecops::dist(&q[i * n..(i + 1) * n], &q[j * n..(j + 1) * n]) > reach {
+/// Continuous mode: the sensing errors d_ij of the current sample (held over the period), the
+/// state at the sample instant they are computed from, and which ordered pairs have one yet.
+struct HeldErrors {
+    q_k: Vec<f64>,
+    qd_k: Vec<f64>,
+    /// d[(i * N + j) * n ..] = d_ij.
+    d: Vec<f64>,
+    valid: Vec<bool>,
+}
+
+impl HeldErrors {
+    /// Compute the missing errors: all of them (`all`), or those of pairs that can come within R
+    /// during the period (distance at t_k below 1.05 R + 2 T_s (|v_i| + |v_j|)); the rest are
+    /// computed on demand, from the same state at t_k, so the result does not depend on when.
+    fn fill(&mut self, sensor: &mut Sensor, sys: &System, all: bool) {
+        let (n, na) = (sys.n, sys.n_agents());
+        let (q, qd) = (&self.q_k, &self.qd_k);
+        let ctx = SenseContext {
+            n,
+            n_agents: na,
+            q,
+            qd,
+            avoidance: sys.law.avoidance,
+            big_r: sys.law.big_r,
+            epsilon: sys.law.epsilon,
+        };
+        for i in 0..na {
+            let vi = vecops::norm(&qd[i * n..(i + 1) * n]);
+            for j in 0..na {
+                if i == j || self.valid[i * na + j] {
                     continue;
                 }
+                if !all {
+                    let vj = vecops::norm(&qd[j * n..(j + 1) * n]);
+                    let reach = sys.law.big_r * 1.05 + 2.0 * sys.step * (vi + vj);
+                    if vecops::dist(&q[i * n..(i + 1) * n], &q[j * n..(j + 1) * n]) > reach {
+                        continue;
+                    }
+                }
+                sensor.error(
+                    &ctx,
+                    i,
+                    j,
+                    &mut self.d[(i * na + j) * n..(i * na + j + 1) * n],
+                );
+                self.valid[i * na + j] = true;
             }
-            sensor.error(&ctx, i, j, &mut dtab[(i * na + j) * n..(i * na + j + 1) * n]);
-            valid[i * na + j] = true;
         }
     }
 }
@@ -985,7 +1007,7 @@ struct ContinuousRhs<'s> {
 }
 
 impl ContinuousRhs<'_> {
-    fn eval(&mut self, y: &[f64], dy: &mut [f64], dtab: &[f64], valid: &[bool]) {
+    fn eval(&mut self, y: &[f64], dy: &mut [f64], errs: &HeldErrors) {
         let (n, na) = (self.n, self.na);
         let dim = na * n;
         let (q, qd) = y.split_at(dim);
@@ -1002,10 +1024,10 @@ impl ContinuousRhs<'_> {
                 if vecops::dist(qi, qj) > big_r {
                     continue;
                 }
-                if !valid[i * na + j] {
+                if !errs.valid[i * na + j] {
                     self.missing = true;
                 }
-                let d = &dtab[(i * na + j) * n..(i * na + j + 1) * n];
+                let d = &errs.d[(i * na + j) * n..(i * na + j + 1) * n];
                 let zh = &mut self.zh[m * n..(m + 1) * n];
                 for c in 0..n {
                     zh[c] = qi[c] - qj[c] - d[c];
