@@ -2,16 +2,18 @@ use cavoid::fuzzing::*;
 use cavoid::sensing::PairRng;
 use rand::RngCore;
 fn main() {
-    let target = if std::env::args().nth(1).as_deref() == Some("init") {
-        Target::AdversarialInit
-    } else {
-        Target::AdversarialNoise
+    // `init`, `noise` (default) or `planted:<stress>`.
+    let arg = std::env::args().nth(1).unwrap_or_default();
+    let target = match arg.as_str() {
+        "init" => Target::AdversarialInit,
+        s => Target::from_name(s).unwrap_or(Target::AdversarialNoise),
     };
     let count: u64 = std::env::args()
         .nth(2)
         .and_then(|s| s.parse().ok())
         .unwrap_or(300);
     let (mut dec, mut viol, mut conf) = (0, std::collections::BTreeMap::new(), 0);
+    let (mut best, mut best_v) = (f64::INFINITY, 0.0f64);
     let t = std::time::Instant::now();
     for k in 0..count {
         let mut rng = PairRng::new(7, k, 0, 0);
@@ -21,7 +23,18 @@ fn main() {
             continue;
         };
         dec += 1;
-        let (_, vs) = check(&case).unwrap();
+        let (res, vs) = check(&case).unwrap();
+        if let Ok(s) = &res {
+            let m = s
+                .min_distance
+                .map(|d| (d - s.r) / s.detection_radius)
+                .unwrap_or(1.0);
+            best = best.min(m);
+            best_v = best_v.max(
+                s.lyapunov_max_increase
+                    / cavoid::fuzzing::oracle::lyapunov_allowance(&case.system().unwrap(), s),
+            );
+        }
         if let Some(v) = vs.first() {
             *viol
                 .entry(format!("{:?}/{:?}", case.stress, v.kind))
@@ -32,7 +45,7 @@ fn main() {
         }
     }
     println!(
-        "decoded {dec}/{count}, violations {viol:?}, confirmed {conf}, {:.2}s",
+        "decoded {dec}/{count}, violations {viol:?}, confirmed {conf}, min (d-r)/R {best:.3e}, max dV/allowance {best_v:.3e}, {:.2}s",
         t.elapsed().as_secs_f64()
     );
 }

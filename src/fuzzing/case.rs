@@ -218,17 +218,20 @@ pub fn theorem_design(
 /// Decode bytes into a case, or None when the bytes do not describe a feasible one.
 pub fn decode(target: Target, data: &[u8]) -> Option<Case> {
     let mut u = Unstructured::new(data);
-    let stress: Stress = if u.arbitrary::<u8>().ok()? < 160 {
-        Stress::None
-    } else {
-        u.arbitrary().ok()?
+    let stress: Stress = match target {
+        // The planted-defect benchmark forces its mode (no byte is spent on it).
+        Target::Planted(st) => st,
+        _ if u.arbitrary::<u8>().ok()? < 160 => Stress::None,
+        _ => u.arbitrary().ok()?,
     };
     let n = if u.arbitrary::<bool>().ok()? { 3 } else { 2 };
     let na = 2 + (u.arbitrary::<u8>().ok()? % 7) as usize;
     let big_r = range(&mut u, 5.0, 40.0);
     let init_like = matches!(target, Target::AdversarialInit | Target::Planted(_));
-    let zero_noise = init_like && u.arbitrary::<bool>().ok()?;
-    let delta = if zero_noise {
+    // Modes whose broken assumption is about the sensing error need Delta > 0.
+    let needs_noise = matches!(stress, Stress::EpsZeroWithNoise | Stress::RBelowConditionI);
+    let zero_noise = init_like && u.arbitrary::<bool>().ok()? && !needs_noise;
+    let mut delta = if zero_noise {
         0.0
     } else {
         big_r * range(&mut u, 0.002, 0.03)
@@ -250,7 +253,7 @@ pub fn decode(target: Target, data: &[u8]) -> Option<Case> {
         .copied()
         .zip(p.deltas.iter().copied())
         .collect();
-    let (r_star, mut r, mut h, mut eps, mut alphas, betas) = theorem_design(
+    let (r_star, r, h, mut eps, mut alphas, betas) = theorem_design(
         n,
         na,
         big_r,
@@ -334,7 +337,7 @@ pub fn decode(target: Target, data: &[u8]) -> Option<Case> {
         }
     };
     let mut mode = Mode::Continuous;
-    let step = 0.01;
+    let mut step = 0.01;
     // Break one assumption if asked to.
     match stress {
         Stress::None | Stress::ThetaWrongSign => {}
@@ -346,7 +349,12 @@ pub fn decode(target: Target, data: &[u8]) -> Option<Case> {
                 allow_exceeding_bound: true,
             };
         }
-        Stress::SampledData => mode = Mode::Sampled,
+        Stress::SampledData => {
+            // The controller held over a sampling period of 0.2-2 s (the proof assumes a
+            // continuous-time law).
+            mode = Mode::Sampled;
+            step = range(&mut u, 0.2, 2.0);
+        }
         Stress::MeasurementDelay => {
             sensing = SensingSpec::Delay {
                 samples: 1 + (u.arbitrary::<u8>().ok()? % 50) as usize,
@@ -354,20 +362,42 @@ pub fn decode(target: Target, data: &[u8]) -> Option<Case> {
         }
         Stress::EpsZeroWithNoise => eps = 0.0,
         Stress::RBelowConditionI => {
-            r = r_star.max(0.1 * r);
-            h = r + 0.2 * (h - r);
+            // The sensor is worse than the design assumed: Delta raised (declared and produced,
+            // by the worst-case adversary) until r is well below what (i) requires for it.
+            let nf = n as f64;
+            let cn = 3.0 + 2.0 * (nf - 1.0).sqrt();
+            let factor = cn * (na as f64 - 1.0) / (4.0 * eps) + 1.0;
+            // (i) needs r >= factor * Delta; take Delta = k r / factor with k in [2, 10], capped
+            // so that r - Delta and R - Delta - h stay positive.
+            let k = range(&mut u, 2.0, 10.0);
+            delta = (k * r / factor).min(0.9 * r).min(0.9 * (big_r - h));
+            sensing = SensingSpec::Adversary {
+                kind: Adversary::LyapunovAscent,
+                radius: None,
+                allow_exceeding_bound: false,
+            };
         }
-        Stress::AlphaAboveBudget => alphas
-            .iter_mut()
-            .for_each(|a| *a *= range(&mut u, 3.0, 20.0)),
+        Stress::AlphaAboveBudget => {
+            // 3x to 300x the (iii) budget (log-uniform).
+            let k = 3.0 * 100f64.powf(unit(&mut u));
+            alphas.iter_mut().for_each(|a| *a *= k)
+        }
         Stress::SeparationBelowR => {
             let shrink = range(&mut u, 0.05, 0.9);
             q0.iter_mut()
                 .for_each(|q| q.iter_mut().for_each(|x| *x *= shrink));
         }
-        Stress::SpeedAboveEta => v0
-            .iter_mut()
-            .for_each(|v| v.iter_mut().for_each(|x| *x = *x * 5.0 + 3.0)),
+        Stress::SpeedAboveEta => {
+            // Speeds of the order of what full braking stops within R (sqrt(mu/m R)), in
+            // directions the input chooses.
+            for (i, v) in v0.iter_mut().enumerate() {
+                let speed =
+                    p.etas[i] + range(&mut u, 0.5, 3.0) * (p.mus[i] / p.masses[i] * big_r).sqrt();
+                *v = in_ball(&mut u, n, 1.0);
+                let norm = crate::vecops::norm(v).max(1e-12);
+                v.iter_mut().for_each(|x| *x *= speed / norm);
+            }
+        }
     }
     let agents = (0..na)
         .map(|i| {

@@ -103,10 +103,16 @@ pub fn violations(sys: &System, result: &Result<Summary, SimError>) -> Vec<Viola
 
 /// Simulate a case and return its summary and violations.
 pub fn check(case: &Case) -> Option<(Result<Summary, SimError>, Vec<Violation>)> {
+    run(case).map(|(_, r, v)| (r, v))
+}
+
+/// As [`check`], also returning the validated system.
+#[allow(clippy::type_complexity)]
+pub fn run(case: &Case) -> Option<(System, Result<Summary, SimError>, Vec<Violation>)> {
     let sys = case.system()?;
     let r = simulate(&sys);
     let v = violations(&sys, &r);
-    Some((r, v))
+    Some((sys, r, v))
 }
 
 /// Confirm a candidate: re-simulate with a refined integrator (continuous loop: tolerance / 1000;
@@ -129,33 +135,63 @@ pub fn confirm(case: &Case, candidate: &Violation) -> Option<Violation> {
     (margin > change).then_some(v)
 }
 
-/// Quantized robustness as coverage: a distinct branch per level of how close the run came to a
-/// violation, so that libFuzzer keeps inputs that get closer (it has no gradient from `d < r`).
-/// Level 0 is far from any violation; 47 is a violation.
-pub fn robustness_level(s: &Summary) -> usize {
+/// The levels below: 0 is far from a violation, 47 is a violation.
+pub const LEVELS: usize = 48;
+
+/// Quantized robustness as coverage: for each property a distinct branch per level of how close
+/// the run came to violating it, so that libFuzzer keeps inputs that get closer (it has no
+/// gradient from `d < r`). Returns the levels of (separation, input bound, V increase).
+///
+/// - separation: rho = (min distance - r) / R, level k for rho in (2^-(k+1), 2^-k];
+/// - input bound: rho = 1 - max |u_i| / mu_i, the same buckets;
+/// - V increase (continuous loop): ratio = largest increase / allowance, level 46 + floor(log2
+///   ratio) (so 2^-46 of the allowance is level 0, just below it level 46).
+pub fn robustness_levels(sys: &System, s: &Summary) -> [usize; 3] {
+    let bucket = |rho: f64| -> usize {
+        if rho <= 0.0 {
+            LEVELS - 1
+        } else {
+            ((-rho.log2()).floor().max(0.0) as usize).min(LEVELS - 2)
+        }
+    };
     let sep = s
         .min_distance
         .map(|d| (d - s.r) / s.detection_radius)
         .unwrap_or(1.0);
     let inp = 1.0 - s.max_input_ratio;
-    let rho = sep.min(inp);
-    if rho <= 0.0 {
-        return 47;
-    }
-    // 2^-k buckets: rho in (2^-(k+1), 2^-k].
-    ((-rho.log2()).floor().max(0.0) as usize).min(46)
+    let lyap = if sys.mode == Mode::Continuous && s.lyapunov_max_increase > 0.0 {
+        let ratio = s.lyapunov_max_increase / lyapunov_allowance(sys, s);
+        if ratio > 1.0 {
+            LEVELS - 1
+        } else {
+            (46.0 + ratio.log2().floor()).clamp(0.0, 46.0) as usize
+        }
+    } else {
+        0
+    };
+    [bucket(sep), bucket(inp), lyap]
 }
 
-/// Feed the robustness level to libFuzzer as coverage. Every arm is a separate edge.
+/// Feed the robustness levels to libFuzzer as coverage: every (property, level) arm is a
+/// separate edge.
 #[inline(never)]
-pub fn feedback(level: usize) -> usize {
+pub fn feedback(levels: [usize; 3]) -> usize {
     macro_rules! ladder {
-        ($($k:literal)*) => {
-            match level {
+        ($name:ident) => {
+            #[inline(never)]
+            fn $name(level: usize) -> usize {
+                ladder!(@arms level; 0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47)
+            }
+        };
+        (@arms $level:ident; $($k:literal)*) => {
+            match $level {
                 $( $k => std::hint::black_box($k * 7919 + 1), )*
                 _ => std::hint::black_box(0),
             }
         };
     }
-    ladder!(0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47)
+    ladder!(separation);
+    ladder!(input_bound);
+    ladder!(lyapunov);
+    separation(levels[0]) ^ input_bound(levels[1]) ^ lyapunov(levels[2])
 }

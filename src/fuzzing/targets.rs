@@ -2,7 +2,7 @@
 //! the same code. Each returns `Err(message)` for a confirmed finding (the target panics with it).
 
 use super::case::{decode, Stress, Target};
-use super::oracle::{check, confirm, feedback, robustness_level};
+use super::oracle::{confirm, feedback, robustness_levels, run};
 use crate::controller::AvoidanceFunction;
 use crate::vecops;
 use arbitrary::Unstructured;
@@ -33,11 +33,11 @@ pub fn closed_loop(target: Target, data: &[u8]) -> Result<(), String> {
     let Some(case) = decode(target, data) else {
         return Ok(());
     };
-    let Some((result, violations)) = check(&case) else {
+    let Some((sys, result, violations)) = run(&case) else {
         return Ok(());
     };
     if let (Ok(s), true) = (&result, feedback_enabled()) {
-        feedback(robustness_level(s));
+        feedback(robustness_levels(&sys, s));
     }
     let Some(first) = violations.first() else {
         return Ok(());
