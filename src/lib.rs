@@ -43,6 +43,8 @@ pub mod controller;
 pub mod design;
 pub mod dynamics;
 pub mod error;
+#[cfg(feature = "falsify")]
+pub mod falsify;
 #[cfg(feature = "fuzzing")]
 pub mod fuzzing;
 pub mod generators;

@@ -1,5 +1,6 @@
 //! The `cavoid` command-line tool. Exit codes: 0 ok, 1 a checked property failed, 2 bad input.
 
+pub mod falsify;
 pub mod figures;
 pub mod output;
 
@@ -95,6 +96,17 @@ pub enum Command {
     /// Manage the counterexample corpus (corpus/counterexamples/).
     #[command(subcommand)]
     Corpus(CorpusCommand),
+    /// Search for a separation (or input-bound, or V-rate) violation by minimizing robustness
+    /// over initial conditions, targets and sensing errors (random / CMA-ES / local). Exit 0 if
+    /// none is found within the budget, 1 if a confirmed violation is found (and saved to the
+    /// corpus), 2 on bad input.
+    Falsify(falsify::FalsifyArgs),
+    /// Merge the JSON results (`falsify --out`) of the shards of one sweep.
+    Merge {
+        results: Vec<PathBuf>,
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 #[derive(Subcommand, Debug)]
@@ -779,6 +791,8 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
             Ok(if syn.all_hold { 0 } else { 1 })
         }
         Command::Corpus(c) => corpus_command(c),
+        Command::Falsify(a) => falsify::falsify_command(a),
+        Command::Merge { results, json } => falsify::merge_command(&results, json),
         Command::Scenario { which } => {
             print!(
                 "{}",

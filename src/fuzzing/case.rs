@@ -19,6 +19,9 @@ pub enum Target {
     /// As `adversarial_init`, with one stress mode forced (the planted-defect benchmark); the
     /// forced mode is part of the target, so saved inputs replay the same way.
     Planted(Stress),
+    /// Found by `cavoid falsify` (the raw input is the candidate's cube coordinates, not bytes
+    /// to decode; the JSON case is replayed directly).
+    Falsify,
 }
 
 impl Target {
@@ -27,6 +30,7 @@ impl Target {
             Target::AdversarialNoise => "adversarial_noise",
             Target::AdversarialInit => "adversarial_init",
             Target::Planted(_) => "planted",
+            Target::Falsify => "falsify",
         }
     }
     /// `adversarial_noise`, `adversarial_init`, or `planted:<stress>` (e.g. `planted:theta_wrong_sign`).
@@ -34,6 +38,7 @@ impl Target {
         match s {
             "adversarial_noise" => Some(Target::AdversarialNoise),
             "adversarial_init" => Some(Target::AdversarialInit),
+            "falsify" => Some(Target::Falsify),
             _ => {
                 let stress = s.strip_prefix("planted:")?;
                 let st: Stress =
@@ -217,6 +222,9 @@ pub fn theorem_design(
 
 /// Decode bytes into a case, or None when the bytes do not describe a feasible one.
 pub fn decode(target: Target, data: &[u8]) -> Option<Case> {
+    if target == Target::Falsify {
+        return None;
+    }
     let mut u = Unstructured::new(data);
     let stress: Stress = match target {
         // The planted-defect benchmark forces its mode (no byte is spent on it).

@@ -21,4 +21,4 @@ pub mod targets;
 
 pub use case::{decode, theorem_design, Case, Stress, Target};
 pub use corpus::{CorpusEntry, ExpectedVerdict};
-pub use oracle::{check, confirm, feedback, Violation, ViolationKind};
+pub use oracle::{check, confirm, feedback, run, Violation, ViolationKind};

@@ -1,0 +1,302 @@
+//! `cavoid falsify` and `cavoid merge`.
+
+use super::{bad_input, output, read_scenario, Failure};
+use crate::falsify::{self, Method, NoiseChoice, Options, Outcome, SearchSpace, SpaceOptions};
+use crate::fuzzing::{Case, CorpusEntry, Stress, Target};
+use clap::{Args, ValueEnum};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum MethodArg {
+    /// Uniform random sampling of the box (the baseline).
+    Random,
+    /// CMA-ES with IPOP restarts.
+    Cmaes,
+    /// (1+lambda) evolution strategy around the best of a random batch.
+    Local,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum NoiseArg {
+    Auto,
+    Knots,
+    Scenario,
+    Farther,
+    LyapunovAscent,
+}
+
+#[derive(Args, Debug)]
+pub struct FalsifyArgs {
+    /// Scenario file (JSON), `example-a` / `example-b`, or a planted case / corpus entry (JSON
+    /// with `stress` and `scenario`, e.g. scenarios/planted/*.json).
+    pub scenario: String,
+    #[arg(long, value_enum, default_value = "cmaes")]
+    pub method: MethodArg,
+    /// Number of simulations (candidates) at most.
+    #[arg(long, default_value_t = 1000)]
+    pub budget: u64,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Stop after this many seconds (checked between generations).
+    #[arg(long, value_name = "SECONDS")]
+    pub time_limit: Option<f64>,
+    /// Run shard i of N (0-based), e.g. `--shard 3/16` in a Slurm array; merge with `cavoid merge`.
+    #[arg(long, value_name = "i/N")]
+    pub shard: Option<String>,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Half-width of the initial-position box around the scenario's positions [m] (default R/2).
+    #[arg(long)]
+    pub position_box: Option<f64>,
+    /// Half-width of the target box [m] (default R).
+    #[arg(long)]
+    pub target_box: Option<f64>,
+    /// Radius of the initial-velocity ball [m/s] (default per agent max(eta_i, |q_dot_i(0)|)).
+    #[arg(long)]
+    pub speed: Option<f64>,
+    /// Least initial separation [m] (default min(R, the scenario's): the theorem's hypothesis).
+    #[arg(long)]
+    pub min_separation: Option<f64>,
+    /// Sensing errors searched: piecewise-constant knots in the Delta-ball (auto when Delta > 0),
+    /// the scenario's own model, or a closed-loop adversary.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub noise: NoiseArg,
+    /// Knots per ordered pair for the sensing-error search.
+    #[arg(long, default_value_t = 3)]
+    pub knots: usize,
+    /// Override the simulated horizon [s].
+    #[arg(long)]
+    pub horizon: Option<f64>,
+    /// Search on after the first confirmed violation (for the least robustness in the budget).
+    #[arg(long)]
+    pub keep_going: bool,
+    /// Where a confirmed violation is saved (the fuzz suite's counterexample format).
+    #[arg(long, default_value = "corpus/counterexamples")]
+    pub corpus: PathBuf,
+    /// Do not save a confirmed violation.
+    #[arg(long)]
+    pub no_save: bool,
+    /// Write the JSON result to this file (atomically) as well.
+    #[arg(long, value_name = "FILE.json")]
+    pub out: Option<PathBuf>,
+    /// Print the result as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// A scenario, a planted case, or a corpus entry, as a case to search around.
+fn read_case(arg: &str) -> Result<(Case, String), Failure> {
+    if !std::path::Path::new(arg).is_file() {
+        let (s, src) = read_scenario(arg)?;
+        return Ok((
+            Case {
+                target: Target::Falsify,
+                stress: Stress::None,
+                scenario: s,
+            },
+            src,
+        ));
+    }
+    let text = std::fs::read_to_string(arg)
+        .map_err(|e| bad_input(format!("cannot read scenario {arg}: {e}")))?;
+    let value: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| bad_input(format!("{arg}: JSON: {e}")))?;
+    let case = if value.get("case").is_some() {
+        serde_json::from_value::<CorpusEntry>(value)
+            .map(|e| e.case)
+            .map_err(|e| bad_input(format!("{arg}: corpus entry: {e}")))?
+    } else if value.get("stress").is_some() {
+        serde_json::from_value::<Case>(value).map_err(|e| bad_input(format!("{arg}: case: {e}")))?
+    } else {
+        let (s, _) = read_scenario(arg)?;
+        Case {
+            target: Target::Falsify,
+            stress: Stress::None,
+            scenario: s,
+        }
+    };
+    Ok((case, arg.to_string()))
+}
+
+fn parse_shard(s: &str) -> Result<(u64, u64), Failure> {
+    let err = || bad_input(format!("--shard must be i/N with 0 <= i < N, got {s}"));
+    let (a, b) = s.split_once('/').ok_or_else(err)?;
+    let (i, n) = (
+        a.trim().parse::<u64>().map_err(|_| err())?,
+        b.trim().parse::<u64>().map_err(|_| err())?,
+    );
+    if n == 0 || i >= n {
+        return Err(err());
+    }
+    Ok((i, n))
+}
+
+pub fn falsify_command(a: FalsifyArgs) -> Result<i32, Failure> {
+    let (mut case, source) = read_case(&a.scenario)?;
+    if let Some(h) = a.horizon {
+        case.scenario.simulation.horizon = h;
+    }
+    let shard = a
+        .shard
+        .as_deref()
+        .map(parse_shard)
+        .transpose()?
+        .unwrap_or((0, 1));
+    if a.threads == Some(0) {
+        return Err(bad_input("--threads must be >= 1, got 0"));
+    }
+    let space = SearchSpace::new(
+        case,
+        &SpaceOptions {
+            position_box: a.position_box,
+            target_box: a.target_box,
+            speed: a.speed,
+            min_separation: a.min_separation,
+            noise: match a.noise {
+                NoiseArg::Auto => NoiseChoice::Auto,
+                NoiseArg::Knots => NoiseChoice::Knots,
+                NoiseArg::Scenario => NoiseChoice::Scenario,
+                NoiseArg::Farther => NoiseChoice::Farther,
+                NoiseArg::LyapunovAscent => NoiseChoice::LyapunovAscent,
+            },
+            knots: a.knots,
+        },
+    )
+    .map_err(|e| bad_input(format!("{source}: {e}")))?;
+    let opts = Options {
+        method: match a.method {
+            MethodArg::Random => Method::Random,
+            MethodArg::Cmaes => Method::Cmaes,
+            MethodArg::Local => Method::Local,
+        },
+        budget: a.budget,
+        seed: a.seed,
+        time_limit: a.time_limit,
+        shard,
+        keep_going: a.keep_going,
+    };
+    let show = std::io::stderr().is_terminal();
+    let bar = show.then(|| {
+        let b = indicatif::ProgressBar::new(a.budget);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{spinner} falsifying [{bar:30}] {pos}/{len} sims, {per_sec}, best rho {msg} {elapsed_precise}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    });
+    let progress = |p: &falsify::Progress| {
+        if let Some(b) = &bar {
+            b.set_position(p.simulations);
+            b.set_message(format!("{:.4e}", p.best));
+        }
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.threads.unwrap_or(0))
+        .build()
+        .map_err(|e| bad_input(format!("cannot start threads: {e}")))?;
+    let outcome = pool
+        .install(|| falsify::falsify(&space, &opts, &progress))
+        .map_err(bad_input)?;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let saved = match (&outcome.found, a.no_save) {
+        (Some(f), false) => Some(
+            falsify::save(&a.corpus, f)
+                .map_err(|e| bad_input(format!("cannot write into {}: {e}", a.corpus.display())))?,
+        ),
+        _ => None,
+    };
+    let json = serde_json::json!({
+        "scenario": source,
+        "stress": space.base().stress,
+        "outcome": outcome,
+        "saved": saved,
+    });
+    if let Some(p) = &a.out {
+        output::write_atomic(
+            p,
+            (serde_json::to_string_pretty(&json).expect("json") + "\n").as_bytes(),
+        )
+        .map_err(|e| bad_input(format!("cannot write {}: {e}", p.display())))?;
+    }
+    if a.json {
+        println!("{json}");
+    } else {
+        print_outcome(&source, &outcome, saved.as_deref());
+    }
+    Ok(if outcome.found.is_some() { 1 } else { 0 })
+}
+
+fn print_outcome(source: &str, o: &Outcome, saved: Option<&std::path::Path>) {
+    println!(
+        "cavoid falsify: {source} ({:?}, seed {}, shard {}/{}, {} coordinates)",
+        o.method, o.seed, o.shard.0, o.shard.1, o.dimension
+    );
+    println!(
+        "  {} simulations ({} infeasible, {} unconfirmed candidates, {} restarts) in {:.2} s ({:.0} sims/s), stopped by {:?}",
+        o.simulations,
+        o.infeasible,
+        o.unconfirmed,
+        o.restarts,
+        o.wall_seconds,
+        o.simulations as f64 / o.wall_seconds.max(1e-9),
+        o.stopped_by
+    );
+    if let Some(b) = &o.best {
+        println!(
+            "  least robustness {:.6e} (simulation {}): min distance {} m, min distance - r {} m, - r* {} m",
+            b.score.robustness,
+            b.simulation,
+            b.score.min_distance.map_or("-".into(), |v| format!("{v:.6}")),
+            b.score.separation.map_or("-".into(), |v| format!("{v:.6}")),
+            b.score.collision.map_or("-".into(), |v| format!("{v:.6}")),
+        );
+    }
+    match &o.found {
+        Some(f) => {
+            println!(
+                "  FALSIFIED after {} simulations ({:.2} s): {:?} at t = {:.4} s, pair {:?}, agent {:?}, value {} vs threshold {}",
+                f.simulations, f.seconds, f.violation.kind, f.violation.time, f.violation.pair,
+                f.violation.agent, f.violation.value, f.violation.threshold
+            );
+            if let Some(p) = saved {
+                println!("  saved {} (replayed by cargo test)", p.display());
+            }
+        }
+        None => println!("  no confirmed violation within the budget"),
+    }
+}
+
+/// `cavoid merge`: combine the JSON results of shards.
+pub fn merge_command(files: &[PathBuf], json: bool) -> Result<i32, Failure> {
+    if files.is_empty() {
+        return Err(bad_input("merge needs at least one result file"));
+    }
+    let mut parts = Vec::new();
+    let mut source = String::new();
+    for f in files {
+        let text = std::fs::read_to_string(f)
+            .map_err(|e| bad_input(format!("cannot read {}: {e}", f.display())))?;
+        let v: serde_json::Value = serde_json::from_str(&text)
+            .map_err(|e| bad_input(format!("{}: JSON: {e}", f.display())))?;
+        source = v["scenario"].as_str().unwrap_or_default().to_string();
+        let o: Outcome = serde_json::from_value(v["outcome"].clone())
+            .map_err(|e| bad_input(format!("{}: not a falsify result: {e}", f.display())))?;
+        parts.push(o);
+    }
+    let m = falsify::merge(&parts).ok_or_else(|| bad_input("nothing to merge"))?;
+    if json {
+        println!(
+            "{}",
+            serde_json::json!({ "scenario": source, "outcome": m, "shards": parts.len() })
+        );
+    } else {
+        print_outcome(&source, &m, None);
+    }
+    Ok(if m.found.is_some() { 1 } else { 0 })
+}

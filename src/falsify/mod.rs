@@ -1,0 +1,546 @@
+//! Robustness-guided falsification (S-TaLiRo / Breach style) on our simulator: minimize the
+//! robustness of the safety properties over a [`SearchSpace`] of initial conditions, targets and
+//! sensing-error sequences.
+//!
+//! Robustness of a run (normalized so that the properties compare):
+//! rho = min( (min_t,i<j |q_i - q_j| - r) / R,  1 + 1e-9 - max_t,i |u_i| / mu_i,
+//! 1 - (largest rise of V) / allowance [continuous loop] ).
+//! rho <= 0 is a candidate violation of separation, the input bound or the decrease of V; it
+//! counts once [`crate::fuzzing::confirm`] re-simulates it with the refined integrator. Candidates
+//! outside the box's initial hypotheses score 1 + shortfall / R (worse than every feasible one).
+//! The separation robustness in metres (min distance - r, and - r*) is reported as well.
+//!
+//! Methods: uniform random sampling (the baseline), CMA-ES with IPOP restarts, and a local
+//! (1+lambda) evolution strategy started from the best of a random batch. Every candidate is
+//! drawn from its own counter-based stream keyed by (seed, shard, generation, index), and a
+//! generation is evaluated in parallel (rayon) and reduced in index order, so the result does not
+//! depend on the number of threads. With `shard = (i, N)` random sampling takes the indices
+//! k = i mod N and the other methods use the seed of shard i: N jobs together search what one
+//! long run would, and their JSON results merge with [`merge`].
+
+pub mod cmaes;
+pub mod space;
+
+use crate::fuzzing::{confirm, run, Case, Target, Violation, ViolationKind};
+use crate::scenario::Mode;
+use crate::sensing::PairRng;
+use nalgebra::DVector;
+use rand::RngCore;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+pub use space::{fold, Infeasible, NoiseChoice, SearchSpace, SpaceError, SpaceOptions};
+use std::time::Instant;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    Random,
+    Cmaes,
+    Local,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Options {
+    pub method: Method,
+    /// Number of candidates to evaluate (simulations, counting infeasible candidates).
+    pub budget: u64,
+    pub seed: u64,
+    /// Wall-clock limit [s], checked between generations.
+    pub time_limit: Option<f64>,
+    /// (i, N): this job is shard i of N.
+    pub shard: (u64, u64),
+    /// Keep searching after the first confirmed violation (to report the least robustness).
+    pub keep_going: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            method: Method::Cmaes,
+            budget: 1000,
+            seed: 0,
+            time_limit: None,
+            shard: (0, 1),
+            keep_going: false,
+        }
+    }
+}
+
+/// Robustness of one candidate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Score {
+    /// The normalized robustness rho (<= 0: candidate violation).
+    pub robustness: f64,
+    /// min distance - r [m] (None: infeasible, or no pair ever within R).
+    pub separation: Option<f64>,
+    /// min distance - r* [m].
+    pub collision: Option<f64>,
+    pub min_distance: Option<f64>,
+    pub feasible: bool,
+}
+
+/// The best candidate so far.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Best {
+    /// Index (1-based) of the simulation that found it.
+    pub simulation: u64,
+    pub score: Score,
+    /// The candidate in cube coordinates.
+    pub x: Vec<f64>,
+}
+
+/// A confirmed violation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Found {
+    /// Simulations up to and including the violating one.
+    pub simulations: u64,
+    pub seconds: f64,
+    pub violation: Violation,
+    pub x: Vec<f64>,
+    pub case: Case,
+}
+
+/// What a run did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Outcome {
+    pub method: Method,
+    pub seed: u64,
+    pub shard: (u64, u64),
+    pub dimension: usize,
+    pub simulations: u64,
+    pub infeasible: u64,
+    /// Candidate violations the refined re-simulation did not confirm.
+    pub unconfirmed: u64,
+    pub restarts: u64,
+    pub wall_seconds: f64,
+    pub best: Option<Best>,
+    /// The first confirmed violation (in simulation order).
+    pub found: Option<Found>,
+    pub stopped_by: Stop,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stop {
+    Violation,
+    Budget,
+    TimeLimit,
+}
+
+/// Progress after each generation.
+#[derive(Debug, Clone, Copy)]
+pub struct Progress {
+    pub simulations: u64,
+    pub budget: u64,
+    pub best: f64,
+    pub elapsed: f64,
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum FalsifyError {
+    #[error(transparent)]
+    Space(#[from] SpaceError),
+    #[error("{field} must be {constraint}, got {got}")]
+    Invalid {
+        field: &'static str,
+        constraint: &'static str,
+        got: String,
+    },
+}
+
+/// Evaluate one candidate: its score and, if it violates, the confirmed violation (Err: the
+/// candidate violated but confirmation discarded it).
+fn evaluate(space: &SearchSpace, x: &[f64]) -> (Score, Result<Option<(Violation, Case)>, ()>) {
+    let big_r = space.base().scenario.detection_radius;
+    let case = match space.case(x) {
+        Ok(c) => c,
+        Err(Infeasible { shortfall }) => {
+            return (
+                Score {
+                    robustness: 1.0 + shortfall / big_r,
+                    separation: None,
+                    collision: None,
+                    min_distance: None,
+                    feasible: false,
+                },
+                Ok(None),
+            )
+        }
+    };
+    let Some((sys, result, violations)) = run(&case) else {
+        return (
+            Score {
+                robustness: 2.0,
+                separation: None,
+                collision: None,
+                min_distance: None,
+                feasible: false,
+            },
+            Ok(None),
+        );
+    };
+    let mut score = Score {
+        robustness: -1.0,
+        separation: None,
+        collision: None,
+        min_distance: None,
+        feasible: true,
+    };
+    if let Ok(s) = &result {
+        let sep = s
+            .min_distance
+            .map(|d| (d - s.r) / s.detection_radius)
+            .unwrap_or(1.0);
+        let inp = 1.0 + 1e-9 - s.max_input_ratio;
+        let lyap = if sys.mode == Mode::Continuous {
+            1.0 - s.lyapunov_max_increase / crate::fuzzing::oracle::lyapunov_allowance(&sys, s)
+        } else {
+            1.0
+        };
+        score.robustness = sep.min(inp).min(lyap);
+        score.min_distance = s.min_distance;
+        score.separation = s.min_distance.map(|d| d - s.r);
+        score.collision = s.min_distance.map(|d| d - s.r_star);
+    }
+    let verdict = match violations.first() {
+        None => Ok(None),
+        Some(v) => match confirm(&case, v) {
+            Some(_) => Ok(Some((v.clone(), case))),
+            None => Err(()),
+        },
+    };
+    if verdict.is_ok() && violations.is_empty() && score.robustness <= 0.0 {
+        // rho <= 0 at the edge of a threshold without an oracle violation: count it as not one.
+        score.robustness = f64::MIN_POSITIVE;
+    }
+    (score, verdict)
+}
+
+/// The bookkeeping a search shares across methods.
+struct Tally<'a> {
+    space: &'a SearchSpace,
+    opts: &'a Options,
+    start: Instant,
+    sims: u64,
+    infeasible: u64,
+    unconfirmed: u64,
+    best: Option<Best>,
+    found: Option<Found>,
+}
+
+impl Tally<'_> {
+    /// Evaluate a generation in parallel and account for it in index order. Returns the scores.
+    fn generation(&mut self, xs: &[Vec<f64>]) -> Vec<f64> {
+        let room = (self.opts.budget - self.sims) as usize;
+        let xs = &xs[..xs.len().min(room)];
+        let space = self.space;
+        let results: Vec<_> = xs.par_iter().map(|x| evaluate(space, x)).collect();
+        let mut out = Vec::with_capacity(results.len());
+        for (x, (score, verdict)) in xs.iter().zip(results) {
+            self.sims += 1;
+            if !score.feasible {
+                self.infeasible += 1;
+            }
+            match verdict {
+                Err(()) => self.unconfirmed += 1,
+                Ok(Some((violation, case))) if self.found.is_none() => {
+                    self.found = Some(Found {
+                        simulations: self.sims,
+                        seconds: self.start.elapsed().as_secs_f64(),
+                        violation,
+                        x: x.iter().map(|&v| fold(v)).collect(),
+                        case: Case {
+                            target: Target::Falsify,
+                            ..case
+                        },
+                    })
+                }
+                Ok(_) => {}
+            }
+            if self
+                .best
+                .as_ref()
+                .is_none_or(|b| score.robustness < b.score.robustness)
+            {
+                self.best = Some(Best {
+                    simulation: self.sims,
+                    x: x.iter().map(|&v| fold(v)).collect(),
+                    score: score.clone(),
+                });
+            }
+            out.push(score.robustness);
+        }
+        out
+    }
+
+    fn stop(&self) -> Option<Stop> {
+        if self.found.is_some() && !self.opts.keep_going {
+            Some(Stop::Violation)
+        } else if self.sims >= self.opts.budget {
+            Some(Stop::Budget)
+        } else if self
+            .opts
+            .time_limit
+            .is_some_and(|t| self.start.elapsed().as_secs_f64() >= t)
+        {
+            Some(Stop::TimeLimit)
+        } else {
+            None
+        }
+    }
+}
+
+/// A uniform point of the cube from stream (seed, k).
+fn uniform(seed: u64, k: u64, stream: usize, d: usize) -> Vec<f64> {
+    let mut rng = PairRng::new(seed, k, stream, 0x5eed);
+    (0..d)
+        .map(|_| ((rng.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64)
+        .collect()
+}
+
+/// Run a search. `progress` is called after every generation.
+pub fn falsify(
+    space: &SearchSpace,
+    opts: &Options,
+    progress: &dyn Fn(&Progress),
+) -> Result<Outcome, FalsifyError> {
+    let (si, sn) = opts.shard;
+    if sn == 0 || si >= sn {
+        return Err(FalsifyError::Invalid {
+            field: "shard",
+            constraint: "i/N with N >= 1 and 0 <= i < N",
+            got: format!("{si}/{sn}"),
+        });
+    }
+    if opts.budget == 0 {
+        return Err(FalsifyError::Invalid {
+            field: "budget",
+            constraint: ">= 1",
+            got: "0".into(),
+        });
+    }
+    if let Some(t) = opts.time_limit {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(FalsifyError::Invalid {
+                field: "time_limit",
+                constraint: "a finite number of seconds > 0",
+                got: t.to_string(),
+            });
+        }
+    }
+    let d = space.dim();
+    let mut t = Tally {
+        space,
+        opts,
+        start: Instant::now(),
+        sims: 0,
+        infeasible: 0,
+        unconfirmed: 0,
+        best: None,
+        found: None,
+    };
+    // The methods other than random sampling search with the shard's own seed.
+    let seed = if sn == 1 {
+        opts.seed
+    } else {
+        crate::sensing::mix64(opts.seed ^ si.wrapping_mul(0xa076_1d64_78bd_642f))
+    };
+    let report = |t: &Tally| {
+        progress(&Progress {
+            simulations: t.sims,
+            budget: opts.budget,
+            best: t
+                .best
+                .as_ref()
+                .map_or(f64::INFINITY, |b| b.score.robustness),
+            elapsed: t.start.elapsed().as_secs_f64(),
+        })
+    };
+    let mut restarts = 0;
+    let stopped_by = match opts.method {
+        Method::Random => {
+            let batch = 4 * rayon::current_num_threads().max(1) as u64;
+            let batch = batch.max(16);
+            let mut k = 0u64;
+            loop {
+                let xs: Vec<Vec<f64>> = (0..batch)
+                    .map(|b| uniform(opts.seed, (k + b) * sn + si, 0, d))
+                    .collect();
+                k += batch;
+                t.generation(&xs);
+                report(&t);
+                if let Some(s) = t.stop() {
+                    break s;
+                }
+            }
+        }
+        Method::Cmaes => {
+            // IPOP-CMA-ES: restart from a random mean with twice the population when the search
+            // stalls or has not improved for 10 + 30 d / lambda generations.
+            let mut lambda: Option<usize> = None;
+            'outer: loop {
+                let start = uniform(seed, restarts, 1, d);
+                let mut es = cmaes::Cmaes::new(DVector::from_vec(start), 0.3, lambda);
+                let patience = 10 + 30 * d as u64 / es.lambda as u64;
+                let (mut best, mut since) = (f64::INFINITY, 0u64);
+                loop {
+                    let xs: Vec<DVector<f64>> = (0..es.lambda)
+                        .map(|k| es.sample(seed, restarts as usize + 2, k))
+                        .collect();
+                    let plain: Vec<Vec<f64>> = xs.iter().map(|x| x.as_slice().to_vec()).collect();
+                    let f = t.generation(&plain);
+                    report(&t);
+                    if let Some(s) = t.stop() {
+                        break 'outer s;
+                    }
+                    let gen_best = f.iter().copied().fold(f64::INFINITY, f64::min);
+                    if gen_best < best - 1e-12 * best.abs() {
+                        best = gen_best;
+                        since = 0;
+                    } else {
+                        since += 1;
+                    }
+                    es.tell(&xs, &f);
+                    if es.stalled(1e-9) || since > patience {
+                        break;
+                    }
+                }
+                restarts += 1;
+                lambda = Some(2 * es.lambda);
+            }
+        }
+        Method::Local => {
+            // (1+lambda)-ES with a success rule on an isotropic step, from the best of a random
+            // batch; restart from a new batch when the step collapses.
+            let lambda = (4 * rayon::current_num_threads()).max(8);
+            'outer: loop {
+                let xs: Vec<Vec<f64>> = (0..2 * lambda as u64)
+                    .map(|b| uniform(seed, restarts * 1_000_003 + b, 2, d))
+                    .collect();
+                let f = t.generation(&xs);
+                report(&t);
+                if let Some(s) = t.stop() {
+                    break 'outer s;
+                }
+                let (mut parent, mut fp) = xs
+                    .iter()
+                    .zip(&f)
+                    .min_by(|a, b| a.1.total_cmp(b.1))
+                    .map(|(x, f)| (x.clone(), *f))
+                    .unwrap_or((vec![0.5; d], f64::INFINITY));
+                let mut sigma = 0.1;
+                let mut gen = 0u64;
+                while sigma > 1e-7 {
+                    let kids: Vec<Vec<f64>> = (0..lambda)
+                        .map(|k| {
+                            let mut rng = PairRng::new(seed, gen, 3 + restarts as usize, k);
+                            parent
+                                .iter()
+                                .map(|p| fold(p + sigma * cmaes::gaussian(&mut rng)))
+                                .collect()
+                        })
+                        .collect();
+                    gen += 1;
+                    let f = t.generation(&kids);
+                    report(&t);
+                    if let Some(s) = t.stop() {
+                        break 'outer s;
+                    }
+                    let (k, fk) = f
+                        .iter()
+                        .enumerate()
+                        .min_by(|a, b| a.1.total_cmp(b.1))
+                        .map(|(k, f)| (k, *f))
+                        .unwrap_or((0, f64::INFINITY));
+                    if fk < fp {
+                        parent = kids[k].clone();
+                        fp = fk;
+                        sigma = (sigma * 1.5).min(0.5);
+                    } else {
+                        sigma *= 0.7;
+                    }
+                }
+                restarts += 1;
+            }
+        }
+    };
+    Ok(Outcome {
+        method: opts.method,
+        seed: opts.seed,
+        shard: opts.shard,
+        dimension: d,
+        simulations: t.sims,
+        infeasible: t.infeasible,
+        unconfirmed: t.unconfirmed,
+        restarts,
+        wall_seconds: t.start.elapsed().as_secs_f64(),
+        best: t.best,
+        found: t.found,
+        stopped_by,
+    })
+}
+
+/// Merge the results of shards of one sweep: simulations add up, the best candidate is the least
+/// robust one, the violation the one found with the fewest simulations (ties: lowest shard).
+pub fn merge(parts: &[Outcome]) -> Option<Outcome> {
+    let mut it = parts.iter();
+    let mut m = it.next()?.clone();
+    for p in it {
+        m.simulations += p.simulations;
+        m.infeasible += p.infeasible;
+        m.unconfirmed += p.unconfirmed;
+        m.restarts += p.restarts;
+        m.wall_seconds = m.wall_seconds.max(p.wall_seconds);
+        if let Some(b) = &p.best {
+            if m.best
+                .as_ref()
+                .is_none_or(|mb| b.score.robustness < mb.score.robustness)
+            {
+                m.best = Some(b.clone());
+            }
+        }
+        if let Some(f) = &p.found {
+            if m.found
+                .as_ref()
+                .is_none_or(|mf| f.simulations < mf.simulations)
+            {
+                m.found = Some(f.clone());
+            }
+        }
+        if p.stopped_by == Stop::Violation {
+            m.stopped_by = Stop::Violation;
+        }
+    }
+    m.shard = (0, 1);
+    Some(m)
+}
+
+/// Is a violation kind about separation (as opposed to the input bound or V)?
+pub fn is_separation(kind: ViolationKind) -> bool {
+    matches!(kind, ViolationKind::Separation | ViolationKind::Collision)
+}
+
+/// Write a confirmed violation into `dir` (= corpus/counterexamples) in the fuzz suite's format:
+/// `falsify-<hash>.bin` (the candidate's cube coordinates, little-endian f64) and
+/// `falsify-<hash>.json` (a [`crate::fuzzing::CorpusEntry`] with the case and the violation), both
+/// written atomically. Returns the JSON path.
+pub fn save(dir: &std::path::Path, found: &Found) -> std::io::Result<std::path::PathBuf> {
+    use crate::fuzzing::corpus::{content_hash, write_atomic};
+    use crate::fuzzing::{CorpusEntry, ExpectedVerdict};
+    let raw: Vec<u8> = found.x.iter().flat_map(|v| v.to_le_bytes()).collect();
+    let case_json = serde_json::to_vec(&found.case).map_err(std::io::Error::other)?;
+    let stem = format!("falsify-{}", content_hash(&case_json));
+    let entry = CorpusEntry {
+        target: Target::Falsify,
+        input: format!("{stem}.bin"),
+        expected: ExpectedVerdict::Violates,
+        violation: Some(found.violation.clone()),
+        stress: found.case.stress,
+        case: found.case.clone(),
+    };
+    write_atomic(&dir.join(format!("{stem}.bin")), &raw)?;
+    let json = dir.join(format!("{stem}.json"));
+    let text = serde_json::to_string_pretty(&entry).map_err(std::io::Error::other)? + "\n";
+    write_atomic(&json, text.as_bytes())?;
+    Ok(json)
+}

@@ -1,0 +1,319 @@
+//! The search space of a falsification run: what a candidate may change in a scenario.
+//!
+//! A candidate is a point x in the unit cube [0, 1]^d. The layout, per agent i (n coordinates
+//! each): initial position q_i(0) = nominal + (2x - 1) w_pos, initial velocity in the ball of
+//! radius s_i (the cube [-1, 1]^n scaled radially into the ball), target q_i^d = nominal +
+//! (2x - 1) w_target; then, when the sensing errors are searched, K piecewise-constant knots per
+//! ordered pair (i, j), each a vector in the ball of radius Delta.
+//!
+//! The box follows the theorem's hypotheses unless the scenario itself is outside them: the speed
+//! radius is max(eta_i, |q_dot_i(0)|) and the least initial separation allowed is
+//! min(R, the nominal's least separation). So a theorem-mode scenario is searched inside the
+//! hypotheses of Theorem 5.1, and a planted stress scenario inside its own stress box.
+
+use crate::fuzzing::{Case, Stress};
+use crate::scenario::{InitialVelocity, PairSequence, SensingSpec};
+use crate::vecops;
+use serde::{Deserialize, Serialize};
+
+/// How the sensing errors are searched.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NoiseChoice {
+    /// Piecewise-constant knots in the Delta-ball per ordered pair (when Delta > 0), else none;
+    /// a planted case whose defect lives in its sensing model (adversary, delay) keeps it.
+    Auto,
+    /// Always piecewise-constant knots in the Delta-ball.
+    Knots,
+    /// The scenario's own sensing model, unchanged.
+    Scenario,
+    /// The core's closed-loop worst-case adversary that makes neighbours look farther.
+    Farther,
+    /// The core's closed-loop adversary that pushes V up.
+    LyapunovAscent,
+}
+
+/// Box sizes of the search space (None: the default named in the field's doc).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SpaceOptions {
+    /// Half-width of the initial-position box around the nominal [m] (default R / 2).
+    pub position_box: Option<f64>,
+    /// Half-width of the target box around the nominal target [m] (default R).
+    pub target_box: Option<f64>,
+    /// Radius of the initial-velocity ball [m/s] (default per agent max(eta_i, |q_dot_i(0)|)).
+    pub speed: Option<f64>,
+    /// Least initial pairwise separation [m] (default min(R, the nominal's)).
+    pub min_separation: Option<f64>,
+    pub noise: NoiseChoice,
+    /// Knots per ordered pair (sensing-error search).
+    pub knots: usize,
+}
+
+impl Default for SpaceOptions {
+    fn default() -> Self {
+        SpaceOptions {
+            position_box: None,
+            target_box: None,
+            speed: None,
+            min_separation: None,
+            noise: NoiseChoice::Auto,
+            knots: 3,
+        }
+    }
+}
+
+/// Why a space could not be built.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SpaceError {
+    #[error("{field} must be {constraint}, got {got}")]
+    Invalid {
+        field: &'static str,
+        constraint: &'static str,
+        got: String,
+    },
+    #[error("the scenario does not validate: {0}")]
+    Scenario(String),
+}
+
+fn check(field: &'static str, x: Option<f64>, positive: bool) -> Result<(), SpaceError> {
+    if let Some(v) = x {
+        let ok = v.is_finite() && if positive { v > 0.0 } else { v >= 0.0 };
+        if !ok {
+            return Err(SpaceError::Invalid {
+                field,
+                constraint: if positive {
+                    "a finite number > 0"
+                } else {
+                    "a finite number >= 0"
+                },
+                got: v.to_string(),
+            });
+        }
+    }
+    Ok(())
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum Noise {
+    Keep,
+    Replace(SensingSpec),
+    Knots {
+        knots: usize,
+        radius: f64,
+        period: f64,
+    },
+}
+
+/// A candidate that does not satisfy the box's initial hypotheses.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Infeasible {
+    /// How far the least initial separation is below the allowed one [m].
+    pub shortfall: f64,
+}
+
+/// The search space around a base case.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SearchSpace {
+    base: Case,
+    n: usize,
+    na: usize,
+    position_box: f64,
+    target_box: f64,
+    speeds: Vec<f64>,
+    /// The least initial separation a candidate must have.
+    pub min_separation: f64,
+    nominal_q: Vec<Vec<f64>>,
+    nominal_target: Vec<Vec<f64>>,
+    noise: Noise,
+    dim: usize,
+}
+
+/// The unit interval folded onto itself: the identity on [0, 1], mirrored outside (so that an
+/// unconstrained search in R^d maps onto the box without a boundary).
+#[inline]
+pub fn fold(y: f64) -> f64 {
+    let t = y.rem_euclid(2.0);
+    if t > 1.0 {
+        2.0 - t
+    } else {
+        t
+    }
+}
+
+/// Cube coordinates c in [0, 1]^n mapped into the ball of `radius`: 2c - 1 in [-1, 1]^n, scaled
+/// radially onto the ball where it leaves it.
+fn into_ball(c: &[f64], radius: f64, out: &mut Vec<f64>) {
+    out.clear();
+    out.extend(c.iter().map(|&x| 2.0 * fold(x) - 1.0));
+    let norm = vecops::norm(out);
+    let s = if norm > 1.0 { radius / norm } else { radius };
+    out.iter_mut().for_each(|x| *x *= s);
+}
+
+impl SearchSpace {
+    /// The space around `base` (its scenario must validate).
+    pub fn new(base: Case, opts: &SpaceOptions) -> Result<SearchSpace, SpaceError> {
+        check("position_box", opts.position_box, false)?;
+        check("target_box", opts.target_box, false)?;
+        check("speed", opts.speed, false)?;
+        check("min_separation", opts.min_separation, false)?;
+        if opts.knots == 0 || opts.knots > 64 {
+            return Err(SpaceError::Invalid {
+                field: "knots",
+                constraint: "in 1..=64",
+                got: opts.knots.to_string(),
+            });
+        }
+        let sys = base.system().ok_or_else(|| {
+            SpaceError::Scenario(match base.scenario.validate() {
+                Err(e) => e.to_string(),
+                Ok(_) => "invalid".into(),
+            })
+        })?;
+        let sc = &base.scenario;
+        let (n, na) = (sys.n, sys.n_agents());
+        let big_r = sc.detection_radius;
+        let delta = sc.sensing_error_bound;
+        let nominal_sep = (0..na)
+            .flat_map(|i| (i + 1..na).map(move |j| (i, j)))
+            .map(|(i, j)| vecops::dist(&sys.agents[i].q0, &sys.agents[j].q0))
+            .fold(f64::INFINITY, f64::min);
+        let min_separation = opts.min_separation.unwrap_or(big_r.min(nominal_sep));
+        let speeds = sys
+            .agents
+            .iter()
+            .map(|a| opts.speed.unwrap_or(a.eta.max(vecops::norm(&a.qd0))))
+            .collect();
+        let keeps_own_model = matches!(
+            sc.sensing,
+            SensingSpec::Adversary { .. } | SensingSpec::Delay { .. }
+        ) || base.stress == Stress::NoiseAboveDelta;
+        let adversary = |kind| {
+            Noise::Replace(SensingSpec::Adversary {
+                kind,
+                radius: None,
+                allow_exceeding_bound: false,
+            })
+        };
+        let knots = Noise::Knots {
+            knots: opts.knots,
+            radius: delta * (1.0 - 1e-12),
+            period: sc.simulation.horizon / opts.knots as f64,
+        };
+        let noise = match opts.noise {
+            NoiseChoice::Scenario => Noise::Keep,
+            NoiseChoice::Auto if keeps_own_model || delta == 0.0 => Noise::Keep,
+            NoiseChoice::Auto | NoiseChoice::Knots if delta > 0.0 => knots,
+            NoiseChoice::Knots => {
+                return Err(SpaceError::Invalid {
+                    field: "noise",
+                    constraint: "knots only with sensing_error_bound > 0",
+                    got: "Delta = 0".into(),
+                })
+            }
+            NoiseChoice::Auto => Noise::Keep,
+            NoiseChoice::Farther => adversary(crate::sensing::Adversary::Farther),
+            NoiseChoice::LyapunovAscent => adversary(crate::sensing::Adversary::LyapunovAscent),
+        };
+        let knot_dim = match noise {
+            Noise::Knots { knots, .. } => na * (na - 1) * knots * n,
+            _ => 0,
+        };
+        Ok(SearchSpace {
+            n,
+            na,
+            position_box: opts.position_box.unwrap_or(big_r / 2.0),
+            target_box: opts.target_box.unwrap_or(big_r),
+            speeds,
+            min_separation,
+            nominal_q: sys.agents.iter().map(|a| a.q0.clone()).collect(),
+            nominal_target: sys
+                .agents
+                .iter()
+                .map(|a| a.objective.target.clone())
+                .collect(),
+            noise,
+            dim: 3 * n * na + knot_dim,
+            base,
+        })
+    }
+
+    /// Number of coordinates of a candidate.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    pub fn base(&self) -> &Case {
+        &self.base
+    }
+
+    /// The case a candidate describes (coordinates outside [0, 1] are folded back), or how far it
+    /// is from the initial hypotheses of the box.
+    pub fn case(&self, x: &[f64]) -> Result<Case, Infeasible> {
+        assert_eq!(x.len(), self.dim, "candidate of the wrong dimension");
+        let (n, na) = (self.n, self.na);
+        let mut case = self.base.clone();
+        let mut buf = Vec::with_capacity(n);
+        let mut q0 = Vec::with_capacity(na);
+        for i in 0..na {
+            let c = &x[3 * n * i..3 * n * (i + 1)];
+            let q: Vec<f64> = (0..n)
+                .map(|k| self.nominal_q[i][k] + (2.0 * fold(c[k]) - 1.0) * self.position_box)
+                .collect();
+            into_ball(&c[n..2 * n], self.speeds[i] * (1.0 - 1e-12), &mut buf);
+            let a = &mut case.scenario.agents[i];
+            a.initial_velocity = InitialVelocity::Vector(buf.clone());
+            a.objective.target = (0..n)
+                .map(|k| {
+                    self.nominal_target[i][k] + (2.0 * fold(c[2 * n + k]) - 1.0) * self.target_box
+                })
+                .collect();
+            a.initial_position = q.clone();
+            q0.push(q);
+        }
+        let mut least = f64::INFINITY;
+        for i in 0..na {
+            for j in i + 1..na {
+                least = least.min(vecops::dist(&q0[i], &q0[j]));
+            }
+        }
+        if least < self.min_separation {
+            return Err(Infeasible {
+                shortfall: self.min_separation - least,
+            });
+        }
+        match &self.noise {
+            Noise::Keep => {}
+            Noise::Replace(spec) => case.scenario.sensing = spec.clone(),
+            Noise::Knots {
+                knots,
+                radius,
+                period,
+            } => {
+                let mut off = 3 * n * na;
+                let mut pairs = Vec::with_capacity(na * (na - 1));
+                for i in 0..na {
+                    for j in 0..na {
+                        if i == j {
+                            continue;
+                        }
+                        let values = (0..*knots)
+                            .map(|_| {
+                                into_ball(&x[off..off + n], *radius, &mut buf);
+                                off += n;
+                                buf.clone()
+                            })
+                            .collect();
+                        pairs.push(PairSequence { i, j, values });
+                    }
+                }
+                case.scenario.sensing = SensingSpec::Sequence {
+                    period: *period,
+                    pairs,
+                    allow_exceeding_bound: false,
+                };
+            }
+        }
+        Ok(case)
+    }
+}
