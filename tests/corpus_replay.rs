@@ -2,7 +2,7 @@
 //! (`cavoid::fuzzing`), and asserts its recorded verdict: seeds still pass, counterexamples still
 //! violate, with the same case and the same violation, bit for bit.
 
-use cavoid::fuzzing::{check, decode, targets, CorpusEntry, ExpectedVerdict};
+use cavoid::fuzzing::{check, decode, targets, CorpusEntry, ExpectedVerdict, Target};
 use std::path::Path;
 
 fn files(dir: &str) -> Vec<std::path::PathBuf> {
@@ -51,7 +51,14 @@ fn counterexamples_still_violate_bit_identically() {
         let entry: CorpusEntry =
             serde_json::from_str(&std::fs::read_to_string(&f).unwrap()).unwrap();
         let raw = std::fs::read(Path::new("corpus/counterexamples").join(&entry.input)).unwrap();
-        let case = decode(entry.target, &raw).expect("the raw input still decodes");
+        let case = if entry.target == Target::Falsify {
+            // Found by `cavoid falsify`: the raw file holds the candidate's cube coordinates; the
+            // case itself is the JSON.
+            assert_eq!(raw.len() % 8, 0, "{}", f.display());
+            entry.case.clone()
+        } else {
+            decode(entry.target, &raw).expect("the raw input still decodes")
+        };
         assert_eq!(
             serde_json::to_string(&case).unwrap(),
             serde_json::to_string(&entry.case).unwrap(),
@@ -72,5 +79,34 @@ fn counterexamples_still_violate_bit_identically() {
             }
             ExpectedVerdict::Passes => assert!(violations.is_empty(), "{}", f.display()),
         }
+    }
+}
+
+/// The planted-defect benchmark's findings are committed: one confirmed counterexample (at least)
+/// per stress mode, recorded with the assumption it broke.
+#[test]
+fn every_stress_mode_has_a_committed_counterexample() {
+    use cavoid::fuzzing::Stress;
+    let mut seen = std::collections::BTreeSet::new();
+    for f in files("corpus/counterexamples") {
+        if f.extension().and_then(|e| e.to_str()) == Some("json") {
+            let entry: CorpusEntry =
+                serde_json::from_str(&std::fs::read_to_string(&f).unwrap()).unwrap();
+            assert_eq!(entry.stress, entry.case.stress, "{}", f.display());
+            seen.insert(format!("{:?}", entry.stress));
+        }
+    }
+    for st in [
+        Stress::NoiseAboveDelta,
+        Stress::SampledData,
+        Stress::MeasurementDelay,
+        Stress::EpsZeroWithNoise,
+        Stress::RBelowConditionI,
+        Stress::AlphaAboveBudget,
+        Stress::SeparationBelowR,
+        Stress::SpeedAboveEta,
+        Stress::ThetaWrongSign,
+    ] {
+        assert!(seen.contains(&format!("{st:?}")), "no counterexample for {st:?}");
     }
 }
