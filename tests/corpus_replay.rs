@@ -107,6 +107,9 @@ fn every_stress_mode_has_a_committed_counterexample() {
         Stress::SpeedAboveEta,
         Stress::ThetaWrongSign,
     ] {
-        assert!(seen.contains(&format!("{st:?}")), "no counterexample for {st:?}");
+        assert!(
+            seen.contains(&format!("{st:?}")),
+            "no counterexample for {st:?}"
+        );
     }
 }

@@ -1,7 +1,9 @@
 //! `cavoid falsify` and `cavoid merge`.
 
 use super::{bad_input, output, read_scenario, Failure};
-use crate::falsify::{self, Method, NoiseChoice, Options, Outcome, SearchSpace, SpaceOptions};
+use crate::falsify::{
+    self, Method, NoiseChoice, Options, Outcome, Property, SearchSpace, SpaceOptions,
+};
 use crate::fuzzing::{Case, CorpusEntry, Stress, Target};
 use clap::{Args, ValueEnum};
 use std::io::IsTerminal;
@@ -15,6 +17,14 @@ pub enum MethodArg {
     Cmaes,
     /// (1+lambda) evolution strategy around the best of a random batch.
     Local,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum PropertyArg {
+    Any,
+    Separation,
+    InputBound,
+    Lyapunov,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -33,6 +43,10 @@ pub struct FalsifyArgs {
     pub scenario: String,
     #[arg(long, value_enum, default_value = "cmaes")]
     pub method: MethodArg,
+    /// The requirement whose robustness guides the search (the least of the three by default;
+    /// any confirmed violation stops the search, whatever guides it).
+    #[arg(long, value_enum, default_value = "any")]
+    pub property: PropertyArg,
     /// Number of simulations (candidates) at most.
     #[arg(long, default_value_t = 1000)]
     pub budget: u64,
@@ -170,6 +184,12 @@ pub fn falsify_command(a: FalsifyArgs) -> Result<i32, Failure> {
             MethodArg::Random => Method::Random,
             MethodArg::Cmaes => Method::Cmaes,
             MethodArg::Local => Method::Local,
+        },
+        property: match a.property {
+            PropertyArg::Any => Property::Any,
+            PropertyArg::Separation => Property::Separation,
+            PropertyArg::InputBound => Property::InputBound,
+            PropertyArg::Lyapunov => Property::Lyapunov,
         },
         budget: a.budget,
         seed: a.seed,

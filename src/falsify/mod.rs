@@ -39,9 +39,26 @@ pub enum Method {
     Local,
 }
 
+/// The requirement whose robustness guides the search (every method stops at the first confirmed
+/// violation of any property, whatever guides it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Property {
+    /// The least of the three normalized robustness values.
+    Any,
+    /// (min distance - r) / R.
+    Separation,
+    /// 1 + 1e-9 - max |u_i| / mu_i.
+    InputBound,
+    /// V non-increasing (continuous loop): 1 - rise / allowance once V rose, and before that
+    /// 1 + ln(1 + fall / allowance) / ln(1 + 1e12) from the least fall of V between samples.
+    Lyapunov,
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Options {
     pub method: Method,
+    pub property: Property,
     /// Number of candidates to evaluate (simulations, counting infeasible candidates).
     pub budget: u64,
     pub seed: u64,
@@ -57,6 +74,7 @@ impl Default for Options {
     fn default() -> Self {
         Options {
             method: Method::Cmaes,
+            property: Property::Any,
             budget: 1000,
             seed: 0,
             time_limit: None,
@@ -150,7 +168,11 @@ pub enum FalsifyError {
 
 /// Evaluate one candidate: its score and, if it violates, the confirmed violation (Err: the
 /// candidate violated but confirmation discarded it).
-fn evaluate(space: &SearchSpace, x: &[f64]) -> (Score, Result<Option<(Violation, Case)>, ()>) {
+fn evaluate(
+    space: &SearchSpace,
+    x: &[f64],
+    property: Property,
+) -> (Score, Result<Option<(Violation, Case)>, ()>) {
     let big_r = space.base().scenario.detection_radius;
     let case = match space.case(x) {
         Ok(c) => c,
@@ -193,11 +215,22 @@ fn evaluate(space: &SearchSpace, x: &[f64]) -> (Score, Result<Option<(Violation,
             .unwrap_or(1.0);
         let inp = 1.0 + 1e-9 - s.max_input_ratio;
         let lyap = if sys.mode == Mode::Continuous {
-            1.0 - s.lyapunov_max_increase / crate::fuzzing::oracle::lyapunov_allowance(&sys, s)
+            let allow = crate::fuzzing::oracle::lyapunov_allowance(&sys, s);
+            if s.lyapunov_max_increase > 0.0 {
+                1.0 - s.lyapunov_max_increase / allow
+            } else {
+                let fall = (-s.lyapunov.max_step_change).max(0.0);
+                1.0 + (fall / allow).ln_1p() / 1e12f64.ln_1p()
+            }
         } else {
             1.0
         };
-        score.robustness = sep.min(inp).min(lyap);
+        score.robustness = match property {
+            Property::Any => sep.min(inp).min(lyap),
+            Property::Separation => sep,
+            Property::InputBound => inp,
+            Property::Lyapunov => lyap,
+        };
         score.min_distance = s.min_distance;
         score.separation = s.min_distance.map(|d| d - s.r);
         score.collision = s.min_distance.map(|d| d - s.r_star);
@@ -209,7 +242,7 @@ fn evaluate(space: &SearchSpace, x: &[f64]) -> (Score, Result<Option<(Violation,
             None => Err(()),
         },
     };
-    if verdict.is_ok() && violations.is_empty() && score.robustness <= 0.0 {
+    if violations.is_empty() && score.robustness <= 0.0 {
         // rho <= 0 at the edge of a threshold without an oracle violation: count it as not one.
         score.robustness = f64::MIN_POSITIVE;
     }
@@ -234,7 +267,11 @@ impl Tally<'_> {
         let room = (self.opts.budget - self.sims) as usize;
         let xs = &xs[..xs.len().min(room)];
         let space = self.space;
-        let results: Vec<_> = xs.par_iter().map(|x| evaluate(space, x)).collect();
+        let property = self.opts.property;
+        let results: Vec<_> = xs
+            .par_iter()
+            .map(|x| evaluate(space, x, property))
+            .collect();
         let mut out = Vec::with_capacity(results.len());
         for (x, (score, verdict)) in xs.iter().zip(results) {
             self.sims += 1;
@@ -377,10 +414,26 @@ pub fn falsify(
         Method::Cmaes => {
             // IPOP-CMA-ES: restart from a random mean with twice the population when the search
             // stalls or has not improved for 10 + 30 d / lambda generations.
+            // Each (re)start is centred on the best of a uniform batch of 2 lambda candidates
+            // (robustness has plateaus where no pair interacts; a blind start often sits on one).
             let mut lambda: Option<usize> = None;
             'outer: loop {
-                let start = uniform(seed, restarts, 1, d);
-                let mut es = cmaes::Cmaes::new(DVector::from_vec(start), 0.3, lambda);
+                let lam = lambda.unwrap_or(cmaes::Cmaes::new(DVector::zeros(d), 1.0, None).lambda);
+                let xs: Vec<Vec<f64>> = (0..2 * lam as u64)
+                    .map(|b| uniform(seed, restarts * 1_000_003 + b, 1, d))
+                    .collect();
+                let f = t.generation(&xs);
+                report(&t);
+                if let Some(s) = t.stop() {
+                    break 'outer s;
+                }
+                let start = xs
+                    .iter()
+                    .zip(&f)
+                    .min_by(|a, b| a.1.total_cmp(b.1))
+                    .map(|(x, _)| x.clone())
+                    .unwrap_or(vec![0.5; d]);
+                let mut es = cmaes::Cmaes::new(DVector::from_vec(start), 0.2, lambda);
                 let patience = 10 + 30 * d as u64 / es.lambda as u64;
                 let (mut best, mut since) = (f64::INFINITY, 0u64);
                 loop {

@@ -263,6 +263,7 @@ impl<'s> Engine<'s> {
                 max_increase: 0.0,
                 max_increase_from: 0.0,
                 max_increase_to: 0.0,
+                max_step_change: 0.0,
             },
             v_low: (f64::INFINITY, 0.0),
             max_ratio: (0.0, 0, 0.0),
@@ -356,7 +357,10 @@ impl<'s> Engine<'s> {
         self.v_now = v;
         if !self.lyap_started {
             self.lyap.initial = v;
+            self.lyap.max_step_change = f64::MIN;
             self.lyap_started = true;
+        } else {
+            self.lyap.max_step_change = self.lyap.max_step_change.max(v - self.lyap.last);
         }
         self.lyap.last = v;
         self.lyap.max = self.lyap.max.max(v);

@@ -1,0 +1,167 @@
+//! The falsification benchmark (ARCH-COMP style): on each planted-defect scenario
+//! (scenarios/planted/*.json), for each method, runs with seeds 1..=RUNS: how many falsified, and
+//! the median simulations and seconds to the first confirmed violation (over the runs that
+//! falsified). Then the least robustness each method reaches on the paper's examples and on the
+//! designs `cavoid design` certifies (--keep-going over the whole budget).
+//!
+//! `cargo run --release --example falsify_bench -- [budget] [runs] [robustness budget]`
+//! (defaults 2000, 10, 300). Writes falsify-bench.tsv and prints Markdown tables.
+use cavoid::falsify::{falsify, Method, Options, Property, SearchSpace, SpaceOptions};
+use cavoid::fuzzing::{Case, Stress, Target};
+use std::io::Write;
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n == 0 {
+        f64::NAN
+    } else if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+fn main() {
+    let arg = |k: usize, d: u64| {
+        std::env::args()
+            .nth(k)
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(d)
+    };
+    let (budget, runs, rob_budget) = (arg(1, 2000), arg(2, 10), arg(3, 300));
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let methods = [Method::Random, Method::Cmaes, Method::Local];
+    let mut tsv = std::fs::File::create("falsify-bench.tsv").unwrap();
+    writeln!(
+        tsv,
+        "scenario\tmethod\tseed\tfound\tsimulations\tseconds\tkind"
+    )
+    .unwrap();
+    let mut planted: Vec<_> = std::fs::read_dir(root.join("scenarios/planted"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    planted.sort();
+    println!("| planted defect | requirement | coords | random: falsified, median sims / s | CMA-ES | local | random / CMA-ES (median sims) |");
+    println!("|---|---|---|---|---|---|---|");
+    for p in &planted {
+        let case: Case = serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap();
+        let name = p.file_stem().unwrap().to_string_lossy().into_owned();
+        // The requirement of each benchmark (as in ARCH-COMP, stated per instance): the decrease
+        // of V for the defects that break the proof's V_dot <= 0 step, separation for the others.
+        let property = match case.stress {
+            Stress::ThetaWrongSign
+            | Stress::NoiseAboveDelta
+            | Stress::MeasurementDelay
+            | Stress::EpsZeroWithNoise
+            | Stress::RBelowConditionI => Property::Lyapunov,
+            _ => Property::Separation,
+        };
+        let space = SearchSpace::new(case, &SpaceOptions::default()).unwrap();
+        let mut cells = Vec::new();
+        let mut medians = Vec::new();
+        for m in methods {
+            let (mut sims, mut secs, mut found) = (vec![], vec![], 0);
+            for seed in 1..=runs {
+                let o = falsify(
+                    &space,
+                    &Options {
+                        method: m,
+                        property,
+                        budget,
+                        seed,
+                        ..Options::default()
+                    },
+                    &|_| {},
+                )
+                .unwrap();
+                let kind = o
+                    .found
+                    .as_ref()
+                    .map_or("-".into(), |f| format!("{:?}", f.violation.kind));
+                if let Some(f) = &o.found {
+                    found += 1;
+                    sims.push(f.simulations as f64);
+                    secs.push(f.seconds);
+                }
+                writeln!(
+                    tsv,
+                    "{name}\t{m:?}\t{seed}\t{}\t{}\t{:.3}\t{kind}",
+                    o.found.is_some() as u8,
+                    o.found.as_ref().map_or(o.simulations, |f| f.simulations),
+                    o.found.as_ref().map_or(o.wall_seconds, |f| f.seconds)
+                )
+                .unwrap();
+            }
+            // Runs that did not falsify count as the whole budget in the ratio's median.
+            let mut all = sims.clone();
+            all.extend(std::iter::repeat_n(budget as f64, (runs - found) as usize));
+            medians.push(median(all));
+            cells.push(if found == 0 {
+                format!("0/{runs}")
+            } else {
+                format!(
+                    "{found}/{runs}: {:.0} / {:.2} s",
+                    median(sims),
+                    median(secs)
+                )
+            });
+        }
+        println!(
+            "| `{name}` | {property:?} | {} | {} | {} | {} | {:.1}x |",
+            space.dim(),
+            cells[0],
+            cells[1],
+            cells[2],
+            medians[0] / medians[1]
+        );
+    }
+    // Least robustness on the paper's examples and on certified designs.
+    println!("\n| scenario | method | least rho (normalized) | least min distance - r [m] | min distance [m] | r [m] | violation |");
+    println!("|---|---|---|---|---|---|---|");
+    for f in [
+        "scenarios/paper_example_a.json",
+        "scenarios/paper_example_b.json",
+        "scenarios/designed_example_a_paper.json",
+        "scenarios/designed_example_a_tight.json",
+    ] {
+        let sc =
+            cavoid::scenario::Scenario::from_json(&std::fs::read_to_string(root.join(f)).unwrap())
+                .unwrap();
+        let r = sc.avoidance_radius;
+        let case = Case {
+            target: Target::Falsify,
+            stress: Stress::None,
+            scenario: sc,
+        };
+        let space = SearchSpace::new(case, &SpaceOptions::default()).unwrap();
+        for m in [Method::Random, Method::Cmaes] {
+            let o = falsify(
+                &space,
+                &Options {
+                    method: m,
+                    budget: rob_budget,
+                    seed: 1,
+                    keep_going: true,
+                    ..Options::default()
+                },
+                &|_| {},
+            )
+            .unwrap();
+            let b = o.best.unwrap();
+            println!(
+                "| {f} | {m:?} | {:.4e} | {} | {} | {r} | {} |",
+                b.score.robustness,
+                b.score.separation.map_or("-".into(), |v| format!("{v:.4}")),
+                b.score
+                    .min_distance
+                    .map_or("-".into(), |v| format!("{v:.4}")),
+                o.found.map_or("none".into(), |f| format!(
+                    "{:?} after {}",
+                    f.violation.kind, f.simulations
+                ))
+            );
+        }
+    }
+}
