@@ -386,3 +386,109 @@ fn design_reports_infeasible_specifications_with_exit_1() {
     );
     assert!(String::from_utf8_lossy(&out.stderr).contains("no design satisfies"));
 }
+
+#[test]
+fn falsify_finds_a_planted_defect_saves_it_and_exits_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let corpus = dir.path().join("cx");
+    let result = dir.path().join("result.json");
+    let out = cavoid()
+        .args([
+            "falsify",
+            "scenarios/planted/sampled_data.json",
+            "--budget",
+            "2000",
+        ])
+        .args(["--seed", "1", "--property", "separation", "--json"])
+        .arg("--corpus")
+        .arg(&corpus)
+        .arg("--out")
+        .arg(&result)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let o = &v["outcome"];
+    for k in [
+        "method",
+        "simulations",
+        "wall_seconds",
+        "best",
+        "found",
+        "stopped_by",
+    ] {
+        assert!(o.get(k).is_some(), "missing {k}: {v}");
+    }
+    assert_eq!(o["stopped_by"], "violation");
+    assert_eq!(v["stress"], "sampled_data");
+    let saved = v["saved"].as_str().unwrap();
+    let entry: cavoid::fuzzing::CorpusEntry =
+        serde_json::from_str(&std::fs::read_to_string(saved).unwrap()).unwrap();
+    let (_, vs) = cavoid::fuzzing::check(&entry.case).unwrap();
+    assert_eq!(vs.first(), entry.violation.as_ref());
+    // The --out file holds the same JSON; two shards merge.
+    let again: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&result).unwrap()).unwrap();
+    assert_eq!(again["outcome"]["simulations"], o["simulations"]);
+    let m = cavoid()
+        .arg("merge")
+        .arg(&result)
+        .arg(&result)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert_eq!(m.status.code(), Some(1));
+    let mv: serde_json::Value = serde_json::from_slice(&m.stdout).unwrap();
+    assert_eq!(
+        mv["outcome"]["simulations"].as_u64().unwrap(),
+        2 * o["simulations"].as_u64().unwrap()
+    );
+}
+
+#[test]
+fn falsify_without_a_violation_exits_0_and_bad_flags_exit_2() {
+    let out = cavoid()
+        .args([
+            "falsify",
+            "example-b",
+            "--budget",
+            "8",
+            "--horizon",
+            "5",
+            "--no-save",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("no confirmed violation"));
+    for (args, needle) in [
+        (vec!["--shard", "3/2"], "--shard must be i/N"),
+        (vec!["--shard", "x"], "--shard must be i/N"),
+        (vec!["--budget", "0"], "budget must be >= 1"),
+        (vec!["--position-box=-1"], "position_box must be"),
+        (vec!["--knots", "0"], "knots must be"),
+        (vec!["--time-limit", "nan"], "time_limit must be"),
+        (vec!["--threads", "0"], "--threads must be >= 1"),
+    ] {
+        let out = cavoid()
+            .args(["falsify", "example-b", "--no-save"])
+            .args(&args)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+    let out = cavoid().args(["falsify", "no/such.json"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}

@@ -396,8 +396,9 @@ pub fn falsify(
     let mut restarts = 0;
     let stopped_by = match opts.method {
         Method::Random => {
-            let batch = 4 * rayon::current_num_threads().max(1) as u64;
-            let batch = batch.max(16);
+            // A fixed batch (not the thread count): the candidates evaluated, and so the result,
+            // do not depend on the machine.
+            let batch = 64u64;
             let mut k = 0u64;
             loop {
                 let xs: Vec<Vec<f64>> = (0..batch)
@@ -465,7 +466,7 @@ pub fn falsify(
         Method::Local => {
             // (1+lambda)-ES with a success rule on an isotropic step, from the best of a random
             // batch; restart from a new batch when the step collapses.
-            let lambda = (4 * rayon::current_num_threads()).max(8);
+            let lambda = 16usize;
             'outer: loop {
                 let xs: Vec<Vec<f64>> = (0..2 * lambda as u64)
                     .map(|b| uniform(seed, restarts * 1_000_003 + b, 2, d))

@@ -145,7 +145,8 @@ pub const LEVELS: usize = 48;
 /// - separation: rho = (min distance - r) / R, level k for rho in (2^-(k+1), 2^-k];
 /// - input bound: rho = 1 - max |u_i| / mu_i, the same buckets;
 /// - V increase (continuous loop): ratio = largest increase / allowance, level 46 + floor(log2
-///   ratio) (so 2^-46 of the allowance is level 0, just below it level 46).
+///   ratio) clamped to 24..=46 once V rose; before that 23 - floor(log2(fall / allowance)) from
+///   the least fall of V between samples (0..=23).
 pub fn robustness_levels(sys: &System, s: &Summary) -> [usize; 3] {
     let bucket = |rho: f64| -> usize {
         if rho <= 0.0 {
@@ -159,15 +160,20 @@ pub fn robustness_levels(sys: &System, s: &Summary) -> [usize; 3] {
         .map(|d| (d - s.r) / s.detection_radius)
         .unwrap_or(1.0);
     let inp = 1.0 - s.max_input_ratio;
-    let lyap = if sys.mode == Mode::Continuous && s.lyapunov_max_increase > 0.0 {
+    let lyap = if sys.mode != Mode::Continuous {
+        0
+    } else if s.lyapunov_max_increase > 0.0 {
         let ratio = s.lyapunov_max_increase / lyapunov_allowance(sys, s);
         if ratio > 1.0 {
             LEVELS - 1
         } else {
-            (46.0 + ratio.log2().floor()).clamp(0.0, 46.0) as usize
+            (46.0 + ratio.log2().floor()).clamp(24.0, 46.0) as usize
         }
     } else {
-        0
+        // Before any rise: how little V fell between two samples (fall / allowance = 2^k is
+        // level 23 - k), so that inputs where V nearly stalls are kept.
+        let fall = (-s.lyapunov.max_step_change).max(0.0) / lyapunov_allowance(sys, s);
+        (23.0 - fall.log2().floor().max(0.0)).clamp(0.0, 23.0) as usize
     };
     [bucket(sep), bucket(inp), lyap]
 }
