@@ -5,8 +5,10 @@
 //! designs `cavoid design` certifies (--keep-going over the whole budget).
 //!
 //! `cargo run --release --example falsify_bench -- [budget] [runs] [robustness budget]`
-//! (defaults 2000, 10, 300). Writes falsify-bench.tsv and prints Markdown tables.
-use cavoid::falsify::{falsify, Method, Options, Property, SearchSpace, SpaceOptions};
+//! (defaults 5000, 10, 500). Writes benches/results/falsify-planted.tsv and prints Markdown tables.
+use cavoid::falsify::{
+    default_property, falsify, Method, Options, Property, SearchSpace, SpaceOptions,
+};
 use cavoid::fuzzing::{Case, Stress, Target};
 use std::io::Write;
 
@@ -29,35 +31,40 @@ fn main() {
             .and_then(|s| s.parse().ok())
             .unwrap_or(d)
     };
-    let (budget, runs, rob_budget) = (arg(1, 2000), arg(2, 10), arg(3, 300));
+    let (budget, runs, rob_budget) = (arg(1, 5000), arg(2, 10), arg(3, 500));
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let methods = [Method::Random, Method::Cmaes, Method::Local];
-    let mut tsv = std::fs::File::create("falsify-bench.tsv").unwrap();
+    std::fs::create_dir_all(root.join("benches/results")).unwrap();
+    let mut tsv = std::fs::File::create(root.join("benches/results/falsify-planted.tsv")).unwrap();
     writeln!(
         tsv,
         "scenario\tmethod\tseed\tfound\tsimulations\tseconds\tkind"
     )
     .unwrap();
-    let mut planted: Vec<_> = std::fs::read_dir(root.join("scenarios/planted"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
-    planted.sort();
+    let mut planted = Vec::new();
+    for sub in ["scenarios/planted", "scenarios/planted/hard"] {
+        let mut v: Vec<_> = std::fs::read_dir(root.join(sub))
+            .map(|rd| {
+                rd.map(|e| e.unwrap().path())
+                    .filter(|p| p.extension().is_some_and(|e| e == "json"))
+                    .collect()
+            })
+            .unwrap_or_default();
+        v.sort();
+        planted.extend(v);
+    }
     println!("| planted defect | requirement | coords | random: falsified, median sims / s | CMA-ES | local | random / CMA-ES (median sims) |");
     println!("|---|---|---|---|---|---|---|");
     for p in &planted {
         let case: Case = serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap();
-        let name = p.file_stem().unwrap().to_string_lossy().into_owned();
-        // The requirement of each benchmark (as in ARCH-COMP, stated per instance): the decrease
-        // of V for the defects that break the proof's V_dot <= 0 step, separation for the others.
-        let property = match case.stress {
-            Stress::ThetaWrongSign
-            | Stress::NoiseAboveDelta
-            | Stress::MeasurementDelay
-            | Stress::EpsZeroWithNoise
-            | Stress::RBelowConditionI => Property::Lyapunov,
-            _ => Property::Separation,
+        let stem = p.file_stem().unwrap().to_string_lossy().into_owned();
+        let name = if p.parent().is_some_and(|d| d.ends_with("hard")) {
+            format!("hard/{stem}")
+        } else {
+            stem
         };
+        // The requirement of each instance (as in ARCH-COMP, stated per instance).
+        let property = default_property(case.stress);
         let space = SearchSpace::new(case, &SpaceOptions::default()).unwrap();
         let mut cells = Vec::new();
         let mut medians = Vec::new();
@@ -141,6 +148,7 @@ fn main() {
                 &space,
                 &Options {
                     method: m,
+                    property: Property::Separation,
                     budget: rob_budget,
                     seed: 1,
                     keep_going: true,

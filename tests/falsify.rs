@@ -58,7 +58,16 @@ fn results_do_not_depend_on_the_number_of_threads() {
 fn random_shards_partition_one_sweep() {
     // Two shards of budget 40 see exactly the candidates of one run of budget 80 (indices k mod 2):
     // the merged least robustness equals the single run's.
-    let space = SearchSpace::new(planted("alpha_above_budget"), &SpaceOptions::default()).unwrap();
+    // (min_separation 0: every candidate is feasible, so each shard simulates exactly its
+    // indices.)
+    let space = SearchSpace::new(
+        planted("alpha_above_budget"),
+        &SpaceOptions {
+            min_separation: Some(0.0),
+            ..SpaceOptions::default()
+        },
+    )
+    .unwrap();
     let base = Options {
         method: Method::Random,
         property: Property::Separation,

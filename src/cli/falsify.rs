@@ -21,6 +21,9 @@ pub enum MethodArg {
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
 pub enum PropertyArg {
+    /// Lyapunov for stress modes that break V_dot <= 0, separation for the others, any in
+    /// theorem mode.
+    Auto,
     Any,
     Separation,
     InputBound,
@@ -43,9 +46,9 @@ pub struct FalsifyArgs {
     pub scenario: String,
     #[arg(long, value_enum, default_value = "cmaes")]
     pub method: MethodArg,
-    /// The requirement whose robustness guides the search (the least of the three by default;
-    /// any confirmed violation stops the search, whatever guides it).
-    #[arg(long, value_enum, default_value = "any")]
+    /// The requirement whose robustness guides the search (any confirmed violation stops the
+    /// search, whatever guides it).
+    #[arg(long, value_enum, default_value = "auto")]
     pub property: PropertyArg,
     /// Number of simulations (candidates) at most.
     #[arg(long, default_value_t = 1000)]
@@ -186,6 +189,7 @@ pub fn falsify_command(a: FalsifyArgs) -> Result<i32, Failure> {
             MethodArg::Local => Method::Local,
         },
         property: match a.property {
+            PropertyArg::Auto => falsify::default_property(space.base().stress),
             PropertyArg::Any => Property::Any,
             PropertyArg::Separation => Property::Separation,
             PropertyArg::InputBound => Property::InputBound,

@@ -59,7 +59,8 @@ pub enum Property {
 pub struct Options {
     pub method: Method,
     pub property: Property,
-    /// Number of candidates to evaluate (simulations, counting infeasible candidates).
+    /// Number of simulations at most (candidates outside the box's hypotheses are not simulated
+    /// and not counted; at most 20 x budget of them are drawn).
     pub budget: u64,
     pub seed: u64,
     /// Wall-clock limit [s], checked between generations.
@@ -264,8 +265,6 @@ struct Tally<'a> {
 impl Tally<'_> {
     /// Evaluate a generation in parallel and account for it in index order. Returns the scores.
     fn generation(&mut self, xs: &[Vec<f64>]) -> Vec<f64> {
-        let room = (self.opts.budget - self.sims) as usize;
-        let xs = &xs[..xs.len().min(room)];
         let space = self.space;
         let property = self.opts.property;
         let results: Vec<_> = xs
@@ -274,9 +273,17 @@ impl Tally<'_> {
             .collect();
         let mut out = Vec::with_capacity(results.len());
         for (x, (score, verdict)) in xs.iter().zip(results) {
-            self.sims += 1;
+            out.push(score.robustness);
+            if self.sims >= self.opts.budget {
+                // Evaluated past the budget (the rest of the generation): not accounted.
+                continue;
+            }
+            // Candidates outside the box's hypotheses are not simulated and not counted as
+            // simulations (uniform random sampling is then rejection sampling of the box).
             if !score.feasible {
                 self.infeasible += 1;
+            } else {
+                self.sims += 1;
             }
             match verdict {
                 Err(()) => self.unconfirmed += 1,
@@ -305,7 +312,6 @@ impl Tally<'_> {
                     score: score.clone(),
                 });
             }
-            out.push(score.robustness);
         }
         out
     }
@@ -313,7 +319,7 @@ impl Tally<'_> {
     fn stop(&self) -> Option<Stop> {
         if self.found.is_some() && !self.opts.keep_going {
             Some(Stop::Violation)
-        } else if self.sims >= self.opts.budget {
+        } else if self.sims >= self.opts.budget || self.infeasible >= 20 * self.opts.budget.max(1) {
             Some(Stop::Budget)
         } else if self
             .opts
@@ -567,6 +573,26 @@ pub fn merge(parts: &[Outcome]) -> Option<Outcome> {
     }
     m.shard = (0, 1);
     Some(m)
+}
+
+/// The requirement that guides the search by default for a case: the decrease of V for the
+/// stress modes that break the proof's V_dot <= 0 step (theta's sign, noise above Delta, delay,
+/// eps = 0, r below (i)), separation for those that break the energy budget or the initial
+/// hypotheses, and the least of all three in theorem mode.
+pub fn default_property(stress: crate::fuzzing::Stress) -> Property {
+    use crate::fuzzing::Stress;
+    match stress {
+        Stress::ThetaWrongSign
+        | Stress::NoiseAboveDelta
+        | Stress::MeasurementDelay
+        | Stress::EpsZeroWithNoise
+        | Stress::RBelowConditionI => Property::Lyapunov,
+        Stress::SampledData
+        | Stress::AlphaAboveBudget
+        | Stress::SeparationBelowR
+        | Stress::SpeedAboveEta => Property::Separation,
+        Stress::None => Property::Any,
+    }
 }
 
 /// Is a violation kind about separation (as opposed to the input bound or V)?
