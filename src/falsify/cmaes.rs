@@ -176,7 +176,9 @@ mod tests {
                 .map(|(i, v)| 1e6f64.powf(i as f64 / 9.0) * v * v)
                 .sum::<f64>()
         };
-        assert!(minimize(ell, 10, 600) < 1e-8);
+        // Hansen's reference runs need about 6,000 evaluations to 1e-10 on this function in 10-D
+        // (lambda = 10): 1,000 generations.
+        assert!(minimize(ell, 10, 1000) < 1e-10);
     }
 
     #[test]
