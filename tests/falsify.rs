@@ -225,6 +225,30 @@ fn bad_options_are_rejected_with_the_field_named() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("knots"), "{e}");
+    // A crowd with sensing-error knots is too large for CMA-ES's d x d covariance: a clear error.
+    let mut crowd = planted("speed_above_eta");
+    let a0 = crowd.scenario.agents[0].clone();
+    crowd.scenario.agents = (0..30)
+        .map(|k| {
+            let mut a = a0.clone();
+            a.initial_position = vec![100.0 * k as f64, 0.0, 0.0];
+            a
+        })
+        .collect();
+    let big = SearchSpace::new(
+        crowd,
+        &SpaceOptions {
+            noise: cavoid::falsify::NoiseChoice::Knots,
+            ..SpaceOptions::default()
+        },
+    )
+    .unwrap();
+    assert!(big.dim() > cavoid::falsify::MAX_CMAES_DIM);
+    let e = falsify(&big, &Options::default(), &|_| {}).unwrap_err();
+    assert!(
+        e.to_string().starts_with("method must be cmaes only"),
+        "{e}"
+    );
     let space = SearchSpace::new(case, &SpaceOptions::default()).unwrap();
     for (opts, field) in [
         (

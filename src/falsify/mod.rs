@@ -341,6 +341,9 @@ fn uniform(seed: u64, k: u64, stream: usize, d: usize) -> Vec<f64> {
         .collect()
 }
 
+/// The largest search space CMA-ES accepts (its covariance matrix is d x d).
+pub const MAX_CMAES_DIM: usize = 2000;
+
 /// Run a search. `progress` is called after every generation.
 pub fn falsify(
     space: &SearchSpace,
@@ -372,6 +375,13 @@ pub fn falsify(
         }
     }
     let d = space.dim();
+    if opts.method == Method::Cmaes && d > MAX_CMAES_DIM {
+        return Err(FalsifyError::Invalid {
+            field: "method",
+            constraint: "cmaes only with at most 2000 coordinates (its covariance is d x d); use --method random or local, fewer --knots, or --noise scenario",
+            got: format!("{d} coordinates"),
+        });
+    }
     let mut t = Tally {
         space,
         opts,

@@ -219,6 +219,14 @@ impl SearchSpace {
             Noise::Knots { knots, .. } => na * (na - 1) * knots * n,
             _ => 0,
         };
+        let dim = 3 * n * na + knot_dim;
+        if dim > 10_000_000 {
+            return Err(SpaceError::Invalid {
+                field: "knots",
+                constraint: "such that the search space has at most 1e7 coordinates (N (N-1) knots n for the sensing errors); use fewer knots or --noise scenario",
+                got: format!("{dim} coordinates"),
+            });
+        }
         Ok(SearchSpace {
             n,
             na,
@@ -233,7 +241,7 @@ impl SearchSpace {
                 .map(|a| a.objective.target.clone())
                 .collect(),
             noise,
-            dim: 3 * n * na + knot_dim,
+            dim,
             base,
         })
     }
