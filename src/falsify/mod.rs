@@ -243,7 +243,11 @@ fn evaluate(
             None => Err(()),
         },
     };
-    if violations.is_empty() && score.robustness <= 0.0 {
+    if result.is_err() && violations.is_empty() {
+        // The simulator gave up (not a non-finite state, which is a violation): no information,
+        // so the search is not drawn there.
+        score.robustness = 2.0;
+    } else if violations.is_empty() && score.robustness <= 0.0 {
         // rho <= 0 at the edge of a threshold without an oracle violation: count it as not one.
         score.robustness = f64::MIN_POSITIVE;
     }
