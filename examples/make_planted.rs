@@ -18,24 +18,13 @@ use rand::RngCore;
 
 fn main() {
     let hard = std::env::args().nth(1).as_deref() == Some("hard");
-    let modes = [
-        Stress::ThetaWrongSign,
-        Stress::NoiseAboveDelta,
-        Stress::SampledData,
-        Stress::MeasurementDelay,
-        Stress::EpsZeroWithNoise,
-        Stress::RBelowConditionI,
-        Stress::AlphaAboveBudget,
-        Stress::SeparationBelowR,
-        Stress::SpeedAboveEta,
-    ];
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(if hard {
         "scenarios/planted/hard"
     } else {
         "scenarios/planted"
     });
     std::fs::create_dir_all(&dir).unwrap();
-    for st in modes {
+    for st in Stress::BROKEN {
         let target = Target::Planted(st);
         let name = target.stem().replacen("planted-", "", 1);
         let mut chosen = None;

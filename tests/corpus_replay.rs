@@ -96,17 +96,7 @@ fn every_stress_mode_has_a_committed_counterexample() {
             seen.insert(format!("{:?}", entry.stress));
         }
     }
-    for st in [
-        Stress::NoiseAboveDelta,
-        Stress::SampledData,
-        Stress::MeasurementDelay,
-        Stress::EpsZeroWithNoise,
-        Stress::RBelowConditionI,
-        Stress::AlphaAboveBudget,
-        Stress::SeparationBelowR,
-        Stress::SpeedAboveEta,
-        Stress::ThetaWrongSign,
-    ] {
+    for st in Stress::BROKEN {
         assert!(
             seen.contains(&format!("{st:?}")),
             "no counterexample for {st:?}"

@@ -41,13 +41,16 @@ pub struct Cmaes {
 }
 
 impl Cmaes {
-    /// Start at `mean` with step size `sigma`; `lambda` = None: 4 + floor(3 ln n).
+    /// The default population 4 + floor(3 ln n).
+    pub fn default_lambda(n: usize) -> usize {
+        4 + (3.0 * (n.max(1) as f64).ln()).floor() as usize
+    }
+
+    /// Start at `mean` with step size `sigma`; `lambda` = None: [`Cmaes::default_lambda`].
     pub fn new(mean: DVector<f64>, sigma: f64, lambda: Option<usize>) -> Cmaes {
         let n = mean.len();
         let nf = n as f64;
-        let lambda = lambda
-            .unwrap_or(4 + (3.0 * nf.ln()).floor() as usize)
-            .max(2);
+        let lambda = lambda.unwrap_or(Cmaes::default_lambda(n)).max(2);
         let mu = lambda / 2;
         let raw: Vec<f64> = (0..mu)
             .map(|i| ((lambda as f64 + 1.0) / 2.0).ln() - ((i + 1) as f64).ln())

@@ -21,7 +21,7 @@
 pub mod cmaes;
 pub mod space;
 
-use crate::fuzzing::{confirm, run, Case, Target, Violation, ViolationKind};
+use crate::fuzzing::{confirm, run, Case, Target, Violation};
 use crate::scenario::Mode;
 use crate::sensing::PairRng;
 use nalgebra::DVector;
@@ -210,10 +210,7 @@ fn evaluate(
         feasible: true,
     };
     if let Ok(s) = &result {
-        let sep = s
-            .min_distance
-            .map(|d| (d - s.r) / s.detection_radius)
-            .unwrap_or(1.0);
+        let sep = crate::fuzzing::oracle::separation_margin(s);
         let inp = 1.0 + 1e-9 - s.max_input_ratio;
         let lyap = if sys.mode == Mode::Continuous {
             let allow = crate::fuzzing::oracle::lyapunov_allowance(&sys, s);
@@ -414,6 +411,25 @@ pub fn falsify(
         })
     };
     let mut restarts = 0;
+    // One generation: evaluate, report, and stop if the search is over.
+    let step = |t: &mut Tally, xs: &[Vec<f64>]| -> Result<Vec<f64>, Stop> {
+        let f = t.generation(xs);
+        report(t);
+        t.stop().map_or(Ok(f), Err)
+    };
+    // The best of `count` uniform candidates from stream (seed, index0 + b, `stream`).
+    let best_of_uniform = |t: &mut Tally, index0: u64, stream: usize, count: u64| {
+        let xs: Vec<Vec<f64>> = (0..count)
+            .map(|b| uniform(seed, index0 + b, stream, d))
+            .collect();
+        let f = step(t, &xs)?;
+        Ok::<_, Stop>(
+            xs.into_iter()
+                .zip(f)
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .unwrap_or((vec![0.5; d], f64::INFINITY)),
+        )
+    };
     let stopped_by = match opts.method {
         Method::Random => {
             // A fixed batch (not the thread count): the candidates evaluated, and so the result,
@@ -425,9 +441,7 @@ pub fn falsify(
                     .map(|b| uniform(opts.seed, (k + b) * sn + si, 0, d))
                     .collect();
                 k += batch;
-                t.generation(&xs);
-                report(&t);
-                if let Some(s) = t.stop() {
+                if let Err(s) = step(&mut t, &xs) {
                     break s;
                 }
             }
@@ -437,24 +451,14 @@ pub fn falsify(
             // stalls or has not improved for 10 + 30 d / lambda generations.
             // Each (re)start is centred on the best of a uniform batch of 2 lambda candidates
             // (robustness has plateaus where no pair interacts; a blind start often sits on one).
-            let mut lambda: Option<usize> = None;
+            let mut lambda = cmaes::Cmaes::default_lambda(d);
             'outer: loop {
-                let lam = lambda.unwrap_or(cmaes::Cmaes::new(DVector::zeros(d), 1.0, None).lambda);
-                let xs: Vec<Vec<f64>> = (0..2 * lam as u64)
-                    .map(|b| uniform(seed, restarts * 1_000_003 + b, 1, d))
-                    .collect();
-                let f = t.generation(&xs);
-                report(&t);
-                if let Some(s) = t.stop() {
-                    break 'outer s;
-                }
-                let start = xs
-                    .iter()
-                    .zip(&f)
-                    .min_by(|a, b| a.1.total_cmp(b.1))
-                    .map(|(x, _)| x.clone())
-                    .unwrap_or(vec![0.5; d]);
-                let mut es = cmaes::Cmaes::new(DVector::from_vec(start), 0.2, lambda);
+                let start =
+                    match best_of_uniform(&mut t, restarts * 1_000_003, 1, 2 * lambda as u64) {
+                        Ok((x, _)) => x,
+                        Err(s) => break 'outer s,
+                    };
+                let mut es = cmaes::Cmaes::new(DVector::from_vec(start), 0.2, Some(lambda));
                 let patience = 10 + 30 * d as u64 / es.lambda as u64;
                 let (mut best, mut since) = (f64::INFINITY, 0u64);
                 loop {
@@ -462,11 +466,10 @@ pub fn falsify(
                         .map(|k| es.sample(seed, restarts as usize + 2, k))
                         .collect();
                     let plain: Vec<Vec<f64>> = xs.iter().map(|x| x.as_slice().to_vec()).collect();
-                    let f = t.generation(&plain);
-                    report(&t);
-                    if let Some(s) = t.stop() {
-                        break 'outer s;
-                    }
+                    let f = match step(&mut t, &plain) {
+                        Ok(f) => f,
+                        Err(s) => break 'outer s,
+                    };
                     let gen_best = f.iter().copied().fold(f64::INFINITY, f64::min);
                     if gen_best < best - 1e-12 * best.abs() {
                         best = gen_best;
@@ -480,7 +483,7 @@ pub fn falsify(
                     }
                 }
                 restarts += 1;
-                lambda = Some(2 * es.lambda);
+                lambda = 2 * es.lambda;
             }
         }
         Method::Local => {
@@ -488,20 +491,11 @@ pub fn falsify(
             // batch; restart from a new batch when the step collapses.
             let lambda = 16usize;
             'outer: loop {
-                let xs: Vec<Vec<f64>> = (0..2 * lambda as u64)
-                    .map(|b| uniform(seed, restarts * 1_000_003 + b, 2, d))
-                    .collect();
-                let f = t.generation(&xs);
-                report(&t);
-                if let Some(s) = t.stop() {
-                    break 'outer s;
-                }
-                let (mut parent, mut fp) = xs
-                    .iter()
-                    .zip(&f)
-                    .min_by(|a, b| a.1.total_cmp(b.1))
-                    .map(|(x, f)| (x.clone(), *f))
-                    .unwrap_or((vec![0.5; d], f64::INFINITY));
+                let (mut parent, mut fp) =
+                    match best_of_uniform(&mut t, restarts * 1_000_003, 2, 2 * lambda as u64) {
+                        Ok(b) => b,
+                        Err(s) => break 'outer s,
+                    };
                 let mut sigma = 0.1;
                 let mut gen = 0u64;
                 while sigma > 1e-7 {
@@ -515,11 +509,10 @@ pub fn falsify(
                         })
                         .collect();
                     gen += 1;
-                    let f = t.generation(&kids);
-                    report(&t);
-                    if let Some(s) = t.stop() {
-                        break 'outer s;
-                    }
+                    let f = match step(&mut t, &kids) {
+                        Ok(f) => f,
+                        Err(s) => break 'outer s,
+                    };
                     let (k, fk) = f
                         .iter()
                         .enumerate()
@@ -609,17 +602,12 @@ pub fn default_property(stress: crate::fuzzing::Stress) -> Property {
     }
 }
 
-/// Is a violation kind about separation (as opposed to the input bound or V)?
-pub fn is_separation(kind: ViolationKind) -> bool {
-    matches!(kind, ViolationKind::Separation | ViolationKind::Collision)
-}
-
 /// Write a confirmed violation into `dir` (= corpus/counterexamples) in the fuzz suite's format:
 /// `falsify-<hash>.bin` (the candidate's cube coordinates, little-endian f64) and
 /// `falsify-<hash>.json` (a [`crate::fuzzing::CorpusEntry`] with the case and the violation), both
 /// written atomically. Returns the JSON path.
 pub fn save(dir: &std::path::Path, found: &Found) -> std::io::Result<std::path::PathBuf> {
-    use crate::fuzzing::corpus::{content_hash, write_atomic};
+    use crate::fuzzing::corpus::{content_hash, write_entry};
     use crate::fuzzing::{CorpusEntry, ExpectedVerdict};
     let raw: Vec<u8> = found.x.iter().flat_map(|v| v.to_le_bytes()).collect();
     let case_json = serde_json::to_vec(&found.case).map_err(std::io::Error::other)?;
@@ -632,9 +620,5 @@ pub fn save(dir: &std::path::Path, found: &Found) -> std::io::Result<std::path::
         stress: found.case.stress,
         case: found.case.clone(),
     };
-    write_atomic(&dir.join(format!("{stem}.bin")), &raw)?;
-    let json = dir.join(format!("{stem}.json"));
-    let text = serde_json::to_string_pretty(&entry).map_err(std::io::Error::other)? + "\n";
-    write_atomic(&json, text.as_bytes())?;
-    Ok(json)
+    write_entry(dir, &raw, &entry)
 }

@@ -87,6 +87,21 @@ pub enum Stress {
     ThetaWrongSign,
 }
 
+impl Stress {
+    /// Every mode that breaks an assumption (all but `None`), in declaration order.
+    pub const BROKEN: [Stress; 9] = [
+        Stress::NoiseAboveDelta,
+        Stress::SampledData,
+        Stress::MeasurementDelay,
+        Stress::EpsZeroWithNoise,
+        Stress::RBelowConditionI,
+        Stress::AlphaAboveBudget,
+        Stress::SeparationBelowR,
+        Stress::SpeedAboveEta,
+        Stress::ThetaWrongSign,
+    ];
+}
+
 /// A decoded case: a scenario (as JSON-renderable data) plus what was done to it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Case {

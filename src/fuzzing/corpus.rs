@@ -54,6 +54,17 @@ pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     std::fs::rename(&tmp, path)
 }
 
+/// Write an entry: the raw input as `dir/<entry.input>` and the JSON next to it (same stem,
+/// `.json`), both atomically. Returns the JSON path.
+pub(crate) fn write_entry(dir: &Path, raw: &[u8], entry: &CorpusEntry) -> std::io::Result<PathBuf> {
+    let bin = dir.join(&entry.input);
+    write_atomic(&bin, raw)?;
+    let json = bin.with_extension("json");
+    let text = serde_json::to_string_pretty(entry).map_err(std::io::Error::other)? + "\n";
+    write_atomic(&json, text.as_bytes())?;
+    Ok(json)
+}
+
 /// Why an input was not added.
 #[derive(Debug, thiserror::Error)]
 pub enum AddError {
@@ -79,7 +90,6 @@ pub fn add_counterexample(
     let confirmed = confirm(&case, &first).ok_or(AddError::Unconfirmed(first.clone()))?;
     let _ = confirmed;
     let stem = format!("{}-{}", target.stem(), content_hash(data));
-    let bin = dir.join(format!("{stem}.bin"));
     let entry = CorpusEntry {
         target,
         input: format!("{stem}.bin"),
@@ -88,11 +98,6 @@ pub fn add_counterexample(
         stress: case.stress,
         case,
     };
-    write_atomic(&bin, data)?;
-    let json = dir.join(format!("{stem}.json"));
-    write_atomic(
-        &json,
-        (serde_json::to_string_pretty(&entry).expect("serializable") + "\n").as_bytes(),
-    )?;
+    let json = write_entry(dir, data, &entry)?;
     Ok((json, entry))
 }

@@ -135,6 +135,14 @@ pub fn confirm(case: &Case, candidate: &Violation) -> Option<Violation> {
     (margin > change).then_some(v)
 }
 
+/// (min distance - r) / R (1 when no pair ever came within R): the separation robustness the
+/// fuzz feedback and the falsifier share.
+pub fn separation_margin(s: &Summary) -> f64 {
+    s.min_distance
+        .map(|d| (d - s.r) / s.detection_radius)
+        .unwrap_or(1.0)
+}
+
 /// The levels below: 0 is far from a violation, 47 is a violation.
 pub const LEVELS: usize = 48;
 
@@ -155,10 +163,7 @@ pub fn robustness_levels(sys: &System, s: &Summary) -> [usize; 3] {
             ((-rho.log2()).floor().max(0.0) as usize).min(LEVELS - 2)
         }
     };
-    let sep = s
-        .min_distance
-        .map(|d| (d - s.r) / s.detection_radius)
-        .unwrap_or(1.0);
+    let sep = separation_margin(s);
     let inp = 1.0 - s.max_input_ratio;
     let lyap = if sys.mode != Mode::Continuous {
         0
