@@ -6,6 +6,9 @@
 //!
 //! `cargo run --release --example falsify_bench -- [budget] [runs] [robustness budget]`
 //! (defaults 5000, 10, 500). Writes benches/results/falsify-planted.tsv and prints Markdown tables.
+//! For a partial run (while tuning): `FALSIFY_BENCH_ONLY=hard/` keeps the instances whose name
+//! contains it, `FALSIFY_BENCH_METHODS=cmaes,local` the methods; the TSV then goes to
+//! target/falsify-bench-partial.tsv and the robustness table is skipped.
 use cavoid::falsify::{
     default_property, falsify, Method, Options, Property, SearchSpace, SpaceOptions,
 };
@@ -33,9 +36,23 @@ fn main() {
     };
     let (budget, runs, rob_budget) = (arg(1, 5000), arg(2, 10), arg(3, 500));
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let methods = [Method::Random, Method::Cmaes, Method::Local];
-    std::fs::create_dir_all(root.join("benches/results")).unwrap();
-    let mut tsv = std::fs::File::create(root.join("benches/results/falsify-planted.tsv")).unwrap();
+    let only = std::env::var("FALSIFY_BENCH_ONLY").ok();
+    let pick = std::env::var("FALSIFY_BENCH_METHODS").ok();
+    let methods: Vec<Method> = [Method::Random, Method::Cmaes, Method::Local]
+        .into_iter()
+        .filter(|m| {
+            pick.as_ref()
+                .is_none_or(|p| p.split(',').any(|w| w.eq_ignore_ascii_case(&format!("{m:?}"))))
+        })
+        .collect();
+    let partial = only.is_some() || pick.is_some();
+    let tsv_path = if partial {
+        root.join("target/falsify-bench-partial.tsv")
+    } else {
+        root.join("benches/results/falsify-planted.tsv")
+    };
+    std::fs::create_dir_all(tsv_path.parent().unwrap()).unwrap();
+    let mut tsv = std::fs::File::create(&tsv_path).unwrap();
     writeln!(
         tsv,
         "scenario\tmethod\tseed\tfound\tsimulations\tseconds\tkind"
@@ -63,12 +80,15 @@ fn main() {
         } else {
             stem
         };
+        if only.as_ref().is_some_and(|o| !name.contains(o.as_str())) {
+            continue;
+        }
         // The requirement of each instance (as in ARCH-COMP, stated per instance).
         let property = default_property(case.stress);
         let space = SearchSpace::new(case, &SpaceOptions::default()).unwrap();
         let mut cells = Vec::new();
         let mut medians = Vec::new();
-        for m in methods {
+        for &m in &methods {
             let (mut sims, mut secs, mut found) = (vec![], vec![], 0);
             for seed in 1..=runs {
                 let o = falsify(
@@ -115,6 +135,10 @@ fn main() {
                 )
             });
         }
+        if partial {
+            println!("| `{name}` | {property:?} | {} | {} |", space.dim(), cells.join(" | "));
+            continue;
+        }
         println!(
             "| `{name}` | {property:?} | {} | {} | {} | {} | {:.1}x |",
             space.dim(),
@@ -123,6 +147,9 @@ fn main() {
             cells[2],
             medians[0] / medians[1]
         );
+    }
+    if partial {
+        return;
     }
     // Least robustness on the paper's examples and on certified designs.
     println!("\n| scenario | method | least rho (normalized) | least min distance - r [m] | min distance [m] | r [m] | violation |");

@@ -6,8 +6,10 @@
 //! rho = min( (min_t,i<j |q_i - q_j| - r) / R,  1 + 1e-9 - max_t,i |u_i| / mu_i,
 //! 1 - (largest rise of V) / allowance [continuous loop] ).
 //! rho <= 0 is a candidate violation of separation, the input bound or the decrease of V; it
-//! counts once [`crate::fuzzing::confirm`] re-simulates it with the refined integrator. Candidates
-//! outside the box's initial hypotheses score 1 + shortfall / R (worse than every feasible one).
+//! counts once [`crate::fuzzing::confirm`] re-simulates it with the refined integrator. Every
+//! simulated candidate scores at most [`WORST_SIMULATED`]; a run the simulator gave up on scores
+//! [`NO_INFORMATION`], and candidates outside the box's initial hypotheses score
+//! [`INFEASIBLE`] + shortfall / R, so the search is never drawn out of the hypotheses.
 //! The separation robustness in metres (min distance - r, and - r*) is reported as well.
 //!
 //! Methods: uniform random sampling (the baseline), CMA-ES with IPOP restarts, and a local
@@ -167,6 +169,13 @@ pub enum FalsifyError {
     },
 }
 
+/// The largest score of a simulated run (the Lyapunov requirement before any rise reaches it).
+pub const WORST_SIMULATED: f64 = 2.0;
+/// The score of a run the simulator gave up on (no information; not a violation).
+pub const NO_INFORMATION: f64 = 3.0;
+/// The score of a candidate outside the hypotheses is this + shortfall / R.
+pub const INFEASIBLE: f64 = 4.0;
+
 /// Evaluate one candidate: its score and, if it violates, the confirmed violation (Err: the
 /// candidate violated but confirmation discarded it).
 fn evaluate(
@@ -180,7 +189,7 @@ fn evaluate(
         Err(Infeasible { shortfall }) => {
             return (
                 Score {
-                    robustness: 1.0 + shortfall / big_r,
+                    robustness: INFEASIBLE + shortfall / big_r,
                     separation: None,
                     collision: None,
                     min_distance: None,
@@ -193,7 +202,7 @@ fn evaluate(
     let Some((sys, result, violations)) = run(&case) else {
         return (
             Score {
-                robustness: 2.0,
+                robustness: NO_INFORMATION,
                 separation: None,
                 collision: None,
                 min_distance: None,
@@ -218,7 +227,7 @@ fn evaluate(
                 1.0 - s.lyapunov_max_increase / allow
             } else {
                 let fall = (-s.lyapunov.max_step_change).max(0.0);
-                1.0 + (fall / allow).ln_1p() / 1e12f64.ln_1p()
+                (1.0 + (fall / allow).ln_1p() / 1e12f64.ln_1p()).min(WORST_SIMULATED)
             }
         } else {
             1.0
@@ -243,7 +252,7 @@ fn evaluate(
     if result.is_err() && violations.is_empty() {
         // The simulator gave up (not a non-finite state, which is a violation): no information,
         // so the search is not drawn there.
-        score.robustness = 2.0;
+        score.robustness = NO_INFORMATION;
     } else if violations.is_empty() && score.robustness <= 0.0 {
         // rho <= 0 at the edge of a threshold without an oracle violation: count it as not one.
         score.robustness = f64::MIN_POSITIVE;
@@ -621,4 +630,42 @@ pub fn save(dir: &std::path::Path, found: &Found) -> std::io::Result<std::path::
         case: found.case.clone(),
     };
     write_entry(dir, &raw, &entry)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The search must never prefer a candidate outside the hypotheses (or one the simulator gave
+    /// up on) to a simulated one, whatever requirement guides it: on the Lyapunov requirement the
+    /// pre-rise scores lie in (1, 2], above the separation range.
+    #[test]
+    fn infeasible_candidates_score_worse_than_every_simulated_one() {
+        let case: Case = serde_json::from_str(include_str!(
+            "../../scenarios/planted/hard/eps_zero_with_noise.json"
+        ))
+        .unwrap();
+        let space = SearchSpace::new(case, &SpaceOptions::default()).unwrap();
+        for property in [
+            Property::Lyapunov,
+            Property::Separation,
+            Property::InputBound,
+            Property::Any,
+        ] {
+            let (mut worst_feasible, mut best_infeasible) = (f64::NEG_INFINITY, f64::INFINITY);
+            for k in 0..200 {
+                let x = uniform(7, k, 0, space.dim());
+                let (s, _) = evaluate(&space, &x, property);
+                if s.feasible {
+                    assert!(s.robustness <= WORST_SIMULATED, "{property:?}: {}", s.robustness);
+                    worst_feasible = worst_feasible.max(s.robustness);
+                } else {
+                    assert!(s.robustness >= NO_INFORMATION, "{property:?}: {}", s.robustness);
+                    best_infeasible = best_infeasible.min(s.robustness);
+                }
+            }
+            assert!(worst_feasible.is_finite() && best_infeasible.is_finite());
+            assert!(best_infeasible > worst_feasible, "{property:?}");
+        }
+    }
 }
