@@ -5,7 +5,8 @@
 //! designs `cavoid design` certifies (--keep-going over the whole budget).
 //!
 //! `cargo run --release --example falsify_bench -- [budget] [runs] [robustness budget]`
-//! (defaults 5000, 10, 500). Writes benches/results/falsify-planted.tsv and prints Markdown tables.
+//! (defaults 5000, 10, 500; random sampling gets 10x the budget on the hard instances, so that its
+//! median is measured, not cut off). Writes benches/results/falsify-planted.tsv and prints Markdown tables.
 //! For a partial run (while tuning): `FALSIFY_BENCH_ONLY=hard/` keeps the instances whose name
 //! contains it, `FALSIFY_BENCH_METHODS=cmaes,local` the methods; the TSV then goes to
 //! target/falsify-bench-partial.tsv and the robustness table is skipped.
@@ -14,6 +15,9 @@ use cavoid::falsify::{
 };
 use cavoid::fuzzing::{Case, Stress, Target};
 use std::io::Write;
+
+/// Random sampling's budget on the hard instances, as a multiple of the others'.
+const RANDOM_HARD_FACTOR: u64 = 10;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -55,7 +59,7 @@ fn main() {
     let mut tsv = std::fs::File::create(&tsv_path).unwrap();
     writeln!(
         tsv,
-        "scenario\tmethod\tseed\tfound\tsimulations\tseconds\tkind"
+        "scenario\tmethod\tseed\tbudget\tfound\tsimulations\tseconds\tkind"
     )
     .unwrap();
     let mut planted = Vec::new();
@@ -75,7 +79,8 @@ fn main() {
     for p in &planted {
         let case: Case = serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap();
         let stem = p.file_stem().unwrap().to_string_lossy().into_owned();
-        let name = if p.parent().is_some_and(|d| d.ends_with("hard")) {
+        let hard = p.parent().is_some_and(|d| d.ends_with("hard"));
+        let name = if hard {
             format!("hard/{stem}")
         } else {
             stem
@@ -89,6 +94,13 @@ fn main() {
         let mut cells = Vec::new();
         let mut medians = Vec::new();
         for &m in &methods {
+            // On the hard instances random sampling gets 10x the budget, so that its median is
+            // observed rather than cut off at the budget (the ratio would otherwise be a bound).
+            let budget = if hard && m == Method::Random {
+                RANDOM_HARD_FACTOR * budget
+            } else {
+                budget
+            };
             let (mut sims, mut secs, mut found) = (vec![], vec![], 0);
             for seed in 1..=runs {
                 let o = falsify(
@@ -114,7 +126,7 @@ fn main() {
                 }
                 writeln!(
                     tsv,
-                    "{name}\t{m:?}\t{seed}\t{}\t{}\t{:.3}\t{kind}",
+                    "{name}\t{m:?}\t{seed}\t{budget}\t{}\t{}\t{:.3}\t{kind}",
                     o.found.is_some() as u8,
                     o.found.as_ref().map_or(o.simulations, |f| f.simulations),
                     o.found.as_ref().map_or(o.wall_seconds, |f| f.seconds)
@@ -125,11 +137,16 @@ fn main() {
             let mut all = sims.clone();
             all.extend(std::iter::repeat_n(budget as f64, (runs - found) as usize));
             medians.push(median(all));
+            let of = if m == Method::Random && hard {
+                format!(" (budget {budget})")
+            } else {
+                String::new()
+            };
             cells.push(if found == 0 {
-                format!("0/{runs}")
+                format!("0/{runs}{of}")
             } else {
                 format!(
-                    "{found}/{runs}: {:.0} / {:.2} s",
+                    "{found}/{runs}: {:.0} / {:.2} s{of}",
                     median(sims),
                     median(secs)
                 )

@@ -10,7 +10,7 @@
 //! instances whose violation set is small (the benchmark's hard ones). Modes without such a case
 //! among the first 40 candidates are skipped.
 //!
-//! `cargo run --release --example make_planted [hard]`
+//! `cargo run --release --example make_planted [hard [mode ...]]`
 use cavoid::falsify::{default_property, falsify, Method, Options, SearchSpace, SpaceOptions};
 use cavoid::fuzzing::{check, decode, Stress, Target};
 use cavoid::sensing::PairRng;
@@ -24,9 +24,14 @@ fn main() {
         "scenarios/planted"
     });
     std::fs::create_dir_all(&dir).unwrap();
+    // Optional further arguments: only these modes.
+    let only: Vec<String> = std::env::args().skip(2).collect();
     for st in Stress::BROKEN {
         let target = Target::Planted(st);
         let name = target.stem().replacen("planted-", "", 1);
+        if !only.is_empty() && !only.contains(&name) {
+            continue;
+        }
         let mut chosen = None;
         let mut tried = 0;
         for k in 0..20_000u64 {
@@ -60,15 +65,19 @@ fn main() {
                     &|_| {},
                 )
                 .unwrap()
-                .found
-                .map(|f| (m, f.simulations, f.violation.kind))
             };
             if hard {
                 tried += 1;
-                if search(Method::Random, 500).is_some() {
+                // Hard: random sampling ran its 500 simulations (not cut short by candidates
+                // outside the hypotheses) and found nothing.
+                let r = search(Method::Random, 500);
+                if r.found.is_some() || r.simulations < 500 {
                     continue;
                 }
-                if let Some(found) = search(Method::Cmaes, 4000) {
+                if let Some(found) = search(Method::Cmaes, 4000)
+                    .found
+                    .map(|f| (f.simulations, f.violation.kind))
+                {
                     println!(
                         "{name} (hard): input {k}, {} agents, n = {}, reference: {found:?}",
                         case.scenario.agents.len(),

@@ -169,6 +169,12 @@ pub enum FalsifyError {
     },
 }
 
+/// A search also ends after this many candidates outside the hypotheses per simulation of the
+/// budget (rejection sampling of a box whose feasible part is below 0.1% would not end). The
+/// check costs microseconds, a simulation milliseconds; at 20 per simulation, as before, random
+/// sampling stopped after ~3,500 of 5,000 simulations on hard/r_below_condition_i (3% feasible).
+pub const MAX_INFEASIBLE_PER_SIMULATION: u64 = 1000;
+
 /// The largest score of a simulated run (the Lyapunov requirement before any rise reaches it).
 pub const WORST_SIMULATED: f64 = 2.0;
 /// The score of a run the simulator gave up on (no information; not a violation).
@@ -329,7 +335,9 @@ impl Tally<'_> {
     fn stop(&self) -> Option<Stop> {
         if self.found.is_some() && !self.opts.keep_going {
             Some(Stop::Violation)
-        } else if self.sims >= self.opts.budget || self.infeasible >= 20 * self.opts.budget.max(1) {
+        } else if self.sims >= self.opts.budget
+            || self.infeasible >= MAX_INFEASIBLE_PER_SIMULATION * self.opts.budget.max(1)
+        {
             Some(Stop::Budget)
         } else if self
             .opts
