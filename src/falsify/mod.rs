@@ -184,26 +184,32 @@ pub const INFEASIBLE: f64 = 4.0;
 
 /// Evaluate one candidate: its score and, if it violates, the confirmed violation (Err: the
 /// candidate violated but confirmation discarded it).
+/// With `repair`, a candidate below the initial separation is evaluated at its repair
+/// ([`SearchSpace::repair`]), returned as the third value.
+#[allow(clippy::type_complexity)]
 fn evaluate(
     space: &SearchSpace,
     x: &[f64],
     property: Property,
-) -> (Score, Result<Option<(Violation, Case)>, ()>) {
+    repair: bool,
+) -> (Score, Result<Option<(Violation, Case)>, ()>, Option<Vec<f64>>) {
     let big_r = space.base().scenario.detection_radius;
-    let case = match space.case(x) {
-        Ok(c) => c,
-        Err(Infeasible { shortfall }) => {
-            return (
-                Score {
-                    robustness: INFEASIBLE + shortfall / big_r,
-                    separation: None,
-                    collision: None,
-                    min_distance: None,
-                    feasible: false,
-                },
-                Ok(None),
-            )
-        }
+    let infeasible = |Infeasible { shortfall }| Score {
+        robustness: INFEASIBLE + shortfall / big_r,
+        separation: None,
+        collision: None,
+        min_distance: None,
+        feasible: false,
+    };
+    let (case, repaired) = match space.case(x) {
+        Ok(c) => (c, None),
+        Err(why) => match repair.then(|| space.repair(x)).flatten() {
+            Some(r) => match space.case(&r) {
+                Ok(c) => (c, Some(r)),
+                Err(_) => return (infeasible(why), Ok(None), None),
+            },
+            None => return (infeasible(why), Ok(None), None),
+        },
     };
     let Some((sys, result, violations)) = run(&case) else {
         return (
@@ -215,6 +221,7 @@ fn evaluate(
                 feasible: false,
             },
             Ok(None),
+            repaired,
         );
     };
     let mut score = Score {
@@ -263,7 +270,7 @@ fn evaluate(
         // rho <= 0 at the edge of a threshold without an oracle violation: count it as not one.
         score.robustness = f64::MIN_POSITIVE;
     }
-    (score, verdict)
+    (score, verdict, repaired)
 }
 
 /// The bookkeeping a search shares across methods.
@@ -283,12 +290,16 @@ impl Tally<'_> {
     fn generation(&mut self, xs: &[Vec<f64>]) -> Vec<f64> {
         let space = self.space;
         let property = self.opts.property;
+        // Random sampling stays uniform on the feasible box (rejection); the searches repair.
+        let repair = self.opts.method != Method::Random;
         let results: Vec<_> = xs
             .par_iter()
-            .map(|x| evaluate(space, x, property))
+            .map(|x| evaluate(space, x, property, repair))
             .collect();
         let mut out = Vec::with_capacity(results.len());
-        for (x, (score, verdict)) in xs.iter().zip(results) {
+        for (x, (score, verdict, repaired)) in xs.iter().zip(results) {
+            // A repaired candidate is recorded as the point that was simulated.
+            let x = repaired.as_deref().unwrap_or(x);
             out.push(score.robustness);
             if self.sims >= self.opts.budget {
                 // Evaluated past the budget (the rest of the generation): not accounted.
@@ -468,15 +479,16 @@ pub fn falsify(
             // stalls or has not improved for 10 + 30 d / lambda generations.
             // Each (re)start is centred on the best of a uniform batch of 2 lambda candidates
             // (robustness has plateaus where no pair interacts; a blind start often sits on one).
-            let mut lambda = cmaes::Cmaes::default_lambda(d);
+            let knob = |k: &str, d: f64| std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d);
+            let mut lambda = ((cmaes::Cmaes::default_lambda(d) as f64 * knob("CMA_LMUL", 1.0)) as usize).max(4);
             'outer: loop {
                 let start =
-                    match best_of_uniform(&mut t, restarts * 1_000_003, 1, 2 * lambda as u64) {
+                    match best_of_uniform(&mut t, restarts * 1_000_003, 1, (knob("CMA_BATCH", 2.0) * lambda as f64) as u64) {
                         Ok((x, _)) => x,
                         Err(s) => break 'outer s,
                     };
-                let mut es = cmaes::Cmaes::new(DVector::from_vec(start), 0.2, Some(lambda));
-                let patience = 10 + 30 * d as u64 / es.lambda as u64;
+                let mut es = cmaes::Cmaes::new(DVector::from_vec(start), knob("CMA_SIGMA", 0.2), Some(lambda));
+                let patience = ((10 + 30 * d as u64 / es.lambda as u64) as f64 * knob("CMA_PAT", 1.0)) as u64;
                 let (mut best, mut since) = (f64::INFINITY, 0u64);
                 loop {
                     let xs: Vec<DVector<f64>> = (0..es.lambda)
@@ -647,6 +659,48 @@ mod tests {
     /// The search must never prefer a candidate outside the hypotheses (or one the simulator gave
     /// up on) to a simulated one, whatever requirement guides it: on the Lyapunov requirement the
     /// pre-rise scores lie in (1, 2], above the separation range.
+    /// Repair moves only initial positions, lands every pair at >= min_separation inside the
+    /// box, and leaves a feasible candidate alone.
+    #[test]
+    fn repair_lands_on_the_feasible_set() {
+        let case: Case = serde_json::from_str(include_str!(
+            "../../scenarios/planted/hard/r_below_condition_i.json"
+        ))
+        .unwrap();
+        let space = SearchSpace::new(case, &SpaceOptions::default()).unwrap();
+        let (n, na) = (space.base().scenario.dimension, space.base().scenario.agents.len());
+        let (mut repaired, mut feasible) = (0, 0);
+        for k in 0..300 {
+            let x = uniform(3, k, 0, space.dim());
+            match (space.case(&x), space.repair(&x)) {
+                (Ok(_), Some(r)) => {
+                    feasible += 1;
+                    assert_eq!(r, x, "a feasible candidate is returned unchanged");
+                }
+                (Ok(_), None) => panic!("a feasible candidate must repair to itself"),
+                (Err(_), Some(r)) => {
+                    repaired += 1;
+                    let c = space.case(&r).expect("repaired candidate is feasible");
+                    assert!(r.iter().all(|v| (0.0..=1.0).contains(v)));
+                    for i in 0..na {
+                        let o = 3 * n * i;
+                        // Velocities and targets untouched.
+                        assert_eq!(&r[o + n..o + 3 * n], &x[o + n..o + 3 * n]);
+                    }
+                    let q: Vec<_> = c.scenario.agents.iter().map(|a| &a.initial_position).collect();
+                    for i in 0..na {
+                        for j in i + 1..na {
+                            let d = crate::vecops::dist(q[i], q[j]);
+                            assert!(d >= space.min_separation, "{d} < {}", space.min_separation);
+                        }
+                    }
+                }
+                (Err(_), None) => {}
+            }
+        }
+        assert!(repaired > 100 && feasible > 0, "{repaired} repaired, {feasible} feasible");
+    }
+
     #[test]
     fn infeasible_candidates_score_worse_than_every_simulated_one() {
         let case: Case = serde_json::from_str(include_str!(
@@ -663,7 +717,7 @@ mod tests {
             let (mut worst_feasible, mut best_infeasible) = (f64::NEG_INFINITY, f64::INFINITY);
             for k in 0..200 {
                 let x = uniform(7, k, 0, space.dim());
-                let (s, _) = evaluate(&space, &x, property);
+                let (s, _, _) = evaluate(&space, &x, property, false);
                 if s.feasible {
                     assert!(s.robustness <= WORST_SIMULATED, "{property:?}: {}", s.robustness);
                     worst_feasible = worst_feasible.max(s.robustness);

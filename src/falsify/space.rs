@@ -255,6 +255,72 @@ impl SearchSpace {
         &self.base
     }
 
+    /// Repair a candidate whose initial separation is below the box's: push the closest pairs
+    /// apart (each agent half the deficit, along the line between them; clamped into the position
+    /// box) until every pair is at least `min_separation` apart. Returns the repaired candidate
+    /// (every coordinate folded into [0, 1]; only initial positions change), or None if 100
+    /// rounds do not make it feasible (a box too small for N agents this far apart). A feasible
+    /// candidate is returned folded and otherwise unchanged.
+    ///
+    /// Violations often lie on this boundary (agents that start exactly min_separation apart
+    /// interact at once); a search that only rejects infeasible candidates rarely samples it.
+    pub fn repair(&self, x: &[f64]) -> Option<Vec<f64>> {
+        assert_eq!(x.len(), self.dim, "candidate of the wrong dimension");
+        let (n, na) = (self.n, self.na);
+        let b = self.position_box;
+        let mut out: Vec<f64> = x.iter().map(|&v| fold(v)).collect();
+        if b <= 0.0 || self.case(&out).is_ok() {
+            return self.case(&out).is_ok().then_some(out);
+        }
+        let mut q: Vec<f64> = (0..na * n)
+            .map(|ik| {
+                let (i, k) = (ik / n, ik % n);
+                self.nominal_q[i][k] + (2.0 * out[3 * n * i + k] - 1.0) * b
+            })
+            .collect();
+        // Aim a little beyond the bound so that rounding in the cube round trip stays feasible.
+        let target = self.min_separation * (1.0 + 1e-9) + 1e-12;
+        let mut dir = vec![0.0; n];
+        for _ in 0..100 {
+            let mut moved = false;
+            for i in 0..na {
+                for j in i + 1..na {
+                    let (qi, qj) = (&q[i * n..(i + 1) * n], &q[j * n..(j + 1) * n]);
+                    let d = vecops::dist(qi, qj);
+                    if d >= target {
+                        continue;
+                    }
+                    if d > 0.0 {
+                        for k in 0..n {
+                            dir[k] = (qi[k] - qj[k]) / d;
+                        }
+                    } else {
+                        dir.iter_mut().for_each(|v| *v = 0.0);
+                        dir[(i + j) % n] = 1.0;
+                    }
+                    let push = 0.5 * (target - d) * (1.0 + 1e-6);
+                    for k in 0..n {
+                        let (lo_i, hi_i) = (self.nominal_q[i][k] - b, self.nominal_q[i][k] + b);
+                        let (lo_j, hi_j) = (self.nominal_q[j][k] - b, self.nominal_q[j][k] + b);
+                        q[i * n + k] = (q[i * n + k] + push * dir[k]).clamp(lo_i, hi_i);
+                        q[j * n + k] = (q[j * n + k] - push * dir[k]).clamp(lo_j, hi_j);
+                    }
+                    moved = true;
+                }
+            }
+            if !moved {
+                break;
+            }
+        }
+        for i in 0..na {
+            for k in 0..n {
+                let c = ((q[i * n + k] - self.nominal_q[i][k]) / b + 1.0) / 2.0;
+                out[3 * n * i + k] = c.clamp(0.0, 1.0);
+            }
+        }
+        self.case(&out).is_ok().then_some(out)
+    }
+
     /// The case a candidate describes (coordinates outside [0, 1] are folded back), or how far it
     /// is from the initial hypotheses of the box.
     pub fn case(&self, x: &[f64]) -> Result<Case, Infeasible> {
