@@ -74,6 +74,8 @@ pub struct FalsifyArgs {
     #[arg(long)]
     pub speed: Option<f64>,
     /// Least initial separation [m] (default min(R, the scenario's): the theorem's hypothesis).
+    /// Random sampling rejects candidates below it; cmaes and local repair them (push the pairs
+    /// apart inside the position box) and simulate the repair.
     #[arg(long)]
     pub min_separation: Option<f64>,
     /// Sensing errors searched: piecewise-constant knots in the Delta-ball (auto when Delta > 0),

@@ -13,7 +13,9 @@
 //! The separation robustness in metres (min distance - r, and - r*) is reported as well.
 //!
 //! Methods: uniform random sampling (the baseline), CMA-ES with IPOP restarts, and a local
-//! (1+lambda) evolution strategy started from the best of a random batch. Every candidate is
+//! (1+lambda) evolution strategy started from the best of a random batch. Random sampling rejects
+//! candidates below the initial separation (uniform on the feasible box); the two searches
+//! simulate their repair ([`SearchSpace::repair`]) instead. Every candidate is
 //! drawn from its own counter-based stream keyed by (seed, shard, generation, index), and a
 //! generation is evaluated in parallel (rayon) and reduced in index order, so the result does not
 //! depend on the number of threads. With `shard = (i, N)` random sampling takes the indices

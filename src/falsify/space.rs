@@ -10,6 +10,8 @@
 //! radius is max(eta_i, |q_dot_i(0)|) and the least initial separation allowed is
 //! min(R, the nominal's least separation). So a theorem-mode scenario is searched inside the
 //! hypotheses of Theorem 5.1, and a planted stress scenario inside its own stress box.
+//! [`SearchSpace::case`] rejects a candidate below the least separation;
+//! [`SearchSpace::repair`] moves its initial positions onto the feasible set.
 
 use crate::fuzzing::{Case, Stress};
 use crate::scenario::{InitialVelocity, PairSequence, SensingSpec};
