@@ -658,18 +658,18 @@ pub fn save(dir: &std::path::Path, found: &Found) -> std::io::Result<std::path::
 mod tests {
     use super::*;
 
-    /// The search must never prefer a candidate outside the hypotheses (or one the simulator gave
-    /// up on) to a simulated one, whatever requirement guides it: on the Lyapunov requirement the
-    /// pre-rise scores lie in (1, 2], above the separation range.
+    fn space_of(case_json: &str) -> SearchSpace {
+        let case: Case = serde_json::from_str(case_json).unwrap();
+        SearchSpace::new(case, &SpaceOptions::default()).unwrap()
+    }
+
     /// Repair moves only initial positions, lands every pair at >= min_separation inside the
     /// box, and leaves a feasible candidate alone.
     #[test]
     fn repair_lands_on_the_feasible_set() {
-        let case: Case = serde_json::from_str(include_str!(
+        let space = space_of(include_str!(
             "../../scenarios/planted/hard/r_below_condition_i.json"
-        ))
-        .unwrap();
-        let space = SearchSpace::new(case, &SpaceOptions::default()).unwrap();
+        ));
         let (n, na) = (space.base().scenario.dimension, space.base().scenario.agents.len());
         let (mut repaired, mut feasible) = (0, 0);
         for k in 0..300 {
@@ -703,13 +703,14 @@ mod tests {
         assert!(repaired > 100 && feasible > 0, "{repaired} repaired, {feasible} feasible");
     }
 
+    /// The search must never prefer a candidate outside the hypotheses (or one the simulator gave
+    /// up on) to a simulated one, whatever requirement guides it: on the Lyapunov requirement the
+    /// pre-rise scores lie in (1, 2], above the separation range.
     #[test]
     fn infeasible_candidates_score_worse_than_every_simulated_one() {
-        let case: Case = serde_json::from_str(include_str!(
+        let space = space_of(include_str!(
             "../../scenarios/planted/hard/eps_zero_with_noise.json"
-        ))
-        .unwrap();
-        let space = SearchSpace::new(case, &SpaceOptions::default()).unwrap();
+        ));
         for property in [
             Property::Lyapunov,
             Property::Separation,
