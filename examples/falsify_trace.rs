@@ -6,6 +6,10 @@ use std::cell::Cell;
 
 fn main() {
     let a: Vec<String> = std::env::args().collect();
+    if a.len() < 4 {
+        eprintln!("usage: falsify_trace <case.json> <random|cmaes|local> <seed> [budget]");
+        std::process::exit(2);
+    }
     let case: Case = serde_json::from_str(&std::fs::read_to_string(&a[1]).unwrap()).unwrap();
     let method = match a[2].as_str() {
         "random" => Method::Random,
@@ -29,8 +33,7 @@ fn main() {
     )
     .unwrap();
     println!("found {:?} sims {}", o.found.as_ref().map(|f| f.simulations), o.simulations);
-    if let Some(b) = &o.best {
-        let case = space.case(&b.x).unwrap();
+    if let Some(Ok(case)) = o.best.as_ref().map(|b| space.case(&b.x)) {
         let sys = case.system().unwrap();
         let mut tr = cavoid::sim::MemoryTrace::default();
         let s = cavoid::sim::simulate_with(

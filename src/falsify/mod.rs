@@ -481,16 +481,15 @@ pub fn falsify(
             // stalls or has not improved for 10 + 30 d / lambda generations.
             // Each (re)start is centred on the best of a uniform batch of 2 lambda candidates
             // (robustness has plateaus where no pair interacts; a blind start often sits on one).
-            let knob = |k: &str, d: f64| std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d);
-            let mut lambda = ((cmaes::Cmaes::default_lambda(d) as f64 * knob("CMA_LMUL", 1.0)) as usize).max(4);
+            let mut lambda = cmaes::Cmaes::default_lambda(d);
             'outer: loop {
                 let start =
-                    match best_of_uniform(&mut t, restarts * 1_000_003, 1, (knob("CMA_BATCH", 2.0) * lambda as f64) as u64) {
+                    match best_of_uniform(&mut t, restarts * 1_000_003, 1, 2 * lambda as u64) {
                         Ok((x, _)) => x,
                         Err(s) => break 'outer s,
                     };
-                let mut es = cmaes::Cmaes::new(DVector::from_vec(start), knob("CMA_SIGMA", 0.2), Some(lambda));
-                let patience = ((10 + 30 * d as u64 / es.lambda as u64) as f64 * knob("CMA_PAT", 1.0)) as u64;
+                let mut es = cmaes::Cmaes::new(DVector::from_vec(start), 0.2, Some(lambda));
+                let patience = 10 + 30 * d as u64 / es.lambda as u64;
                 let (mut best, mut since) = (f64::INFINITY, 0u64);
                 loop {
                     let xs: Vec<DVector<f64>> = (0..es.lambda)
