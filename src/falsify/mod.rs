@@ -55,7 +55,7 @@ pub enum Property {
     /// 1 + 1e-9 - max |u_i| / mu_i.
     InputBound,
     /// V non-increasing (continuous loop): 1 - rise / allowance once V rose, and before that
-    /// 1 + ln(1 + fall / allowance) / ln(1 + 1e12) from the least fall of V between samples.
+    /// 1 + ln(1 + fall / allowance) / ln(1 + 1e12) from the least fall of V between two accepted integration steps.
     Lyapunov,
 }
 
