@@ -45,8 +45,10 @@ fn main() {
     let methods: Vec<Method> = [Method::Random, Method::Cmaes, Method::Local]
         .into_iter()
         .filter(|m| {
-            pick.as_ref()
-                .is_none_or(|p| p.split(',').any(|w| w.eq_ignore_ascii_case(&format!("{m:?}"))))
+            pick.as_ref().is_none_or(|p| {
+                p.split(',')
+                    .any(|w| w.eq_ignore_ascii_case(&format!("{m:?}")))
+            })
         })
         .collect();
     let partial = only.is_some() || pick.is_some();
@@ -80,11 +82,7 @@ fn main() {
         let case: Case = serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap();
         let stem = p.file_stem().unwrap().to_string_lossy().into_owned();
         let hard = p.parent().is_some_and(|d| d.ends_with("hard"));
-        let name = if hard {
-            format!("hard/{stem}")
-        } else {
-            stem
-        };
+        let name = if hard { format!("hard/{stem}") } else { stem };
         if only.as_ref().is_some_and(|o| !name.contains(o.as_str())) {
             continue;
         }
@@ -153,7 +151,11 @@ fn main() {
             });
         }
         if partial {
-            println!("| `{name}` | {property:?} | {} | {} |", space.dim(), cells.join(" | "));
+            println!(
+                "| `{name}` | {property:?} | {} | {} |",
+                space.dim(),
+                cells.join(" | ")
+            );
             continue;
         }
         println!(

@@ -23,7 +23,13 @@ fn main() {
     let last = Cell::new(f64::INFINITY);
     let o = falsify(
         &space,
-        &Options { method, property, budget, seed, ..Options::default() },
+        &Options {
+            method,
+            property,
+            budget,
+            seed,
+            ..Options::default()
+        },
         &|p| {
             if p.best < last.get() {
                 last.set(p.best);
@@ -32,17 +38,29 @@ fn main() {
         },
     )
     .unwrap();
-    println!("found {:?} sims {}", o.found.as_ref().map(|f| f.simulations), o.simulations);
+    println!(
+        "found {:?} sims {}",
+        o.found.as_ref().map(|f| f.simulations),
+        o.simulations
+    );
     if let Some(Ok(case)) = o.best.as_ref().map(|b| space.case(&b.x)) {
         let sys = case.system().unwrap();
         let mut tr = cavoid::sim::MemoryTrace::default();
         let s = cavoid::sim::simulate_with(
             &sys,
-            cavoid::sim::RunOptions { recorder: Some(&mut tr), record_every: 1, progress: None },
+            cavoid::sim::RunOptions {
+                recorder: Some(&mut tr),
+                record_every: 1,
+                progress: None,
+            },
         )
         .unwrap();
-        println!("best: step change {:e} initial V {:e} allowance {:e}", s.lyapunov.max_step_change, s.lyapunov.initial,
-            cavoid::fuzzing::oracle::lyapunov_allowance(&sys, &s));
+        println!(
+            "best: step change {:e} initial V {:e} allowance {:e}",
+            s.lyapunov.max_step_change,
+            s.lyapunov.initial,
+            cavoid::fuzzing::oracle::lyapunov_allowance(&sys, &s)
+        );
         let every = (tr.frames.len() / 40).max(1);
         let mut prev = f64::NAN;
         for (k, f) in tr.frames.iter().enumerate() {
@@ -50,7 +68,10 @@ fn main() {
             prev = f.lyapunov;
             if k % every == 0 {
                 let sp: f64 = f.qd.iter().map(|v| v * v).sum::<f64>().sqrt();
-                println!("t {:.2} V {:.6e} dV {:.3e} |qd| {:.3e}", f.t, f.lyapunov, dv, sp);
+                println!(
+                    "t {:.2} V {:.6e} dV {:.3e} |qd| {:.3e}",
+                    f.t, f.lyapunov, dv, sp
+                );
             }
         }
     }

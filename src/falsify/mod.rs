@@ -194,7 +194,11 @@ fn evaluate(
     x: &[f64],
     property: Property,
     repair: bool,
-) -> (Score, Result<Option<(Violation, Case)>, ()>, Option<Vec<f64>>) {
+) -> (
+    Score,
+    Result<Option<(Violation, Case)>, ()>,
+    Option<Vec<f64>>,
+) {
     let big_r = space.base().scenario.detection_radius;
     let infeasible = |Infeasible { shortfall }| Score {
         robustness: INFEASIBLE + shortfall / big_r,
@@ -669,7 +673,10 @@ mod tests {
         let space = space_of(include_str!(
             "../../scenarios/planted/hard/r_below_condition_i.json"
         ));
-        let (n, na) = (space.base().scenario.dimension, space.base().scenario.agents.len());
+        let (n, na) = (
+            space.base().scenario.dimension,
+            space.base().scenario.agents.len(),
+        );
         let (mut repaired, mut feasible) = (0, 0);
         for k in 0..300 {
             let x = uniform(3, k, 0, space.dim());
@@ -688,7 +695,12 @@ mod tests {
                         // Velocities and targets untouched.
                         assert_eq!(&r[o + n..o + 3 * n], &x[o + n..o + 3 * n]);
                     }
-                    let q: Vec<_> = c.scenario.agents.iter().map(|a| &a.initial_position).collect();
+                    let q: Vec<_> = c
+                        .scenario
+                        .agents
+                        .iter()
+                        .map(|a| &a.initial_position)
+                        .collect();
                     for i in 0..na {
                         for j in i + 1..na {
                             let d = crate::vecops::dist(q[i], q[j]);
@@ -699,7 +711,10 @@ mod tests {
                 (Err(_), None) => {}
             }
         }
-        assert!(repaired > 100 && feasible > 0, "{repaired} repaired, {feasible} feasible");
+        assert!(
+            repaired > 100 && feasible > 0,
+            "{repaired} repaired, {feasible} feasible"
+        );
     }
 
     /// The search must never prefer a candidate outside the hypotheses (or one the simulator gave
@@ -721,10 +736,18 @@ mod tests {
                 let x = uniform(7, k, 0, space.dim());
                 let (s, _, _) = evaluate(&space, &x, property, false);
                 if s.feasible {
-                    assert!(s.robustness <= WORST_SIMULATED, "{property:?}: {}", s.robustness);
+                    assert!(
+                        s.robustness <= WORST_SIMULATED,
+                        "{property:?}: {}",
+                        s.robustness
+                    );
                     worst_feasible = worst_feasible.max(s.robustness);
                 } else {
-                    assert!(s.robustness >= NO_INFORMATION, "{property:?}: {}", s.robustness);
+                    assert!(
+                        s.robustness >= NO_INFORMATION,
+                        "{property:?}: {}",
+                        s.robustness
+                    );
                     best_infeasible = best_infeasible.min(s.robustness);
                 }
             }

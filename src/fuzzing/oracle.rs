@@ -154,7 +154,7 @@ pub const LEVELS: usize = 48;
 /// - input bound: rho = 1 - max |u_i| / mu_i, the same buckets;
 /// - V increase (continuous loop): ratio = largest increase / allowance, level 46 + floor(log2
 ///   ratio) clamped to 24..=46 once V rose; before that 23 - floor(log2(fall / allowance)) from
-///   the least fall of V between samples (0..=23).
+///   the least fall of V between two accepted integration steps (0..=23).
 pub fn robustness_levels(sys: &System, s: &Summary) -> [usize; 3] {
     let bucket = |rho: f64| -> usize {
         if rho <= 0.0 {
@@ -175,7 +175,7 @@ pub fn robustness_levels(sys: &System, s: &Summary) -> [usize; 3] {
             (46.0 + ratio.log2().floor()).clamp(24.0, 46.0) as usize
         }
     } else {
-        // Before any rise: how little V fell between two samples (fall / allowance = 2^k is
+        // Before any rise: how little V fell in one integration step (fall / allowance = 2^k is
         // level 23 - k), so that inputs where V nearly stalls are kept.
         let fall = (-s.lyapunov.max_step_change).max(0.0) / lyapunov_allowance(sys, s);
         (23.0 - fall.log2().floor().max(0.0)).clamp(0.0, 23.0) as usize
