@@ -11,7 +11,9 @@
 //! among the first 40 candidates are skipped.
 //!
 //! `cargo run --release --example make_planted [hard [mode ...]]`
-use cavoid::falsify::{default_property, falsify, Method, Options, SearchSpace, SpaceOptions};
+use cavoid::falsify::{
+    default_property, falsify, Method, Options, Property, SearchSpace, SpaceOptions,
+};
 use cavoid::fuzzing::{check, decode, Stress, Target};
 use cavoid::sensing::PairRng;
 use rand::RngCore;
@@ -52,12 +54,12 @@ fn main() {
                 continue;
             }
             let space = SearchSpace::new(case.clone(), &SpaceOptions::default()).unwrap();
-            let search = |m: Method, budget: u64| {
+            let search = |m: Method, budget: u64, property: Property| {
                 falsify(
                     &space,
                     &Options {
                         method: m,
-                        property: default_property(st),
+                        property,
                         budget,
                         seed: 999,
                         ..Options::default()
@@ -70,11 +72,11 @@ fn main() {
                 tried += 1;
                 // Hard: random sampling ran its 500 simulations (not cut short by candidates
                 // outside the hypotheses) and found nothing.
-                let r = search(Method::Random, 500);
+                let r = search(Method::Random, 500, default_property(st));
                 if r.found.is_some() || r.simulations < 500 {
                     continue;
                 }
-                if let Some(found) = search(Method::Cmaes, 4000)
+                if let Some(found) = search(Method::Cmaes, 4000, default_property(st))
                     .found
                     .map(|f| (f.simulations, f.violation.kind))
                 {
@@ -88,19 +90,11 @@ fn main() {
                 }
                 continue;
             }
+            // The easy cases were selected guided by every property (the default).
             let known = [Method::Cmaes, Method::Random].iter().find_map(|&m| {
-                let o = falsify(
-                    &space,
-                    &Options {
-                        method: m,
-                        budget: 1000,
-                        seed: 999,
-                        ..Options::default()
-                    },
-                    &|_| {},
-                )
-                .unwrap();
-                o.found.map(|f| (m, f.simulations, f.violation.kind))
+                search(m, 1000, Options::default().property)
+                    .found
+                    .map(|f| (m, f.simulations, f.violation.kind))
             });
             if let Some(k2) = known {
                 println!(

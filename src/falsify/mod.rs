@@ -102,6 +102,19 @@ pub struct Score {
     pub feasible: bool,
 }
 
+impl Score {
+    /// The score of a candidate that was not simulated (infeasible, or no valid system).
+    fn unsimulated(robustness: f64) -> Score {
+        Score {
+            robustness,
+            separation: None,
+            collision: None,
+            min_distance: None,
+            feasible: false,
+        }
+    }
+}
+
 /// The best candidate so far.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Best {
@@ -200,13 +213,7 @@ fn evaluate(
     Option<Vec<f64>>,
 ) {
     let big_r = space.base().scenario.detection_radius;
-    let infeasible = |Infeasible { shortfall }| Score {
-        robustness: INFEASIBLE + shortfall / big_r,
-        separation: None,
-        collision: None,
-        min_distance: None,
-        feasible: false,
-    };
+    let infeasible = |Infeasible { shortfall }| Score::unsimulated(INFEASIBLE + shortfall / big_r);
     let (case, repaired) = match space.case(x) {
         Ok(c) => (c, None),
         Err(why) => match repair.then(|| space.repair(x)).flatten() {
@@ -218,17 +225,7 @@ fn evaluate(
         },
     };
     let Some((sys, result, violations)) = run(&case) else {
-        return (
-            Score {
-                robustness: NO_INFORMATION,
-                separation: None,
-                collision: None,
-                min_distance: None,
-                feasible: false,
-            },
-            Ok(None),
-            repaired,
-        );
+        return (Score::unsimulated(NO_INFORMATION), Ok(None), repaired);
     };
     let mut score = Score {
         robustness: -1.0,

@@ -271,8 +271,9 @@ impl SearchSpace {
         let (n, na) = (self.n, self.na);
         let b = self.position_box;
         let mut out: Vec<f64> = x.iter().map(|&v| fold(v)).collect();
-        if b <= 0.0 || self.case(&out).is_ok() {
-            return self.case(&out).is_ok().then_some(out);
+        let feasible = self.case(&out).is_ok();
+        if feasible || b <= 0.0 {
+            return feasible.then_some(out);
         }
         let mut q: Vec<f64> = (0..na * n)
             .map(|ik| {
