@@ -7,9 +7,10 @@
 //! `cargo run --release --example falsify_bench -- [budget] [runs] [robustness budget]`
 //! (defaults 5000, 10, 500; random sampling gets 10x the budget on the hard instances, so that its
 //! median is measured, not cut off). Writes benches/results/falsify-planted.tsv and prints Markdown tables.
-//! For a partial run (while tuning): `FALSIFY_BENCH_ONLY=hard/` keeps the instances whose name
-//! contains it, `FALSIFY_BENCH_METHODS=cmaes,local` the methods; the TSV then goes to
-//! target/falsify-bench-partial.tsv and the robustness table is skipped.
+//! For a partial run (while tuning, or more seeds): `FALSIFY_BENCH_ONLY=hard/` keeps the
+//! instances whose name contains one of its comma-separated words, `FALSIFY_BENCH_METHODS=cmaes,local`
+//! the methods, `FALSIFY_BENCH_SEED0=101` starts the seeds there (seeds SEED0..SEED0+RUNS-1); the
+//! TSV then goes to target/falsify-bench-partial.tsv and the robustness table is skipped.
 use cavoid::falsify::{
     default_property, falsify, Method, Options, Property, SearchSpace, SpaceOptions,
 };
@@ -51,7 +52,14 @@ fn main() {
             })
         })
         .collect();
-    let partial = only.is_some() || pick.is_some();
+    let seed0: u64 = match std::env::var("FALSIFY_BENCH_SEED0") {
+        Ok(v) => v.parse().unwrap_or_else(|_| {
+            eprintln!("FALSIFY_BENCH_SEED0 must be an unsigned integer, got {v:?}");
+            std::process::exit(2)
+        }),
+        Err(_) => 1,
+    };
+    let partial = only.is_some() || pick.is_some() || seed0 != 1;
     let tsv_path = if partial {
         root.join("target/falsify-bench-partial.tsv")
     } else {
@@ -76,14 +84,39 @@ fn main() {
         v.sort();
         planted.extend(v);
     }
-    println!("| planted defect | requirement | coords | random: falsified, median sims / s | CMA-ES | local | random / CMA-ES (median sims) |");
-    println!("|---|---|---|---|---|---|---|");
+    if partial {
+        // The columns of the methods that run (and the ratio when random and CMA-ES both do).
+        let names: Vec<String> = methods
+            .iter()
+            .map(|m| format!("{m:?}: falsified, median sims / s"))
+            .collect();
+        let both = methods.contains(&Method::Random) && methods.contains(&Method::Cmaes);
+        println!(
+            "| planted defect | requirement | coords | {} |{}",
+            names.join(" | "),
+            if both {
+                " random / CMA-ES (median sims) |"
+            } else {
+                ""
+            }
+        );
+        println!(
+            "|---|---|---|{}",
+            "---|".repeat(methods.len() + both as usize)
+        );
+    } else {
+        println!("| planted defect | requirement | coords | random: falsified, median sims / s | CMA-ES | local | random / CMA-ES (median sims) |");
+        println!("|---|---|---|---|---|---|---|");
+    }
     for p in &planted {
         let case: Case = serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap();
         let stem = p.file_stem().unwrap().to_string_lossy().into_owned();
         let hard = p.parent().is_some_and(|d| d.ends_with("hard"));
         let name = if hard { format!("hard/{stem}") } else { stem };
-        if only.as_ref().is_some_and(|o| !name.contains(o.as_str())) {
+        if only
+            .as_ref()
+            .is_some_and(|o| !o.split(',').any(|w| name.contains(w)))
+        {
             continue;
         }
         // The requirement of each instance (as in ARCH-COMP, stated per instance).
@@ -100,7 +133,7 @@ fn main() {
                 budget
             };
             let (mut sims, mut secs, mut found) = (vec![], vec![], 0);
-            for seed in 1..=runs {
+            for seed in seed0..seed0 + runs {
                 let o = falsify(
                     &space,
                     &Options {
@@ -151,8 +184,15 @@ fn main() {
             });
         }
         if partial {
+            let ratio = match (
+                methods.iter().position(|&m| m == Method::Random),
+                methods.iter().position(|&m| m == Method::Cmaes),
+            ) {
+                (Some(r), Some(c)) => format!(" {:.1}x |", medians[r] / medians[c]),
+                _ => String::new(),
+            };
             println!(
-                "| `{name}` | {property:?} | {} | {} |",
+                "| `{name}` | {property:?} | {} | {} |{ratio}",
                 space.dim(),
                 cells.join(" | ")
             );
