@@ -59,6 +59,10 @@ fn main() {
         }),
         Err(_) => 1,
     };
+    if seed0.checked_add(runs).is_none() {
+        eprintln!("FALSIFY_BENCH_SEED0 + runs must fit in 64 bits, got {seed0} + {runs}");
+        std::process::exit(2)
+    }
     let partial = only.is_some() || pick.is_some() || seed0 != 1;
     let tsv_path = if partial {
         root.join("target/falsify-bench-partial.tsv")
@@ -115,7 +119,7 @@ fn main() {
         let name = if hard { format!("hard/{stem}") } else { stem };
         if only
             .as_ref()
-            .is_some_and(|o| !o.split(',').any(|w| name.contains(w)))
+            .is_some_and(|o| !o.split(',').any(|w| !w.is_empty() && name.contains(w)))
         {
             continue;
         }
