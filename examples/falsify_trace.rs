@@ -6,20 +6,36 @@ use std::cell::Cell;
 
 fn main() {
     let a: Vec<String> = std::env::args().collect();
+    let usage = "usage: falsify_trace <case.json> <random|cmaes|local> <seed> [budget]";
+    let fail = |msg: String| -> ! {
+        eprintln!("falsify_trace: {msg}\n{usage}");
+        std::process::exit(2)
+    };
     if a.len() < 4 {
-        eprintln!("usage: falsify_trace <case.json> <random|cmaes|local> <seed> [budget]");
-        std::process::exit(2);
+        fail("missing arguments".into());
     }
-    let case: Case = serde_json::from_str(&std::fs::read_to_string(&a[1]).unwrap()).unwrap();
+    let case: Case = std::fs::read_to_string(&a[1])
+        .map_err(|e| e.to_string())
+        .and_then(|t| serde_json::from_str(&t).map_err(|e| e.to_string()))
+        .unwrap_or_else(|e| fail(format!("{}: {e}", a[1])));
     let method = match a[2].as_str() {
         "random" => Method::Random,
+        "cmaes" => Method::Cmaes,
         "local" => Method::Local,
-        _ => Method::Cmaes,
+        m => fail(format!("method must be random, cmaes or local, got {m:?}")),
     };
-    let seed: u64 = a[3].parse().unwrap();
-    let budget: u64 = a.get(4).and_then(|s| s.parse().ok()).unwrap_or(5000);
+    let seed: u64 = a[3]
+        .parse()
+        .unwrap_or_else(|_| fail(format!("seed must be an unsigned integer, got {:?}", a[3])));
+    let budget: u64 = match a.get(4) {
+        None => 5000,
+        Some(b) => b
+            .parse()
+            .unwrap_or_else(|_| fail(format!("budget must be an unsigned integer, got {b:?}"))),
+    };
     let property = default_property(case.stress);
-    let space = SearchSpace::new(case, &SpaceOptions::default()).unwrap();
+    let space = SearchSpace::new(case, &SpaceOptions::default())
+        .unwrap_or_else(|e| fail(format!("{}: {e}", a[1])));
     let last = Cell::new(f64::INFINITY);
     let o = falsify(
         &space,
@@ -37,24 +53,32 @@ fn main() {
             }
         },
     )
-    .unwrap();
+    .unwrap_or_else(|e| fail(e.to_string()));
     println!(
         "found {:?} sims {}",
         o.found.as_ref().map(|f| f.simulations),
         o.simulations
     );
-    if let Some(Ok(case)) = o.best.as_ref().map(|b| space.case(&b.x)) {
-        let sys = case.system().unwrap();
+    // The best run's V, if it is a valid system the simulator completes (a best candidate that
+    // made the simulator give up or go non-finite has no trace to show).
+    let best = o.best.as_ref().and_then(|b| space.case(&b.x).ok());
+    if let Some(sys) = best.and_then(|c| c.system()) {
         let mut tr = cavoid::sim::MemoryTrace::default();
-        let s = cavoid::sim::simulate_with(
+        let run = cavoid::sim::simulate_with(
             &sys,
             cavoid::sim::RunOptions {
                 recorder: Some(&mut tr),
                 record_every: 1,
                 progress: None,
             },
-        )
-        .unwrap();
+        );
+        let s = match run {
+            Ok(s) => s,
+            Err(e) => {
+                println!("best: the simulator stopped: {e}");
+                return;
+            }
+        };
         println!(
             "best: step change {:e} initial V {:e} allowance {:e}",
             s.lyapunov.max_step_change,

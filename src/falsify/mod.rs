@@ -55,7 +55,8 @@ pub enum Property {
     /// 1 + 1e-9 - max |u_i| / mu_i.
     InputBound,
     /// V non-increasing (continuous loop): 1 - rise / allowance once V rose, and before that
-    /// 1 + ln(1 + fall / allowance) / ln(1 + 1e12) from the least fall of V between two accepted integration steps.
+    /// 1 + ln(1 + fall / allowance) / ln(1 + 1e12) from the least fall of V between two accepted
+    /// integration steps.
     Lyapunov,
 }
 
@@ -64,7 +65,7 @@ pub struct Options {
     pub method: Method,
     pub property: Property,
     /// Number of simulations at most (candidates outside the box's hypotheses are not simulated
-    /// and not counted; at most 20 x budget of them are drawn).
+    /// and not counted; at most [`MAX_INFEASIBLE_PER_SIMULATION`] x budget of them are drawn).
     pub budget: u64,
     pub seed: u64,
     /// Wall-clock limit [s], checked between generations.

@@ -59,8 +59,8 @@ pub struct LyapunovStats {
     pub max_increase_from: f64,
     pub max_increase_to: f64,
     /// max over consecutive evaluations of V (every accepted integration step in the continuous
-    /// loop) of V(t_k) - V(t_{k-1}): how close V came to rising (< 0 when
-    /// it fell at every sample; a falsifier's gradient before any increase).
+    /// loop) of V(t_k) - V(t_{k-1}): how close V came to rising (< 0 when it fell at every
+    /// evaluation; a falsifier's gradient before any increase).
     pub max_step_change: f64,
 }
 
