@@ -6,11 +6,13 @@
 //!
 //! `cargo run --release --example falsify_bench -- [budget] [runs] [robustness budget]`
 //! (defaults 5000, 10, 500; random sampling gets 10x the budget on the hard instances, so that its
-//! median is measured, not cut off). Writes benches/results/falsify-planted.tsv and prints Markdown tables.
+//! median is measured, not cut off; the ratio of the medians comes with a 95% percentile-bootstrap
+//! interval, [`cavoid::falsify::stats`]). Writes benches/results/falsify-planted.tsv and prints Markdown tables.
 //! For a partial run (while tuning, or more seeds): `FALSIFY_BENCH_ONLY=hard/` keeps the
 //! instances whose name contains one of its comma-separated words, `FALSIFY_BENCH_METHODS=cmaes,local`
 //! the methods, `FALSIFY_BENCH_SEED0=101` starts the seeds there (seeds SEED0..SEED0+RUNS-1); the
 //! TSV then goes to target/falsify-bench-partial.tsv and the robustness table is skipped.
+use cavoid::falsify::stats::{median, ratio_of_medians};
 use cavoid::falsify::{
     default_property, falsify, Method, Options, Property, SearchSpace, SpaceOptions,
 };
@@ -20,15 +22,11 @@ use std::io::Write;
 /// Random sampling's budget on the hard instances, as a multiple of the others'.
 const RANDOM_HARD_FACTOR: u64 = 10;
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n == 0 {
-        f64::NAN
-    } else if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
+/// "Rx (lo-hi)": random's median over CMA-ES's with its 95% bootstrap interval.
+fn ratio_cell(random: &[f64], cmaes: &[f64]) -> String {
+    match ratio_of_medians(random, cmaes, 0.95, 20_000, 1) {
+        Some(i) => format!("{:.1}x ({:.1}-{:.1}x)", i.ratio, i.lower, i.upper),
+        None => "-".into(),
     }
 }
 
@@ -99,7 +97,7 @@ fn main() {
             "| planted defect | requirement | coords | {} |{}",
             names.join(" | "),
             if both {
-                " random / CMA-ES (median sims) |"
+                " random / CMA-ES (median sims, 95% bootstrap interval) |"
             } else {
                 ""
             }
@@ -109,7 +107,7 @@ fn main() {
             "---|".repeat(methods.len() + both as usize)
         );
     } else {
-        println!("| planted defect | requirement | coords | random: falsified, median sims / s | CMA-ES | local | random / CMA-ES (median sims) |");
+        println!("| planted defect | requirement | coords | random: falsified, median sims / s | CMA-ES | local | random / CMA-ES (median sims, 95% bootstrap interval) |");
         println!("|---|---|---|---|---|---|---|");
     }
     for p in &planted {
@@ -127,7 +125,7 @@ fn main() {
         let property = default_property(case.stress);
         let space = SearchSpace::new(case, &SpaceOptions::default()).unwrap();
         let mut cells = Vec::new();
-        let mut medians = Vec::new();
+        let mut runs_all: Vec<Vec<f64>> = Vec::new();
         for &m in &methods {
             // On the hard instances random sampling gets 10x the budget, so that its median is
             // observed rather than cut off at the budget (the ratio would otherwise be a bound).
@@ -171,7 +169,7 @@ fn main() {
             // Runs that did not falsify count as the whole budget in the ratio's median.
             let mut all = sims.clone();
             all.extend(std::iter::repeat_n(budget as f64, (runs - found) as usize));
-            medians.push(median(all));
+            runs_all.push(all);
             let of = if m == Method::Random && hard {
                 format!(" (budget {budget})")
             } else {
@@ -182,8 +180,8 @@ fn main() {
             } else {
                 format!(
                     "{found}/{runs}: {:.0} / {:.2} s{of}",
-                    median(sims),
-                    median(secs)
+                    median(&sims),
+                    median(&secs)
                 )
             });
         }
@@ -192,7 +190,7 @@ fn main() {
                 methods.iter().position(|&m| m == Method::Random),
                 methods.iter().position(|&m| m == Method::Cmaes),
             ) {
-                (Some(r), Some(c)) => format!(" {:.1}x |", medians[r] / medians[c]),
+                (Some(r), Some(c)) => format!(" {} |", ratio_cell(&runs_all[r], &runs_all[c])),
                 _ => String::new(),
             };
             println!(
@@ -203,12 +201,12 @@ fn main() {
             continue;
         }
         println!(
-            "| `{name}` | {property:?} | {} | {} | {} | {} | {:.1}x |",
+            "| `{name}` | {property:?} | {} | {} | {} | {} | {} |",
             space.dim(),
             cells[0],
             cells[1],
             cells[2],
-            medians[0] / medians[1]
+            ratio_cell(&runs_all[0], &runs_all[1])
         );
     }
     if partial {

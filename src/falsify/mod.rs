@@ -24,6 +24,7 @@
 
 pub mod cmaes;
 pub mod space;
+pub mod stats;
 
 use crate::fuzzing::{confirm, run, Case, Target, Violation};
 use crate::scenario::Mode;
