@@ -13,7 +13,8 @@ use std::path::PathBuf;
 pub enum MethodArg {
     /// Uniform random sampling of the box (the baseline).
     Random,
-    /// CMA-ES with IPOP restarts.
+    /// CMA-ES with IPOP restarts; a linear surrogate of the runs so far picks which half of its
+    /// proposals to simulate.
     Cmaes,
     /// (1+lambda) evolution strategy around the best of a random batch.
     Local,

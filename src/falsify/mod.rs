@@ -12,7 +12,8 @@
 //! [`INFEASIBLE`] + shortfall / R, so the search is never drawn out of the hypotheses.
 //! The separation robustness in metres (min distance - r, and - r*) is reported as well.
 //!
-//! Methods: uniform random sampling (the baseline), CMA-ES with IPOP restarts, and a local
+//! Methods: uniform random sampling (the baseline), CMA-ES with IPOP restarts whose proposals a
+//! linear surrogate pre-selects ([`screen`]), and a local
 //! (1+lambda) evolution strategy started from the best of a random batch. Random sampling rejects
 //! candidates below the initial separation (uniform on the feasible box); the two searches
 //! simulate their repair ([`SearchSpace::repair`]) instead. Every candidate is
@@ -23,6 +24,7 @@
 //! long run would, and their JSON results merge with [`merge`].
 
 pub mod cmaes;
+pub mod screen;
 pub mod space;
 pub mod stats;
 
@@ -484,25 +486,51 @@ pub fn falsify(
             // stalls or has not improved for 10 + 30 d / lambda generations.
             // Each (re)start is centred on the best of a uniform batch of 2 lambda candidates
             // (robustness has plateaus where no pair interacts; a blind start often sits on one).
+            // Each generation simulates the lambda of SCREEN_FACTOR x lambda proposals that a
+            // linear model of this (re)start's simulated candidates ranks lowest
+            // ([`screen::select`]).
             let mut lambda = cmaes::Cmaes::default_lambda(d);
             'outer: loop {
-                let start =
-                    match best_of_uniform(&mut t, restarts * 1_000_003, 1, 2 * lambda as u64) {
-                        Ok((x, _)) => x,
-                        Err(s) => break 'outer s,
-                    };
+                let count = 2 * lambda as u64;
+                let sx: Vec<Vec<f64>> = (0..count)
+                    .map(|b| uniform(seed, restarts * 1_000_003 + b, 1, d))
+                    .collect();
+                let sf = match step(&mut t, &sx) {
+                    Ok(f) => f,
+                    Err(s) => break 'outer s,
+                };
+                let mut archive: Vec<(Vec<f64>, f64)> = sx.into_iter().zip(sf).collect();
+                let start = archive
+                    .iter()
+                    .min_by(|a, b| a.1.total_cmp(&b.1))
+                    .map_or(vec![0.5; d], |a| a.0.clone());
                 let mut es = cmaes::Cmaes::new(DVector::from_vec(start), 0.2, Some(lambda));
                 let patience = 10 + 30 * d as u64 / es.lambda as u64;
                 let (mut best, mut since) = (f64::INFINITY, 0u64);
                 loop {
-                    let xs: Vec<DVector<f64>> = (0..es.lambda)
+                    let proposals: Vec<DVector<f64>> = (0..es.lambda * screen::SCREEN_FACTOR)
                         .map(|k| es.sample(seed, restarts as usize + 2, k))
                         .collect();
+                    // The model sees the cube point each proposal is simulated at (folded).
+                    let folded: Vec<Vec<f64>> = proposals
+                        .iter()
+                        .map(|x| x.iter().map(|&v| fold(v)).collect())
+                        .collect();
+                    let recent = &archive[archive.len().saturating_sub(screen::window(d))..];
+                    let model = screen::Linear::fit(recent);
+                    let pick = screen::select(model.as_ref(), &folded, es.lambda);
+                    let xs: Vec<DVector<f64>> =
+                        pick.iter().map(|&k| proposals[k].clone()).collect();
                     let plain: Vec<Vec<f64>> = xs.iter().map(|x| x.as_slice().to_vec()).collect();
                     let f = match step(&mut t, &plain) {
                         Ok(f) => f,
                         Err(s) => break 'outer s,
                     };
+                    archive.extend(
+                        pick.iter()
+                            .map(|&k| folded[k].clone())
+                            .zip(f.iter().copied()),
+                    );
                     let gen_best = f.iter().copied().fold(f64::INFINITY, f64::min);
                     if gen_best < best - 1e-12 * best.abs() {
                         best = gen_best;
