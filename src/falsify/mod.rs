@@ -504,6 +504,7 @@ pub fn falsify(
                     .iter()
                     .min_by(|a, b| a.1.total_cmp(&b.1))
                     .map_or(vec![0.5; d], |a| a.0.clone());
+                archive.drain(..archive.len().saturating_sub(screen::window(d)));
                 let mut es = cmaes::Cmaes::new(DVector::from_vec(start), 0.2, Some(lambda));
                 let patience = 10 + 30 * d as u64 / es.lambda as u64;
                 let (mut best, mut since) = (f64::INFINITY, 0u64);
@@ -511,13 +512,14 @@ pub fn falsify(
                     let proposals: Vec<DVector<f64>> = (0..es.lambda * screen::SCREEN_FACTOR)
                         .map(|k| es.sample(seed, restarts as usize + 2, k))
                         .collect();
-                    // The model sees the cube point each proposal is simulated at (folded).
+                    // The model sees each proposal's cube point (folded, before any repair).
                     let folded: Vec<Vec<f64>> = proposals
                         .iter()
                         .map(|x| x.iter().map(|&v| fold(v)).collect())
                         .collect();
-                    let recent = &archive[archive.len().saturating_sub(screen::window(d))..];
-                    let model = screen::Linear::fit(recent);
+                    let model = (d <= screen::MAX_DIM)
+                        .then(|| screen::Linear::fit(&archive))
+                        .flatten();
                     let pick = screen::select(model.as_ref(), &folded, es.lambda);
                     let xs: Vec<DVector<f64>> =
                         pick.iter().map(|&k| proposals[k].clone()).collect();
@@ -531,6 +533,9 @@ pub fn falsify(
                             .map(|&k| folded[k].clone())
                             .zip(f.iter().copied()),
                     );
+                    // Only the last window(d) are fitted to; keep no more.
+                    let excess = archive.len().saturating_sub(screen::window(d));
+                    archive.drain(..excess);
                     let gen_best = f.iter().copied().fold(f64::INFINITY, f64::min);
                     if gen_best < best - 1e-12 * best.abs() {
                         best = gen_best;

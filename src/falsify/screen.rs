@@ -8,8 +8,8 @@
 //! lambda of them are least robust, and only those are simulated. Ranks, not values, because
 //! robustness spans orders of magnitude (a violation scores -1e3, the Lyapunov requirement
 //! before V rises differs from 1 in the fifth decimal); the model only has to order candidates.
-//! A simulation is the unit of cost and the model costs O(window d^2 + d^3) floating-point
-//! operations, microseconds to a millisecond against milliseconds to seconds per simulation.
+//! A simulation is the unit of cost; the model costs O(window d^2 + d^3) floating-point
+//! operations per generation (see [`MAX_DIM`]).
 
 use nalgebra::{DMatrix, DVector};
 
@@ -18,6 +18,13 @@ use nalgebra::{DMatrix, DVector};
 /// hard/separation_below_r 1.4x, tuning seeds 301-460); with 2 none was worse beyond noise
 /// (README, Benchmark).
 pub const SCREEN_FACTOR: usize = 2;
+
+/// The largest search space screened (larger ones run plain CMA-ES). A fit costs
+/// O(window d^2 + d^3) per generation; measured on the 2-core VM of the README (release build,
+/// a throwaway timing loop over `Linear::fit` with window 2d): 0.08 ms at d = 54, 3.4 ms at
+/// 200, 36 ms at 400, 340 ms at 800, against lambda = 4 + 3 ln d simulations of one or more
+/// milliseconds each at such sizes.
+pub const MAX_DIM: usize = 400;
 
 /// The number of most recent simulated candidates the model is fitted to: 2 d.
 pub fn window(d: usize) -> usize {
