@@ -1,6 +1,6 @@
 //! The benchmark's ratios with their uncertainty: for each instance in benchmark TSVs (rows of
 //! `examples/falsify_bench`), random's median simulations over CMA-ES's (a run that did not
-//! falsify counts as the simulations it ran, its budget) and a 95% percentile-bootstrap interval
+//! falsify counts as its budget, as in falsify_bench) and a 95% percentile-bootstrap interval
 //! ([`cavoid::falsify::stats::ratio_of_medians`], 20,000 resamples, fixed seed).
 //! `cargo run --release --example falsify_ci -- benches/results/falsify-planted.tsv [more.tsv ...]`
 //! Rows of several files for the same instance and method are pooled.
@@ -23,11 +23,19 @@ fn main() {
         for (k, line) in text.lines().enumerate().skip(1) {
             let c: Vec<&str> = line.split('\t').collect();
             let parsed = (c.len() >= 6)
-                .then(|| Some((c[4].parse::<u8>().ok()?, c[5].parse::<f64>().ok()?)))
+                .then(|| {
+                    Some((
+                        c[3].parse::<f64>().ok()?,
+                        c[4].parse::<u8>().ok()?,
+                        c[5].parse::<f64>().ok()?,
+                    ))
+                })
                 .flatten();
-            let Some((found, sims)) = parsed else {
+            let Some((budget, found, sims)) = parsed else {
                 fail(format!("{f}:{}: not a falsify_bench row: {line:?}", k + 1))
             };
+            // A run that did not falsify counts as its budget, as in falsify_bench.
+            let sims = if found == 1 { sims } else { budget };
             rows.entry((c[0].to_string(), c[1].to_string()))
                 .or_default()
                 .push((sims, found == 1));

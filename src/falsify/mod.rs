@@ -487,8 +487,8 @@ pub fn falsify(
             // Each (re)start is centred on the best of a uniform batch of 2 lambda candidates
             // (robustness has plateaus where no pair interacts; a blind start often sits on one).
             // Each generation simulates the lambda of SCREEN_FACTOR x lambda proposals that a
-            // linear model of this (re)start's simulated candidates ranks lowest
-            // ([`screen::select`]).
+            // linear model of this (re)start's last 2d simulated candidates ranks lowest
+            // ([`screen::select`]; d <= screen::MAX_DIM, else the first lambda).
             let mut lambda = cmaes::Cmaes::default_lambda(d);
             'outer: loop {
                 let count = 2 * lambda as u64;

@@ -50,6 +50,13 @@ pub fn ratio_of_medians(
     if !(ok(num) && ok(den) && level > 0.0 && level < 1.0 && resamples > 0) {
         return None;
     }
+    // Sorted copies: the interval depends on the two samples, not on the order of their runs.
+    let sorted = |v: &[f64]| {
+        let mut v = v.to_vec();
+        v.sort_by(f64::total_cmp);
+        v
+    };
+    let (num, den) = (sorted(num), sorted(den));
     let mut rng = PairRng::new(seed, 0, 0, 0xb007);
     // Index below len, unbiased (Lemire's multiply-shift with rejection).
     let mut index = |len: usize| -> usize {
@@ -78,7 +85,7 @@ pub fn ratio_of_medians(
     let at = |p: f64| ratios[((p * resamples as f64).ceil() as usize).clamp(1, resamples) - 1];
     let tail = (1.0 - level) / 2.0;
     Some(RatioInterval {
-        ratio: median(num) / median(den),
+        ratio: median(&num) / median(&den),
         lower: at(tail),
         upper: at(1.0 - tail),
         level,
@@ -115,6 +122,11 @@ mod tests {
         // 40 such runs per method do not pin the ratio to better than about a factor of 1.5.
         assert!(r.lower < 8.0 && r.upper > 12.5, "{r:?}");
         assert_eq!(Some(r), ratio_of_medians(&num, &den, 0.95, 4000, 7));
+        // The order of the runs does not matter.
+        let (mut rn, mut rd) = (num.clone(), den.clone());
+        rn.reverse();
+        rd.rotate_left(13);
+        assert_eq!(Some(r), ratio_of_medians(&rn, &rd, 0.95, 4000, 7));
         assert_ne!(Some(r), ratio_of_medians(&num, &den, 0.95, 4000, 8));
         // A wider level gives a wider interval.
         let w = ratio_of_medians(&num, &den, 0.99, 4000, 7).unwrap();
