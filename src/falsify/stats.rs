@@ -38,7 +38,8 @@ pub struct RatioInterval {
 
 /// median(num) / median(den) and its two-sided percentile-bootstrap interval at `level`
 /// (in (0, 1)) from `resamples` resamples drawn from stream `seed` (deterministic). None when a
-/// sample is empty, a value is not finite and > 0, `level` is outside (0, 1) or `resamples` is 0.
+/// sample is empty, a value is not a finite number > 0, `level` is outside (0, 1) or
+/// `resamples` is 0.
 pub fn ratio_of_medians(
     num: &[f64],
     den: &[f64],
