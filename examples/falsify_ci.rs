@@ -43,12 +43,10 @@ fn main() {
     }
     println!("| instance | random: falsified, median sims | CMA-ES: falsified, median sims | random / CMA-ES | 95% interval |");
     println!("|---|---|---|---|---|");
-    let instances: Vec<String> = rows.keys().map(|k| k.0.clone()).collect();
-    let mut seen = std::collections::BTreeSet::new();
+    // The keys are sorted, so each instance's rows are adjacent.
+    let mut instances: Vec<&String> = rows.keys().map(|k| &k.0).collect();
+    instances.dedup();
     for name in instances {
-        if !seen.insert(name.clone()) {
-            continue;
-        }
         let (Some(r), Some(c)) = (
             rows.get(&(name.clone(), "Random".into())),
             rows.get(&(name.clone(), "Cmaes".into())),

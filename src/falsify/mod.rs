@@ -452,18 +452,21 @@ pub fn falsify(
         report(t);
         t.stop().map_or(Ok(f), Err)
     };
-    // The best of `count` uniform candidates from stream (seed, index0 + b, `stream`).
-    let best_of_uniform = |t: &mut Tally, index0: u64, stream: usize, count: u64| {
+    // `count` uniform candidates from stream (seed, index0 + b, `stream`) with their scores.
+    let uniform_batch = |t: &mut Tally, index0: u64, stream: usize, count: u64| {
         let xs: Vec<Vec<f64>> = (0..count)
             .map(|b| uniform(seed, index0 + b, stream, d))
             .collect();
         let f = step(t, &xs)?;
-        Ok::<_, Stop>(
-            xs.into_iter()
-                .zip(f)
-                .min_by(|a, b| a.1.total_cmp(&b.1))
-                .unwrap_or((vec![0.5; d], f64::INFINITY)),
-        )
+        Ok::<_, Stop>(xs.into_iter().zip(f).collect::<Vec<(Vec<f64>, f64)>>())
+    };
+    // The least robust of a batch (the first of equals; the cube's centre for an empty batch).
+    let least = |batch: &[(Vec<f64>, f64)]| {
+        batch
+            .iter()
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .cloned()
+            .unwrap_or((vec![0.5; d], f64::INFINITY))
     };
     let stopped_by = match opts.method {
         Method::Random => {
@@ -491,25 +494,21 @@ pub fn falsify(
             // ([`screen::select`]; d <= screen::MAX_DIM, else the first lambda).
             let mut lambda = cmaes::Cmaes::default_lambda(d);
             'outer: loop {
-                let count = 2 * lambda as u64;
-                let sx: Vec<Vec<f64>> = (0..count)
-                    .map(|b| uniform(seed, restarts * 1_000_003 + b, 1, d))
-                    .collect();
-                let sf = match step(&mut t, &sx) {
-                    Ok(f) => f,
-                    Err(s) => break 'outer s,
-                };
-                let mut archive: Vec<(Vec<f64>, f64)> = sx.into_iter().zip(sf).collect();
-                let start = archive
-                    .iter()
-                    .min_by(|a, b| a.1.total_cmp(&b.1))
-                    .map_or(vec![0.5; d], |a| a.0.clone());
+                let mut archive =
+                    match uniform_batch(&mut t, restarts * 1_000_003, 1, 2 * lambda as u64) {
+                        Ok(b) => b,
+                        Err(s) => break 'outer s,
+                    };
+                let start = least(&archive).0;
                 archive.drain(..archive.len().saturating_sub(screen::window(d)));
                 let mut es = cmaes::Cmaes::new(DVector::from_vec(start), 0.2, Some(lambda));
                 let patience = 10 + 30 * d as u64 / es.lambda as u64;
                 let (mut best, mut since) = (f64::INFINITY, 0u64);
                 loop {
-                    let proposals: Vec<DVector<f64>> = (0..es.lambda * screen::SCREEN_FACTOR)
+                    // Above screen::MAX_DIM no model: the first lambda proposals, no more drawn.
+                    let screened = d <= screen::MAX_DIM;
+                    let factor = if screened { screen::SCREEN_FACTOR } else { 1 };
+                    let proposals: Vec<DVector<f64>> = (0..es.lambda * factor)
                         .map(|k| es.sample(seed, restarts as usize + 2, k))
                         .collect();
                     // The model sees each proposal's cube point (folded, before any repair).
@@ -517,9 +516,7 @@ pub fn falsify(
                         .iter()
                         .map(|x| x.iter().map(|&v| fold(v)).collect())
                         .collect();
-                    let model = (d <= screen::MAX_DIM)
-                        .then(|| screen::Linear::fit(&archive))
-                        .flatten();
+                    let model = screened.then(|| screen::Linear::fit(&archive)).flatten();
                     let pick = screen::select(model.as_ref(), &folded, es.lambda);
                     let xs: Vec<DVector<f64>> =
                         pick.iter().map(|&k| proposals[k].clone()).collect();
@@ -558,8 +555,8 @@ pub fn falsify(
             let lambda = 16usize;
             'outer: loop {
                 let (mut parent, mut fp) =
-                    match best_of_uniform(&mut t, restarts * 1_000_003, 2, 2 * lambda as u64) {
-                        Ok(b) => b,
+                    match uniform_batch(&mut t, restarts * 1_000_003, 2, 2 * lambda as u64) {
+                        Ok(b) => least(&b),
                         Err(s) => break 'outer s,
                     };
                 let mut sigma = 0.1;
