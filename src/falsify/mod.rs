@@ -377,6 +377,27 @@ fn uniform(seed: u64, k: u64, stream: usize, d: usize) -> Vec<f64> {
         .collect()
 }
 
+/// Uniform candidates drawn per candidate [`critical`] selects.
+pub const PRIOR_POOL: usize = 64;
+
+/// The `count` of `PRIOR_POOL * count` uniform candidates (stream (seed, index0 + b, 4)) whose
+/// ballistic closest approach ([`SearchSpace::ballistic_closest_approach`]) is least, repaired
+/// onto the feasible set first (candidates that cannot be repaired are left out); ties in pool
+/// order. Costs no simulation: O(PRIOR_POOL count N^2 n) plus the repairs.
+fn critical(space: &SearchSpace, seed: u64, index0: u64, count: usize) -> Vec<Vec<f64>> {
+    let d = space.dim();
+    let mut pool: Vec<(f64, Vec<f64>)> = (0..(PRIOR_POOL * count) as u64)
+        .into_par_iter()
+        .filter_map(|b| {
+            let x = space.repair(&uniform(seed, index0 + b, 4, d))?;
+            Some((space.ballistic_closest_approach(&x), x))
+        })
+        .collect();
+    pool.sort_by(|a, b| a.0.total_cmp(&b.0));
+    pool.truncate(count);
+    pool.into_iter().map(|(_, x)| x).collect()
+}
+
 /// The largest search space CMA-ES accepts (its covariance matrix is d x d).
 pub const MAX_CMAES_DIM: usize = 2000;
 
@@ -452,13 +473,19 @@ pub fn falsify(
         report(t);
         t.stop().map_or(Ok(f), Err)
     };
-    // `count` uniform candidates from stream (seed, index0 + b, `stream`) with their scores.
-    let uniform_batch = |t: &mut Tally, index0: u64, stream: usize, count: u64| {
-        let xs: Vec<Vec<f64>> = (0..count)
+    // `count` uniform candidates from stream (seed, index0 + b, `stream`).
+    let uniforms = |index0: u64, stream: usize, count: u64| -> Vec<Vec<f64>> {
+        (0..count)
             .map(|b| uniform(seed, index0 + b, stream, d))
-            .collect();
+            .collect()
+    };
+    // Simulate a batch as one generation; the candidates with their scores.
+    let scored = |t: &mut Tally, xs: Vec<Vec<f64>>| {
         let f = step(t, &xs)?;
         Ok::<_, Stop>(xs.into_iter().zip(f).collect::<Vec<(Vec<f64>, f64)>>())
+    };
+    let uniform_batch = |t: &mut Tally, index0: u64, stream: usize, count: u64| {
+        scored(t, uniforms(index0, stream, count))
     };
     // The least robust of a batch (the first of equals; the cube's centre for an empty batch).
     let least = |batch: &[(Vec<f64>, f64)]| {
@@ -492,13 +519,23 @@ pub fn falsify(
             // Each generation simulates the lambda of SCREEN_FACTOR x lambda proposals that a
             // linear model of this (re)start's last 2d simulated candidates ranks lowest
             // ([`screen::select`]; d <= screen::MAX_DIM, else the first lambda).
+            // For the separation requirement the batch begins with lambda more: the least
+            // ballistic closest approaches of PRIOR_POOL x lambda uniform candidates
+            // ([`critical`]).
+            let prior = matches!(opts.property, Property::Separation | Property::Any);
             let mut lambda = cmaes::Cmaes::default_lambda(d);
             'outer: loop {
-                let mut archive =
-                    match uniform_batch(&mut t, restarts * 1_000_003, 1, 2 * lambda as u64) {
-                        Ok(b) => b,
-                        Err(s) => break 'outer s,
-                    };
+                let index0 = restarts * 1_000_003;
+                let mut xs = if prior {
+                    critical(space, seed, index0, lambda)
+                } else {
+                    Vec::new()
+                };
+                xs.extend(uniforms(index0, 1, 2 * lambda as u64));
+                let mut archive = match scored(&mut t, xs) {
+                    Ok(b) => b,
+                    Err(s) => break 'outer s,
+                };
                 let start = least(&archive).0;
                 archive.drain(..archive.len().saturating_sub(screen::window(d)));
                 let mut es = cmaes::Cmaes::new(DVector::from_vec(start), 0.2, Some(lambda));
@@ -693,6 +730,105 @@ mod tests {
     fn space_of(case_json: &str) -> SearchSpace {
         let case: Case = serde_json::from_str(case_json).unwrap();
         SearchSpace::new(case, &SpaceOptions::default()).unwrap()
+    }
+
+    /// With every velocity coordinate at the cube's centre the agents are at rest at their
+    /// nominal positions: the closest approach is the least initial distance.
+    #[test]
+    fn ballistic_closest_approach_at_rest_is_the_least_initial_distance() {
+        let space = space_of(include_str!(
+            "../../scenarios/planted/hard/speed_above_eta.json"
+        ));
+        let sc = &space.base().scenario;
+        let least = (0..sc.agents.len())
+            .flat_map(|i| (i + 1..sc.agents.len()).map(move |j| (i, j)))
+            .map(|(i, j)| {
+                crate::vecops::dist(
+                    &sc.agents[i].initial_position,
+                    &sc.agents[j].initial_position,
+                )
+            })
+            .fold(f64::INFINITY, f64::min);
+        let got = space.ballistic_closest_approach(&vec![0.5; space.dim()]);
+        let want = least / sc.detection_radius;
+        assert!((got - want).abs() <= 1e-14 * want, "{got} vs {want}");
+    }
+
+    /// The closed form against a dense scan of the straight-line motions over the horizon: never
+    /// above the scan's minimum, and below it by at most what the scan's step can miss.
+    #[test]
+    fn ballistic_closest_approach_matches_a_dense_scan() {
+        for file in [
+            include_str!("../../scenarios/planted/hard/speed_above_eta.json"),
+            include_str!("../../scenarios/planted/hard/measurement_delay.json"),
+        ] {
+            let space = space_of(file);
+            let big_r = space.base().scenario.detection_radius;
+            let horizon = space.base().scenario.simulation.horizon;
+            let steps = 20_000;
+            for k in 0..20 {
+                let x = uniform(9, k, 0, space.dim());
+                let case = space
+                    .case(&x)
+                    .or_else(|_| space.case(&space.repair(&x).expect("repairable")));
+                let Ok(case) = case else { continue };
+                let x = space.repair(&x).unwrap();
+                let agents = &case.scenario.agents;
+                let vel = |a: &crate::scenario::AgentSpec| match &a.initial_velocity {
+                    crate::scenario::InitialVelocity::Vector(v) => v.clone(),
+                    _ => unreachable!("the space sets vectors"),
+                };
+                let (mut scan, mut fastest) = (f64::INFINITY, 0.0f64);
+                for i in 0..agents.len() {
+                    for j in i + 1..agents.len() {
+                        let (vi, vj) = (vel(&agents[i]), vel(&agents[j]));
+                        let w: Vec<f64> = vi.iter().zip(&vj).map(|(a, b)| a - b).collect();
+                        fastest = fastest.max(crate::vecops::norm(&w));
+                        for s in 0..=steps {
+                            let t = horizon * s as f64 / steps as f64;
+                            let p: Vec<f64> = (0..w.len())
+                                .map(|c| {
+                                    agents[i].initial_position[c] - agents[j].initial_position[c]
+                                        + w[c] * t
+                                })
+                                .collect();
+                            scan = scan.min(crate::vecops::norm(&p));
+                        }
+                    }
+                }
+                let got = space.ballistic_closest_approach(&x) * big_r;
+                let slack = fastest * horizon / steps as f64;
+                assert!(got <= scan * (1.0 + 1e-12), "{got} above the scan's {scan}");
+                assert!(
+                    got >= scan - slack,
+                    "{got} below the scan's {scan} - {slack}"
+                );
+            }
+        }
+    }
+
+    /// The prior's batch: `count` feasible candidates, the least closest approaches of the pool,
+    /// in ascending order, the same on every call.
+    #[test]
+    fn critical_takes_the_least_closest_approaches_of_its_pool() {
+        let space = space_of(include_str!(
+            "../../scenarios/planted/hard/speed_above_eta.json"
+        ));
+        let d = space.dim();
+        let got = critical(&space, 4, 77, 5);
+        assert_eq!(got, critical(&space, 4, 77, 5));
+        assert_eq!(got.len(), 5);
+        let mut pool: Vec<f64> = (0..(PRIOR_POOL * 5) as u64)
+            .filter_map(|b| space.repair(&uniform(4, 77 + b, 4, d)))
+            .map(|x| space.ballistic_closest_approach(&x))
+            .collect();
+        pool.sort_by(f64::total_cmp);
+        let cpa: Vec<f64> = got
+            .iter()
+            .map(|x| space.ballistic_closest_approach(x))
+            .collect();
+        assert_eq!(cpa, pool[..5].to_vec());
+        assert!(got.iter().all(|x| space.case(x).is_ok()));
     }
 
     /// Repair moves only initial positions, lands every pair at >= min_separation inside the

@@ -324,6 +324,64 @@ impl SearchSpace {
         self.case(&out).is_ok().then_some(out)
     }
 
+    /// Coordinate k of agent i's initial position at cube coordinate c.
+    #[inline]
+    fn position(&self, i: usize, k: usize, c: f64) -> f64 {
+        self.nominal_q[i][k] + (2.0 * fold(c) - 1.0) * self.position_box
+    }
+
+    /// Agent i's initial velocity at cube coordinates c (n of them), into `out`.
+    #[inline]
+    fn velocity(&self, i: usize, c: &[f64], out: &mut Vec<f64>) {
+        into_ball(c, self.speeds[i] * (1.0 - 1e-12), out);
+    }
+
+    /// The least distance two agents of candidate x would reach over the horizon if each kept
+    /// its initial velocity, divided by R: min over pairs of min over t in [0, horizon] of
+    /// |(q_i - q_j) + (q_dot_i - q_dot_j) t| (the closest point of approach of conflict
+    /// detection in air and sea traffic). Costs O(N^2 n) and no simulation; the falsifier uses
+    /// it as a prior for the separation requirement (see `falsify`). Neither the control law
+    /// nor the targets enter it: it ranks candidates by how directly their initial motion
+    /// brings a pair together. Infeasibility is not checked.
+    pub fn ballistic_closest_approach(&self, x: &[f64]) -> f64 {
+        assert_eq!(x.len(), self.dim, "candidate of the wrong dimension");
+        let (n, na) = (self.n, self.na);
+        let horizon = self.base.scenario.simulation.horizon;
+        let mut q = vec![0.0; na * n];
+        let mut v = vec![0.0; na * n];
+        let mut buf = Vec::with_capacity(n);
+        for i in 0..na {
+            let c = &x[3 * n * i..3 * n * (i + 1)];
+            for k in 0..n {
+                q[i * n + k] = self.position(i, k, c[k]);
+            }
+            self.velocity(i, &c[n..2 * n], &mut buf);
+            v[i * n..(i + 1) * n].copy_from_slice(&buf);
+        }
+        let mut least = f64::INFINITY;
+        for i in 0..na {
+            for j in i + 1..na {
+                let (mut pp, mut pw, mut ww) = (0.0, 0.0, 0.0);
+                for k in 0..n {
+                    let p = q[i * n + k] - q[j * n + k];
+                    let w = v[i * n + k] - v[j * n + k];
+                    pp += p * p;
+                    pw += p * w;
+                    ww += w * w;
+                }
+                let t = if ww > 0.0 {
+                    (-pw / ww).clamp(0.0, horizon)
+                } else {
+                    0.0
+                };
+                // |p + w t|^2 = pp + 2 t pw + t^2 ww (>= 0 up to rounding).
+                let d2 = (pp + t * (2.0 * pw + t * ww)).max(0.0);
+                least = least.min(d2.sqrt());
+            }
+        }
+        least / self.base.scenario.detection_radius
+    }
+
     /// The case a candidate describes (coordinates outside [0, 1] are folded back), or how far it
     /// is from the initial hypotheses of the box.
     pub fn case(&self, x: &[f64]) -> Result<Case, Infeasible> {
@@ -334,10 +392,8 @@ impl SearchSpace {
         let mut q0 = Vec::with_capacity(na);
         for i in 0..na {
             let c = &x[3 * n * i..3 * n * (i + 1)];
-            let q: Vec<f64> = (0..n)
-                .map(|k| self.nominal_q[i][k] + (2.0 * fold(c[k]) - 1.0) * self.position_box)
-                .collect();
-            into_ball(&c[n..2 * n], self.speeds[i] * (1.0 - 1e-12), &mut buf);
+            let q: Vec<f64> = (0..n).map(|k| self.position(i, k, c[k])).collect();
+            self.velocity(i, &c[n..2 * n], &mut buf);
             let a = &mut case.scenario.agents[i];
             a.initial_velocity = InitialVelocity::Vector(buf.clone());
             a.objective.target = (0..n)
