@@ -14,7 +14,8 @@ pub enum MethodArg {
     /// Uniform random sampling of the box (the baseline).
     Random,
     /// CMA-ES with IPOP restarts; a linear surrogate of the runs so far picks which half of its
-    /// proposals to simulate.
+    /// proposals to simulate; for separation each start also tries the candidates whose pairs
+    /// would come closest at their initial velocities.
     Cmaes,
     /// (1+lambda) evolution strategy around the best of a random batch.
     Local,

@@ -13,7 +13,8 @@
 //! The separation robustness in metres (min distance - r, and - r*) is reported as well.
 //!
 //! Methods: uniform random sampling (the baseline), CMA-ES with IPOP restarts whose proposals a
-//! linear surrogate pre-selects ([`screen`]), and a local
+//! linear surrogate pre-selects ([`screen`]) and whose starts, for the separation requirement,
+//! include the candidates of least ballistic closest approach (`critical`), and a local
 //! (1+lambda) evolution strategy started from the best of a random batch. Random sampling rejects
 //! candidates below the initial separation (uniform on the feasible box); the two searches
 //! simulate their repair ([`SearchSpace::repair`]) instead. Every candidate is
@@ -377,7 +378,9 @@ fn uniform(seed: u64, k: u64, stream: usize, d: usize) -> Vec<f64> {
         .collect()
 }
 
-/// Uniform candidates drawn per candidate [`critical`] selects.
+/// Uniform candidates drawn per candidate the kinematic prior of CMA-ES's starts selects (the
+/// separation requirement; see `falsify`): it simulates the 1/64 of them whose pairs would come
+/// closest at their initial velocities. Fixed before measuring, not tuned.
 pub const PRIOR_POOL: usize = 64;
 
 /// The `count` of `PRIOR_POOL * count` uniform candidates (stream (seed, index0 + b, 4)) whose
