@@ -770,12 +770,10 @@ mod tests {
             let horizon = space.base().scenario.simulation.horizon;
             let steps = 20_000;
             for k in 0..20 {
-                let x = uniform(9, k, 0, space.dim());
-                let case = space
-                    .case(&x)
-                    .or_else(|_| space.case(&space.repair(&x).expect("repairable")));
-                let Ok(case) = case else { continue };
-                let x = space.repair(&x).unwrap();
+                let Some(x) = space.repair(&uniform(9, k, 0, space.dim())) else {
+                    continue;
+                };
+                let case = space.case(&x).expect("a repaired candidate is feasible");
                 let agents = &case.scenario.agents;
                 let vel = |a: &crate::scenario::AgentSpec| match &a.initial_velocity {
                     crate::scenario::InitialVelocity::Vector(v) => v.clone(),
