@@ -487,9 +487,6 @@ pub fn falsify(
         let f = step(t, &xs)?;
         Ok::<_, Stop>(xs.into_iter().zip(f).collect::<Vec<(Vec<f64>, f64)>>())
     };
-    let uniform_batch = |t: &mut Tally, index0: u64, stream: usize, count: u64| {
-        scored(t, uniforms(index0, stream, count))
-    };
     // The least robust of a batch (the first of equals; the cube's centre for an empty batch).
     let least = |batch: &[(Vec<f64>, f64)]| {
         batch
@@ -595,7 +592,7 @@ pub fn falsify(
             let lambda = 16usize;
             'outer: loop {
                 let (mut parent, mut fp) =
-                    match uniform_batch(&mut t, restarts * 1_000_003, 2, 2 * lambda as u64) {
+                    match scored(&mut t, uniforms(restarts * 1_000_003, 2, 2 * lambda as u64)) {
                         Ok(b) => least(&b),
                         Err(s) => break 'outer s,
                     };
