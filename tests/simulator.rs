@@ -239,3 +239,67 @@ fn delay_model_reports_the_error_it_produced() {
     // 0.5 s of delay at a few m/s: well above Delta = 0.15.
     assert!(sum.max_sensing_error > 0.5, "{}", sum.max_sensing_error);
 }
+
+/// Away from every other agent the avoidance terms vanish and, by (14)-(16), V_dot is minus the
+/// friction dissipation, sum_i rho_i |q_dot_i|^2 / mu_bar_i. The chords of V between recorded
+/// samples match the trapezoid of that rate, and `max_rate` (the largest mean rate over one
+/// integration step) lies between the largest chord and the least dissipation at a sample.
+#[test]
+fn lyapunov_rate_away_from_others_is_minus_the_friction_dissipation() {
+    let mut s = example_a();
+    s.simulation.mode = Mode::Continuous;
+    s.simulation.horizon = 20.0;
+    s.sensing = SensingSpec::None;
+    let specs = [
+        ([0.0, 0.0], [6.0, 0.0], [0.8, 0.0]),
+        ([200.0, 0.0], [200.0, 7.0], [0.0, -0.6]),
+        ([0.0, 200.0], [-5.0, 200.0], [0.3, 0.4]),
+    ];
+    for (a, (q, target, v)) in s.agents.iter_mut().zip(specs) {
+        a.initial_position = q.to_vec();
+        a.objective.target = target.to_vec();
+        a.initial_velocity = InitialVelocity::Vector(v.to_vec());
+    }
+    let sys = s.validate().unwrap();
+    let (sum, tr) = traced(&sys, 1);
+    assert!(sum.min_distance.is_none_or(|d| d > sys.regions.big_r));
+    let dissipation = |qd: &[f64]| -> f64 {
+        s.agents
+            .iter()
+            .zip(&sys.agents)
+            .enumerate()
+            .map(|(i, (spec, a))| {
+                let DynamicsSpec::PointMass { damping, .. } = spec.dynamics else {
+                    unreachable!("example A has point masses")
+                };
+                let v2: f64 = qd[2 * i..2 * i + 2].iter().map(|x| x * x).sum();
+                damping * v2 / a.gains.mu_bar
+            })
+            .sum()
+    };
+    let (mut chord_max, mut least_d, mut d_max) = (f64::MIN, f64::INFINITY, 0.0f64);
+    for w in tr.frames.windows(2) {
+        let (d0, d1) = (dissipation(&w[0].qd), dissipation(&w[1].qd));
+        let chord = (w[1].lyapunov - w[0].lyapunov) / (w[1].t - w[0].t);
+        let trapezoid = -(d0 + d1) / 2.0;
+        assert!(
+            (chord - trapezoid).abs() <= 1e-3 * d0.max(d1) + 1e-12,
+            "t {}: chord {chord} vs -(D0 + D1)/2 = {trapezoid}",
+            w[0].t
+        );
+        chord_max = chord_max.max(chord);
+        least_d = least_d.min(d0.min(d1));
+        d_max = d_max.max(d0);
+    }
+    let rate = sum.lyapunov.max_rate;
+    assert!(rate < 0.0, "V falls throughout: {rate}");
+    assert!(
+        rate >= chord_max - 1e-12,
+        "{rate} below the largest chord {chord_max}"
+    );
+    assert!(
+        rate <= -least_d + 1e-3 * d_max,
+        "{rate} above -(least D) = {}",
+        -least_d
+    );
+}

@@ -58,9 +58,9 @@ pub enum Property {
     Separation,
     /// 1 + 1e-9 - max |u_i| / mu_i.
     InputBound,
-    /// V non-increasing (continuous loop): 1 - rise / allowance once V rose, and before that
-    /// 1 + ln(1 + fall / allowance) / ln(1 + 1e12) from the least fall of V between two accepted
-    /// integration steps.
+    /// V non-increasing (continuous loop): 1 - rise / allowance once V rose; before that in
+    /// (1, 1.5) from the least rate at which V fell, if some pair came within R, and in [1.5, 2]
+    /// from how far the closest pair stayed outside R, if none did (`lyapunov_score`).
     Lyapunov,
 }
 
@@ -195,12 +195,38 @@ pub enum FalsifyError {
 /// sampling stopped after ~3,500 of 5,000 simulations on hard/r_below_condition_i (3% feasible).
 pub const MAX_INFEASIBLE_PER_SIMULATION: u64 = 1000;
 
-/// The largest score of a simulated run (the Lyapunov requirement before any rise reaches it).
+/// The largest score of a simulated run (the Lyapunov requirement's when every pair stayed
+/// beyond 2R).
 pub const WORST_SIMULATED: f64 = 2.0;
 /// The score of a run the simulator gave up on (no information; not a violation).
 pub const NO_INFORMATION: f64 = 3.0;
 /// The score of a candidate outside the hypotheses is this + shortfall / R.
 pub const INFEASIBLE: f64 = 4.0;
+
+/// The robustness of the Lyapunov requirement (V never rises by more than `allow`), in three
+/// tiers, each below the next:
+/// - V rose: 1 - rise / allow, below 0 for a violation;
+/// - V fell throughout and some pair came within R: in (1, 1.5), from how slowly V fell at its
+///   slowest, `max_rate` (per unit time, not per step: the integrator shortens its steps where
+///   pairs enter R, which made the per-step change small for every such run alike), as the
+///   fall over the horizon at that rate relative to `allow`, on a log scale;
+/// - no pair came within R: in [1.5, 2], from how far the closest pair stayed outside R. By
+///   (14)-(16) V can rise only while some pair is within R (the avoidance terms vanish beyond it
+///   and V_dot is minus the friction and theta dissipation), so a run of this tier is ranked by
+///   how near it came to the only place a rise can start, not by its dissipation.
+fn lyapunov_score(s: &crate::sim::Summary, allow: f64, big_r: f64) -> f64 {
+    if s.lyapunov_max_increase > 0.0 {
+        return 1.0 - s.lyapunov_max_increase / allow;
+    }
+    match s.min_distance {
+        Some(d) if d < big_r => {
+            let fall = (-s.lyapunov.max_rate).max(0.0) * s.horizon;
+            (1.0 + 0.5 * (fall / allow).ln_1p() / 1e12f64.ln_1p()).min(1.5)
+        }
+        Some(d) => 1.5 + 0.5 * ((d - big_r) / big_r).min(1.0),
+        None => WORST_SIMULATED,
+    }
+}
 
 /// Evaluate one candidate: its score and, if it violates, the confirmed violation (Err: the
 /// candidate violated but confirmation discarded it).
@@ -244,12 +270,7 @@ fn evaluate(
         let inp = 1.0 + 1e-9 - s.max_input_ratio;
         let lyap = if sys.mode == Mode::Continuous {
             let allow = crate::fuzzing::oracle::lyapunov_allowance(&sys, s);
-            if s.lyapunov_max_increase > 0.0 {
-                1.0 - s.lyapunov_max_increase / allow
-            } else {
-                let fall = (-s.lyapunov.max_step_change).max(0.0);
-                (1.0 + (fall / allow).ln_1p() / 1e12f64.ln_1p()).min(WORST_SIMULATED)
-            }
+            lyapunov_score(s, allow, big_r)
         } else {
             1.0
         };
@@ -917,5 +938,50 @@ mod tests {
             assert!(worst_feasible.is_finite() && best_infeasible.is_finite());
             assert!(best_infeasible > worst_feasible, "{property:?}");
         }
+    }
+
+    /// The Lyapunov requirement's three tiers on uniform candidates of
+    /// hard/measurement_delay: a run whose pairs all stay outside R scores 1.5 + half its
+    /// closest pair's distance beyond R (capped at R), above every run with a pair within R;
+    /// those score in (1, 1.5] before V rises, and 1 - rise / allowance after.
+    #[test]
+    fn lyapunov_tiers_rank_interaction_below_distance_to_r() {
+        let space = space_of(include_str!(
+            "../../scenarios/planted/hard/measurement_delay.json"
+        ));
+        let big_r = space.base().scenario.detection_radius;
+        let (mut within, mut outside) = (Vec::new(), Vec::new());
+        for k in 0..120 {
+            let Some(x) = space.repair(&uniform(11, k, 0, space.dim())) else {
+                continue;
+            };
+            let case = space.case(&x).expect("a repaired candidate is feasible");
+            let (sys, result, _) = run(&case).expect("the planted case builds");
+            let sum = result.expect("the run completes");
+            let allow = crate::fuzzing::oracle::lyapunov_allowance(&sys, &sum);
+            let (score, _, _) = evaluate(&space, &x, Property::Lyapunov, false);
+            let rho = score.robustness;
+            let d = sum.min_distance.expect("all pairs are tracked");
+            if sum.lyapunov_max_increase > 0.0 {
+                assert_eq!(rho, 1.0 - sum.lyapunov_max_increase / allow);
+            } else if d < big_r {
+                assert!(sum.lyapunov.max_rate < 0.0);
+                assert!(rho > 1.0 && rho <= 1.5, "{rho}");
+                within.push(rho);
+            } else {
+                assert_eq!(rho, 1.5 + 0.5 * ((d - big_r) / big_r).min(1.0));
+                outside.push(rho);
+            }
+        }
+        assert!(
+            within.len() >= 10 && outside.len() >= 10,
+            "{within:?} {outside:?}"
+        );
+        let worst_within = within.iter().copied().fold(f64::MIN, f64::max);
+        let best_outside = outside.iter().copied().fold(f64::MAX, f64::min);
+        assert!(
+            worst_within < best_outside,
+            "{worst_within} vs {best_outside}"
+        );
     }
 }

@@ -159,6 +159,8 @@ struct Engine<'s> {
     v_now: f64,
     v_partial: f64,
     lyap_started: bool,
+    /// The time of the last evaluation of V.
+    lyap_time: f64,
     lyap: LyapunovStats,
     v_low: (f64, f64),
     max_ratio: (f64, usize, f64),
@@ -256,6 +258,7 @@ impl<'s> Engine<'s> {
             v_now: 0.0,
             v_partial: 0.0,
             lyap_started: false,
+            lyap_time: 0.0,
             lyap: LyapunovStats {
                 initial: 0.0,
                 last: 0.0,
@@ -264,6 +267,7 @@ impl<'s> Engine<'s> {
                 max_increase_from: 0.0,
                 max_increase_to: 0.0,
                 max_step_change: 0.0,
+                max_rate: 0.0,
             },
             v_low: (f64::INFINITY, 0.0),
             max_ratio: (0.0, 0, 0.0),
@@ -358,11 +362,17 @@ impl<'s> Engine<'s> {
         if !self.lyap_started {
             self.lyap.initial = v;
             self.lyap.max_step_change = f64::MIN;
+            self.lyap.max_rate = f64::MIN;
             self.lyap_started = true;
         } else {
             self.lyap.max_step_change = self.lyap.max_step_change.max(v - self.lyap.last);
+            if t > self.lyap_time {
+                let rate = (v - self.lyap.last) / (t - self.lyap_time);
+                self.lyap.max_rate = self.lyap.max_rate.max(rate);
+            }
         }
         self.lyap.last = v;
+        self.lyap_time = t;
         self.lyap.max = self.lyap.max.max(v);
         if v - self.v_low.0 > self.lyap.max_increase {
             self.lyap.max_increase = v - self.v_low.0;

@@ -62,6 +62,12 @@ pub struct LyapunovStats {
     /// loop) of V(t_k) - V(t_{k-1}): how close V came to rising (< 0 when it fell at every
     /// evaluation; a falsifier's gradient before any increase).
     pub max_step_change: f64,
+    /// max over the same consecutive evaluations of (V(t_k) - V(t_{k-1})) / (t_k - t_{k-1}):
+    /// the largest mean rate of V over one step (< 0 when V fell at every evaluation). Unlike
+    /// `max_step_change` it does not shrink with the step size, which the integrator cuts where
+    /// pairs enter R; it is the falsifier's signal before any increase (f64::MIN before two
+    /// evaluations at distinct times).
+    pub max_rate: f64,
 }
 
 /// Integrator bookkeeping.
