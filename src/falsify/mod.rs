@@ -59,7 +59,7 @@ pub enum Property {
     /// 1 + 1e-9 - max |u_i| / mu_i.
     InputBound,
     /// V non-increasing (continuous loop): 1 - rise / allowance once V rose; before that in
-    /// (1, 1.5) from the least rate at which V fell, if some pair came within R, and in [1.5, 2]
+    /// (1, 1.5] from the least rate at which V fell, if some pair came within R, and in [1.5, 2]
     /// from how far the closest pair stayed outside R, if none did (`lyapunov_score`).
     Lyapunov,
 }
@@ -206,13 +206,13 @@ pub const INFEASIBLE: f64 = 4.0;
 /// The robustness of the Lyapunov requirement (V never rises by more than `allow`), in three
 /// tiers, each below the next:
 /// - V rose: 1 - rise / allow, below 0 for a violation;
-/// - V fell throughout and some pair came within R: in (1, 1.5), from how slowly V fell at its
-///   slowest, `max_rate` (per unit time, not per step: the integrator shortens its steps where
-///   pairs enter R, which made the per-step change small for every such run alike), as the
-///   fall over the horizon at that rate relative to `allow`, on a log scale;
+/// - V fell throughout and some pair came within R: in (1, 1.5], from how slowly V fell at its
+///   slowest, `max_rate` (per unit time: a change per step shrinks with the step, which the
+///   integrator shortens where pairs enter R), as the fall over the horizon at that rate
+///   relative to `allow`, on a log scale;
 /// - no pair came within R: in [1.5, 2], from how far the closest pair stayed outside R. By
-///   (14)-(16) V can rise only while some pair is within R (the avoidance terms vanish beyond it
-///   and V_dot is minus the friction and theta dissipation), so a run of this tier is ranked by
+///   (14)-(16) V can rise only while some pair is within R (the avoidance and theta terms vanish
+///   beyond it and V_dot is minus the friction dissipation), so a run of this tier is ranked by
 ///   how near it came to the only place a rise can start, not by its dissipation.
 fn lyapunov_score(s: &crate::sim::Summary, allow: f64, big_r: f64) -> f64 {
     if s.lyapunov_max_increase > 0.0 {
