@@ -1,23 +1,62 @@
-//! The bridge to `cavoid-proofs`: a validated scenario becomes a [`Design`] to certify, and a
-//! design specification becomes a scenario whose parameters satisfy Theorem 5.1 (or Corollary
-//! 5.1 when Delta = 0) with a certified margin.
+//! `cavoid certify`: the bridge to `cavoid-proofs`. A validated scenario becomes a [`Design`]
+//! (its parameters as the controller holds them, its dynamics models, its sensing model's
+//! guarantee and its loop) whose hypothesis ledger the proofs crate certifies.
 
-use crate::error::ScenarioError;
-use crate::scenario::{
-    AgentSpec, DynamicsSpec, InitialVelocity, ObjectiveSpec, Scenario, SensingSpec, SimulationSpec,
-    System,
-};
+use crate::dynamics::Dynamics;
+use crate::scenario::{Mode, System};
+use crate::sensing::SensingModel;
 use cavoid_proofs::bnb::Budget;
 use cavoid_proofs::objective::ObjectiveParams;
-use cavoid_proofs::theorem::{AgentDesign, CertifyReport, Design, Variant};
-use serde::{Deserialize, Serialize};
+use cavoid_proofs::theorem::{AgentDesign, CertifyReport, Design, Model, SensingBound, Variant};
+
+/// What the sensing model guarantees about |d_ij|, and its name.
+fn sensing_bound(sys: &System) -> (SensingBound, String) {
+    let n = sys.n;
+    match &sys.sensing {
+        SensingModel::None => (SensingBound::Radius(0.0), "none".into()),
+        SensingModel::UniformBall { radius } => (
+            SensingBound::Radius(*radius),
+            format!("uniform_ball (radius {radius})"),
+        ),
+        SensingModel::Bias { vector } => (
+            SensingBound::Vectors(vec![vector.clone()]),
+            format!("bias {vector:?}"),
+        ),
+        SensingModel::Delay { samples } => {
+            if *samples == 0 {
+                (SensingBound::Radius(0.0), "delay (0 samples)".into())
+            } else {
+                (
+                    SensingBound::Unbounded(format!(
+                        "a delay of {samples} samples gives |d_ij| = |q_j(t - tau) - q_j(t)|, bounded only by the speeds reached"
+                    )),
+                    format!("delay ({samples} samples)"),
+                )
+            }
+        }
+        SensingModel::Quantization { step } => (
+            SensingBound::Quantization(*step),
+            format!("quantization (step {step})"),
+        ),
+        SensingModel::Sequence { values, .. } => (
+            SensingBound::Vectors(values.chunks(n).map(|c| c.to_vec()).collect()),
+            "sequence".into(),
+        ),
+        SensingModel::Adversary { kind, radius } => (
+            SensingBound::Radius(*radius),
+            format!("adversary {kind:?} (radius {radius})"),
+        ),
+    }
+}
 
 /// The design parameters of a validated scenario, as the controller runs them.
 pub fn design_of(sys: &System) -> Design {
+    let (sensing, sensing_name) = sensing_bound(sys);
     Design {
         n: sys.n,
         big_r: sys.regions.big_r,
         delta: sys.delta,
+        r_delta: sys.r_delta,
         r_star: sys.regions.r_star,
         r: sys.regions.r,
         h: sys.h,
@@ -32,7 +71,17 @@ pub fn design_of(sys: &System) -> Design {
                 gamma: a.gains.gamma,
                 beta: a.gains.beta,
                 eta: a.eta,
-                lambda_max: a.dynamics.inertia_bounds().lambda_max,
+                model: match &a.dynamics {
+                    Dynamics::PointMass(p) => Model::PointMass {
+                        mass: p.mass,
+                        damping: p.damping,
+                    },
+                    Dynamics::AddedMassField(m) => Model::AddedMassField {
+                        mass: m.mass,
+                        added_mass: m.added_mass,
+                        damping: m.damping,
+                    },
+                },
                 objective: ObjectiveParams {
                     alpha: a.objective.alpha,
                     sigma: a.objective.sigma,
@@ -42,6 +91,10 @@ pub fn design_of(sys: &System) -> Design {
                 qd0: a.qd0.clone(),
             })
             .collect(),
+        sensing,
+        sensing_name,
+        continuous_loop: sys.mode == Mode::Continuous,
+        law_is_paper: sys.law.theta_sign == 1.0,
     }
 }
 
@@ -50,269 +103,3 @@ pub fn certify(sys: &System, variant: Variant) -> CertifyReport {
     design_of(sys).certify(variant, Budget::default())
 }
 
-/// Physical specifications for `cavoid design`: a scenario without r, h, epsilon and the
-/// objective weights alpha (and without beta, mu_bar, gamma), which the design chooses.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DesignSpec {
-    pub name: String,
-    pub dimension: usize,
-    pub detection_radius: f64,
-    pub sensing_error_bound: f64,
-    pub safe_distance: f64,
-    /// Fix epsilon instead of searching (0, 1) for the best one.
-    #[serde(default)]
-    pub epsilon: Option<f64>,
-    pub agents: Vec<AgentDesignSpec>,
-    #[serde(default)]
-    pub sensing: SensingSpec,
-    pub simulation: SimulationSpec,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct AgentDesignSpec {
-    pub dynamics: DynamicsSpec,
-    pub mu: f64,
-    pub eta: f64,
-    /// sigma, delta and target of (17); alpha is chosen by the design.
-    pub sigma: f64,
-    pub delta: f64,
-    pub target: Vec<f64>,
-    pub initial_position: Vec<f64>,
-    pub initial_velocity: InitialVelocity,
-}
-
-/// A synthesized design and its certificate.
-#[derive(Debug, Clone, Serialize)]
-pub struct Synthesis {
-    pub variant: Variant,
-    pub epsilon: f64,
-    pub l_bar: Option<f64>,
-    pub r: f64,
-    pub h: f64,
-    /// Per-agent alpha (all equal) and their sum; the budget of (iii) / (15) they fit in.
-    pub alpha: f64,
-    pub alpha_sum: f64,
-    pub alpha_budget: f64,
-    pub scenario: Scenario,
-    pub all_hold: bool,
-}
-
-#[derive(Debug, thiserror::Error)]
-pub enum DesignError {
-    #[error(transparent)]
-    Input(#[from] ScenarioError),
-    #[error("no design satisfies the conditions: {0}")]
-    Infeasible(String),
-}
-
-fn next_up(x: f64) -> f64 {
-    if x == 0.0 {
-        f64::MIN_POSITIVE
-    } else if x > 0.0 {
-        f64::from_bits(x.to_bits() + 1)
-    } else {
-        f64::from_bits(x.to_bits() - 1)
-    }
-}
-
-/// Scenario with the chosen parameters (alpha_i = alpha for all agents).
-fn build(
-    spec: &DesignSpec,
-    eps: f64,
-    l_bar: Option<f64>,
-    r: f64,
-    h: f64,
-    alpha: f64,
-    betas: &[f64],
-) -> Scenario {
-    let na = spec.agents.len() as f64;
-    Scenario {
-        name: spec.name.clone(),
-        description: "synthesized by `cavoid design`".into(),
-        notes: vec![format!("epsilon = {eps}, r = {r}, h = {h}, alpha_i = {alpha}; beta_i is the certified upper bound of sup |grad V^o_i|, mu_bar_i = mu_i/(N-1+eps+beta_i) rounded down, gamma_i = eps mu_bar_i rounded down")],
-        dimension: spec.dimension,
-        detection_radius: spec.detection_radius,
-        sensing_error_bound: spec.sensing_error_bound,
-        safe_distance: spec.safe_distance,
-        avoidance_radius: r,
-        h,
-        epsilon: eps,
-        l_bar,
-        agents: spec
-            .agents
-            .iter()
-            .zip(betas)
-            .map(|(a, &b1)| {
-                let beta = b1 * alpha;
-                let beta = next_up(next_up(beta));
-                // Rounded down by two ulps so that mu_bar (N - 1 + eps + beta) <= mu survives rounding.
-                let mu_bar = f64::from_bits((a.mu / ((na - 1.0) + eps + beta)).to_bits() - 2);
-                let gamma = if eps == 0.0 { 0.0 } else { f64::from_bits((eps * mu_bar).to_bits() - 2) };
-                AgentSpec {
-                    dynamics: a.dynamics.clone(),
-                    mu: a.mu,
-                    // The design assumes speeds up to eta (1 + 1e-12), so that an initial
-                    // velocity of norm eta computed in f64 is certainly within it.
-                    eta: a.eta * (1.0 + 1e-12),
-                    objective: ObjectiveSpec { alpha, sigma: a.sigma, delta: a.delta, target: a.target.clone() },
-                    beta: Some(beta),
-                    mu_bar: Some(mu_bar),
-                    gamma: Some(gamma),
-                    initial_position: a.initial_position.clone(),
-                    // The paper's rule with the specified eta, as an explicit vector (the design's
-                    // eta above is a hair larger).
-                    initial_velocity: match &a.initial_velocity {
-                        InitialVelocity::Rule(crate::scenario::VelocityRule::EtaAlongTarget) => {
-                            let d = crate::vecops::norm(&a.target);
-                            InitialVelocity::Vector(a.target.iter().map(|x| if d == 0.0 { 0.0 } else { a.eta * x / d }).collect())
-                        }
-                        v => v.clone(),
-                    },
-                }
-            })
-            .collect(),
-        sensing: spec.sensing.clone(),
-        simulation: spec.simulation.clone(),
-    }
-}
-
-/// Choose epsilon, L_bar, r, h and the largest alpha budget satisfying Theorem 5.1 (or
-/// Corollary 5.1 when Delta = 0) for `variant` (Paper or Tight), then certify the result.
-pub fn synthesize(spec: &DesignSpec, variant: Variant) -> Result<Synthesis, DesignError> {
-    let na = spec.agents.len();
-    // Validate the physical part by building a provisional scenario.
-    let provisional =
-        |eps: f64, r: f64, h: f64, alpha: f64| build(spec, eps, None, r, h, alpha, &vec![1.0; na]);
-    let big_r = spec.detection_radius;
-    let delta = spec.sensing_error_bound;
-    let r_star = spec.safe_distance;
-    provisional(0.0, r_star, 0.5 * (r_star + big_r - delta).max(r_star), 1.0).validate()?;
-    // beta for alpha = 1 (beta scales linearly with alpha): certified upper ends.
-    let betas1: Vec<f64> = spec
-        .agents
-        .iter()
-        .map(|a| {
-            ObjectiveParams {
-                alpha: 1.0,
-                sigma: a.sigma,
-                delta: a.delta,
-            }
-            .beta_enclosure()
-            .hi
-        })
-        .collect();
-    let lam: Vec<f64> = spec
-        .agents
-        .iter()
-        .map(|a| match a.dynamics {
-            DynamicsSpec::PointMass { mass, .. } => mass,
-            DynamicsSpec::AddedMassField {
-                mass, added_mass, ..
-            } => mass + added_mass * spec.dimension as f64,
-        })
-        .collect();
-    let rd = big_r - delta;
-    let n = spec.dimension as f64;
-    // (eps, r, h) candidates.
-    let mut candidates = Vec::new();
-    if delta == 0.0 {
-        let h = rd - 0.01 * (rd - r_star);
-        candidates.push((0.0, None, r_star, h));
-    } else {
-        let grid: Vec<f64> = match spec.epsilon {
-            Some(e) => vec![e],
-            None => (1..50).map(|k| k as f64 * 0.02).collect(),
-        };
-        let cn = 3.0 + 2.0 * (n - 1.0).sqrt();
-        for eps in grid {
-            let mut lbar = eps / ((na as f64 - 1.0) * delta) * (1.0 - 1e-9);
-            // (i) also asks r* <= (3 + 2 sqrt(n-1))/(4 L_bar) + Delta: take L_bar no larger.
-            if variant != Variant::Tight && r_star > delta {
-                lbar = lbar.min(cn / (4.0 * (r_star - delta)) * (1.0 - 1e-9));
-            }
-            let (r_min, h_hi) = match variant {
-                Variant::Tight => (1.0 / lbar + delta, rd - 1.0 / lbar),
-                _ => {
-                    let b = cavoid_proofs::hbounds::h_bounds(
-                        spec.dimension,
-                        r_star,
-                        cavoid_proofs::bnb::pt(rd),
-                        cavoid_proofs::bnb::pt(lbar),
-                    );
-                    let r_min = cn / (4.0 * lbar) + delta;
-                    match b.admissible.last() {
-                        Some(&[lo, hi]) if hi > r_min.max(r_star) && lo <= hi => (r_min, hi),
-                        _ => continue,
-                    }
-                }
-            };
-            let r = (r_min * (1.0 + 1e-9)).max(r_star);
-            let h = h_hi - 1e-9 * rd;
-            if r < h && h < rd && r < rd {
-                candidates.push((eps, Some(lbar), r, h));
-            }
-        }
-    }
-    // For each candidate the largest equal alpha with (iii): sum alpha < (R_D + h)/2 - r - kinetic(alpha).
-    let mut best: Option<(f64, Option<f64>, f64, f64, f64, f64)> = None;
-    for &(eps, lbar, r, h) in &candidates {
-        let budget = |alpha: f64| -> f64 {
-            let mut kin = 0.0;
-            for (k, a) in spec.agents.iter().enumerate() {
-                let mu_bar = a.mu / ((na as f64 - 1.0) + eps + betas1[k] * alpha);
-                let eta = a.eta * (1.0 + 1e-12);
-                kin += lam[k] * eta * eta / (2.0 * mu_bar);
-            }
-            (rd + h) / 2.0 - r - kin - na as f64 * alpha
-        };
-        if budget(0.0) <= 0.0 {
-            continue;
-        }
-        let (mut lo, mut hi) = (0.0, 1.0);
-        while budget(hi) > 0.0 && hi < 1e12 {
-            hi *= 2.0;
-        }
-        for _ in 0..200 {
-            let m = 0.5 * (lo + hi);
-            if budget(m) > 0.0 {
-                lo = m;
-            } else {
-                hi = m;
-            }
-        }
-        // Keep a certified margin: 99% of the largest alpha.
-        let alpha = 0.99 * lo;
-        if alpha > 0.0 && best.is_none_or(|b| alpha > b.4) {
-            best = Some((eps, lbar, r, h, alpha, na as f64 * lo));
-        }
-    }
-    let Some((eps, l_bar, r, h, alpha, alpha_budget)) = best else {
-        return Err(DesignError::Infeasible(format!(
-            "for no epsilon in (0, 1) do r, h exist with r* = {r_star} <= r < h < R - Delta = {rd} and a positive alpha budget (try a larger R or smaller Delta, eta)"
-        )));
-    };
-    let scenario = build(spec, eps, l_bar, r, h, alpha, &betas1);
-    let sys = scenario.validate()?;
-    let report = certify(
-        &sys,
-        if delta == 0.0 {
-            Variant::Paper
-        } else {
-            variant
-        },
-    );
-    Ok(Synthesis {
-        variant,
-        epsilon: eps,
-        l_bar,
-        r,
-        h,
-        alpha,
-        alpha_sum: alpha * na as f64,
-        alpha_budget,
-        scenario,
-        all_hold: report.all_hold,
-    })
-}

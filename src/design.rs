@@ -1,160 +1,273 @@
-//! Numeric (f64) evaluation of the design conditions of Theorem 5.1 / Corollary 5.1 and of the
-//! theorem's hypotheses on the initial state, for display and for building test cases.
-//!
-//! **These are float evaluations, not certificates.** A verdict here can be wrong by rounding
-//! when a margin is within a few ulps of zero; certified verdicts come from `cavoid-proofs`.
-//! Every check reports its margin (positive = holds) so that a reader can see how close it is.
-//!
-//! Formulas, with $\bar L = \varepsilon/((N-1)\Delta)$ the largest value Theorem 5.1 allows:
-//! (i) $r^* \le (3+2\sqrt{n-1})/(4\bar L) + \Delta \le r < R_\Delta$;
-//! (ii) $r < \underline h \le h \le \bar h < R_\Delta$ with the printed closed forms (the
-//! printed denominator "2L" is read as $2\bar L$); (iii)
-//! $\sum\alpha_i < (R_\Delta + h)/2 - r - \sum\bar\lambda_i\eta_i^2/(2\bar\mu_i)$; for
-//! $\Delta = 0$, Corollary 5.1's (15) with $R$ in place of $R_\Delta$ and $\varepsilon = 0$.
+//! `cavoid design`: a design specification (the physical part of a scenario) becomes a scenario
+//! whose parameters satisfy Theorem 5.1 (or Corollary 5.1 when Delta = 0) with a certified
+//! margin, checked by certifying the result.
 
-use crate::scenario::System;
-use crate::vecops;
-use serde::Serialize;
+use crate::certify::certify;
+use crate::error::ScenarioError;
+use crate::scenario::{
+    AgentSpec, DynamicsSpec, InitialVelocity, ObjectiveSpec, Scenario, SensingSpec, SimulationSpec,
+};
+use crate::theory;
+use cavoid_proofs::objective::ObjectiveParams;
+use cavoid_proofs::quantities as q;
+use cavoid_proofs::theorem::Variant;
+use serde::{Deserialize, Serialize};
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Check {
-    pub id: String,
-    pub claim: String,
-    pub holds: bool,
-    /// Positive when the claim holds (how much slack), negative by how much it fails.
-    pub margin: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub agent: Option<usize>,
+/// Physical specifications for `cavoid design`: a scenario without r, h, epsilon and the
+/// objective weights alpha (and without beta, mu_bar, gamma), which the design chooses.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DesignSpec {
+    pub name: String,
+    pub dimension: usize,
+    pub detection_radius: f64,
+    pub sensing_error_bound: f64,
+    pub safe_distance: f64,
+    /// Fix epsilon instead of searching (0, 1) for the best one.
+    #[serde(default)]
+    pub epsilon: Option<f64>,
+    pub agents: Vec<AgentDesignSpec>,
+    #[serde(default)]
+    pub sensing: SensingSpec,
+    pub simulation: SimulationSpec,
 }
 
-fn check(id: &str, claim: String, margin: f64, agent: Option<usize>) -> Check {
-    Check {
-        id: id.into(),
-        claim,
-        holds: margin >= 0.0 && margin.is_finite(),
-        margin,
-        agent,
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AgentDesignSpec {
+    pub dynamics: DynamicsSpec,
+    pub mu: f64,
+    pub eta: f64,
+    /// sigma, delta and target of (17); alpha is chosen by the design.
+    pub sigma: f64,
+    pub delta: f64,
+    pub target: Vec<f64>,
+    pub initial_position: Vec<f64>,
+    pub initial_velocity: InitialVelocity,
+}
+
+/// A synthesized design and its certificate.
+#[derive(Debug, Clone, Serialize)]
+pub struct Synthesis {
+    pub variant: Variant,
+    pub epsilon: f64,
+    pub l_bar: Option<f64>,
+    pub r: f64,
+    pub h: f64,
+    /// Per-agent alpha (all equal) and their sum; the budget of (iii) / (15) they fit in.
+    pub alpha: f64,
+    pub alpha_sum: f64,
+    pub alpha_budget: f64,
+    pub scenario: Scenario,
+    pub all_hold: bool,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum DesignError {
+    #[error(transparent)]
+    Input(#[from] ScenarioError),
+    #[error("no design satisfies the conditions: {0}")]
+    Infeasible(String),
+}
+
+use theory::{next_down, next_up};
+
+/// Scenario with the chosen parameters (alpha_i = alpha for all agents).
+fn build(
+    spec: &DesignSpec,
+    eps: f64,
+    l_bar: Option<f64>,
+    r: f64,
+    h: f64,
+    alpha: f64,
+    betas: &[f64],
+) -> Scenario {
+
+    Scenario {
+        name: spec.name.clone(),
+        description: "synthesized by `cavoid design`".into(),
+        notes: vec![format!("epsilon = {eps}, r = {r}, h = {h}, alpha_i = {alpha}; beta_i is the certified upper bound of sup |grad V^o_i|, mu_bar_i = mu_i/(N-1+eps+beta_i) and gamma_i = eps mu_bar_i rounded down below their certified enclosures")],
+        dimension: spec.dimension,
+        detection_radius: spec.detection_radius,
+        sensing_error_bound: spec.sensing_error_bound,
+        safe_distance: spec.safe_distance,
+        avoidance_radius: r,
+        h,
+        epsilon: eps,
+        l_bar,
+        agents: spec
+            .agents
+            .iter()
+            .zip(betas)
+            .map(|(a, &b1)| {
+                let beta = b1 * alpha;
+                let beta = next_up(next_up(beta));
+                // Rounded down by two ulps so that mu_bar (N - 1 + eps + beta) <= mu survives rounding.
+                // Law (4)'s gains, from their certified enclosures: the f64 just below the lower
+                // end, so mu_bar <= mu/(N-1+eps+beta) and gamma <= eps mu_bar hold for the reals.
+                let mu_bar = next_down(q::mu_bar_law_4(a.mu, spec.agents.len(), eps, beta).inf());
+                let gamma = if eps == 0.0 { 0.0 } else { next_down(q::gamma_law_4(eps, mu_bar).inf()) };
+                AgentSpec {
+                    dynamics: a.dynamics.clone(),
+                    mu: a.mu,
+                    // The design assumes speeds up to eta (1 + 1e-12), so that an initial
+                    // velocity of norm eta computed in f64 is certainly within it.
+                    eta: a.eta * (1.0 + 1e-12),
+                    objective: ObjectiveSpec { alpha, sigma: a.sigma, delta: a.delta, target: a.target.clone() },
+                    beta: Some(beta),
+                    mu_bar: Some(mu_bar),
+                    gamma: Some(gamma),
+                    initial_position: a.initial_position.clone(),
+                    // The paper's rule with the specified eta, as an explicit vector (the design's
+                    // eta above is a hair larger).
+                    initial_velocity: match &a.initial_velocity {
+                        InitialVelocity::Rule(crate::scenario::VelocityRule::EtaAlongTarget) => {
+                            let d = crate::vecops::norm(&a.target);
+                            InitialVelocity::Vector(a.target.iter().map(|x| if d == 0.0 { 0.0 } else { a.eta * x / d }).collect())
+                        }
+                        v => v.clone(),
+                    },
+                }
+            })
+            .collect(),
+        sensing: spec.sensing.clone(),
+        simulation: spec.simulation.clone(),
     }
 }
 
-/// The printed h-bounds of condition (ii): (h_lower, h_upper) as the min/max over the two
-/// branches (from L2a = L_bar and L2b = L_bar). A branch whose discriminant is negative has no
-/// real roots (its L2 never gets down to L_bar) and is left out; None if both are.
-pub fn printed_h_bounds(l_bar: f64, r_delta: f64, n: usize) -> Option<(f64, f64)> {
-    let nf = n as f64;
-    let x = l_bar * r_delta;
-    let disc_a = 1.0 + x * x - 2.0 * x * (1.0 + 2.0 * nf.sqrt());
-    let disc_b = 1.0 + x * x - x * (5.0 + 2.0 * (nf - 1.0).sqrt());
-    let mut lo = f64::INFINITY;
-    let mut hi = f64::NEG_INFINITY;
-    if disc_a >= 0.0 {
-        let sa = disc_a.sqrt();
-        lo = lo.min((x + 1.0 - sa) / (2.0 * l_bar));
-        hi = hi.max((x + 1.0 + sa) / (2.0 * l_bar));
-    }
-    if disc_b >= 0.0 {
-        let sb = disc_b.sqrt();
-        lo = lo.min((x - 1.0 - sb) / (2.0 * l_bar));
-        hi = hi.max((x - 1.0 + sb) / (2.0 * l_bar));
-    }
-    if lo.is_finite() {
-        Some((lo, hi))
-    } else {
-        None
-    }
-}
-
-/// Evaluate every condition in f64.
-pub fn numeric_checks(sys: &System) -> Vec<Check> {
-    let n = sys.n;
-    let na = sys.n_agents();
-    let nm1 = na as f64 - 1.0;
-    let (r, r_star, big_r, h, delta, eps) = (
-        sys.regions.r,
-        sys.regions.r_star,
-        sys.regions.big_r,
-        sys.h,
-        sys.delta,
-        sys.law.epsilon,
-    );
-    let rd = sys.r_delta;
-    let mut out = Vec::new();
-
-    // Hypotheses on the initial state.
-    let mut min_sep = f64::INFINITY;
-    for i in 0..na {
-        for j in i + 1..na {
-            min_sep = min_sep.min(vecops::dist(&sys.agents[i].q0, &sys.agents[j].q0));
-        }
-    }
-    out.push(check(
-        "initial_separation",
-        format!("|q_i(0) - q_j(0)| >= R = {big_r} for all pairs (min {min_sep:.6})"),
-        min_sep - big_r,
-        None,
-    ));
-    for (i, a) in sys.agents.iter().enumerate() {
-        let s = vecops::norm(&a.qd0);
-        out.push(check(
-            "initial_speed",
-            format!("|q_dot_{i}(0)| = {s:.6} <= eta_{i} = {}", a.eta),
-            a.eta - s,
-            Some(i),
-        ));
-    }
-    // Property 4.2 and the input bound.
-    for (i, a) in sys.agents.iter().enumerate() {
-        let b = a.objective.beta_estimate().value;
-        out.push(check(
-            "objective_gradient_bound",
-            format!(
-                "sup |grad V^o_{i}| ~ {b:.9} <= beta_{i} = {} (f64 estimate)",
-                a.gains.beta
-            ),
-            a.gains.beta - b,
-            Some(i),
-        ));
-        let need = a.gains.mu_bar * (nm1 + eps + b);
-        out.push(check(
-            "input_bound",
-            format!(
-                "mu_bar_{i} (N-1+eps+beta~) = {need:.6} <= mu_{i} = {}",
-                a.gains.mu
-            ),
-            a.gains.mu - need,
-            Some(i),
-        ));
-    }
-    // (iii) / (15).
-    let kinetic: f64 = sys
+/// Choose epsilon, L_bar, r, h and the largest alpha budget satisfying Theorem 5.1 (or
+/// Corollary 5.1 when Delta = 0) for `variant` (Paper or Tight), then certify the result.
+pub fn synthesize(spec: &DesignSpec, variant: Variant) -> Result<Synthesis, DesignError> {
+    let na = spec.agents.len();
+    // Validate the physical part by building a provisional scenario.
+    let provisional =
+        |eps: f64, r: f64, h: f64, alpha: f64| build(spec, eps, None, r, h, alpha, &vec![1.0; na]);
+    let big_r = spec.detection_radius;
+    let delta = spec.sensing_error_bound;
+    let r_star = spec.safe_distance;
+    provisional(0.0, r_star, 0.5 * (r_star + big_r - delta).max(r_star), 1.0).validate()?;
+    // beta for alpha = 1 (beta scales linearly with alpha): certified upper ends.
+    let betas1: Vec<f64> = spec
         .agents
         .iter()
-        .map(|a| a.dynamics.inertia_bounds().lambda_max * a.eta * a.eta / (2.0 * a.gains.mu_bar))
-        .sum();
-    let alphas: f64 = sys.agents.iter().map(|a| a.objective.alpha).sum();
+        .map(|a| {
+            ObjectiveParams {
+                alpha: 1.0,
+                sigma: a.sigma,
+                delta: a.delta,
+            }
+            .beta_enclosure()
+            .hi
+        })
+        .collect();
+    let lam: Vec<f64> = spec
+        .agents
+        .iter()
+        .map(|a| match a.dynamics {
+            DynamicsSpec::PointMass { mass, .. } => theory::lambda_max(mass, 0.0, spec.dimension),
+            DynamicsSpec::AddedMassField {
+                mass, added_mass, ..
+            } => theory::lambda_max(mass, added_mass, spec.dimension),
+        })
+        .collect();
+    let rd = theory::r_delta(big_r, delta);
+    // (eps, r, h) candidates.
+    let mut candidates = Vec::new();
     if delta == 0.0 {
-        let budget = (big_r + h) / 2.0 - r - kinetic;
-        out.push(check("corollary_5_1", format!("eps = 0 and sum alpha = {alphas} < (R+h)/2 - r - sum lambda eta^2/(2 mu_bar) = {budget:.6}"), if eps == 0.0 { budget - alphas } else { -eps }, None));
+        let h = rd - 0.01 * (rd - r_star);
+        candidates.push((0.0, None, r_star, h));
     } else {
-        let l_bar = eps / (nm1 * delta);
-        let c = 3.0 + 2.0 * (n as f64 - 1.0).sqrt();
-        let r_min = c / (4.0 * l_bar) + delta;
-        out.push(check(
-            "theorem_5_1_i",
-            format!("r* = {r_star} <= (3+2sqrt(n-1))/(4 L_bar) + Delta = {r_min:.6} <= r = {r} < R_Delta = {rd}"),
-            (r_min - r_star).min(r - r_min).min(rd - r),
-            None,
-        ));
-        let m = match printed_h_bounds(l_bar, rd, n) {
-            Some((lo, hi)) => (lo - r).min(h - lo).min(hi - h).min(rd - hi),
-            None => f64::NEG_INFINITY,
+        let grid: Vec<f64> = match spec.epsilon {
+            Some(e) => vec![e],
+            None => (1..50).map(|k| k as f64 * 0.02).collect(),
         };
-        let hb = printed_h_bounds(l_bar, rd, n)
-            .map(|(a, b)| format!("[{a:.6}, {b:.6}]"))
-            .unwrap_or_else(|| "undefined (both discriminants negative)".into());
-        out.push(check("theorem_5_1_ii", format!("r < h_lower <= h = {h} <= h_upper < R_Delta, printed (h_lower, h_upper) = {hb}, L_bar = {l_bar:.6}"), m, None));
-        let budget = (rd + h) / 2.0 - r - kinetic;
-        out.push(check("theorem_5_1_iii", format!("sum alpha = {alphas} < (R_Delta+h)/2 - r - sum lambda eta^2/(2 mu_bar) = {budget:.6}"), budget - alphas, None));
+        let cn = theory::c_n(spec.dimension);
+        for eps in grid {
+            let mut lbar = theory::l_bar_max(eps, na, delta) * (1.0 - 1e-9);
+            // (i) also asks r* <= (3 + 2 sqrt(n-1))/(4 L_bar) + Delta: take L_bar no larger.
+            if variant != Variant::Tight && r_star > delta {
+                lbar = lbar.min(cn / (4.0 * (r_star - delta)) * (1.0 - 1e-9));
+            }
+            let (r_min, h_hi) = match variant {
+                Variant::Tight => (theory::r_min_tight(lbar, delta), rd - 1.0 / lbar),
+                _ => {
+                    let b = cavoid_proofs::hbounds::h_bounds(
+                        spec.dimension,
+                        r_star,
+                        cavoid_proofs::bnb::pt(rd),
+                        cavoid_proofs::bnb::pt(lbar),
+                    );
+                    let r_min = theory::r_min_paper(spec.dimension, lbar, delta);
+                    match b.admissible.last() {
+                        Some(&[lo, hi]) if hi > r_min.max(r_star) && lo <= hi => (r_min, hi),
+                        _ => continue,
+                    }
+                }
+            };
+            let r = (r_min * (1.0 + 1e-9)).max(r_star);
+            let h = h_hi - 1e-9 * rd;
+            if r < h && h < rd && r < rd {
+                candidates.push((eps, Some(lbar), r, h));
+            }
+        }
     }
-    out
+    // For each candidate the largest equal alpha with (iii): sum alpha < (R_D + h)/2 - r - kinetic(alpha).
+    let mut best: Option<(f64, Option<f64>, f64, f64, f64, f64)> = None;
+    for &(eps, lbar, r, h) in &candidates {
+        let budget = |alpha: f64| -> f64 {
+            let mut kin = 0.0;
+            for (k, a) in spec.agents.iter().enumerate() {
+                let mu_bar = theory::mu_bar_law_4(a.mu, na, eps, betas1[k] * alpha);
+                kin += theory::kinetic_term(lam[k], a.eta * (1.0 + 1e-12), mu_bar);
+            }
+            theory::alpha_budget(rd, h, r, kin) - na as f64 * alpha
+        };
+        if budget(0.0) <= 0.0 {
+            continue;
+        }
+        let (mut lo, mut hi) = (0.0, 1.0);
+        while budget(hi) > 0.0 && hi < 1e12 {
+            hi *= 2.0;
+        }
+        for _ in 0..200 {
+            let m = 0.5 * (lo + hi);
+            if budget(m) > 0.0 {
+                lo = m;
+            } else {
+                hi = m;
+            }
+        }
+        // Keep a certified margin: 99% of the largest alpha.
+        let alpha = 0.99 * lo;
+        if alpha > 0.0 && best.is_none_or(|b| alpha > b.4) {
+            best = Some((eps, lbar, r, h, alpha, na as f64 * lo));
+        }
+    }
+    let Some((eps, l_bar, r, h, alpha, alpha_budget)) = best else {
+        return Err(DesignError::Infeasible(format!(
+            "for no epsilon in (0, 1) do r, h exist with r* = {r_star} <= r < h < R - Delta = {rd} and a positive alpha budget (try a larger R or smaller Delta, eta)"
+        )));
+    };
+    let scenario = build(spec, eps, l_bar, r, h, alpha, &betas1);
+    let sys = scenario.validate()?;
+    let report = certify(
+        &sys,
+        if delta == 0.0 {
+            Variant::Paper
+        } else {
+            variant
+        },
+    );
+    Ok(Synthesis {
+        variant,
+        epsilon: eps,
+        l_bar,
+        r,
+        h,
+        alpha,
+        alpha_sum: alpha * na as f64,
+        alpha_budget,
+        scenario,
+        all_hold: report.all_hold,
+    })
 }

@@ -17,8 +17,14 @@
 //! * [`scenario`]: JSON scenarios, validated with errors that name the field.
 //! * [`sim`]: sampled-data and continuous-time closed loops, the Lyapunov function (14) along
 //!   the run, and a [`sim::Summary`] of what happened.
-//! * [`design`]: the conditions of Theorem 5.1 / Corollary 5.1 evaluated in f64 (numbers for a
-//!   quick look; certificates come from the `cavoid-proofs` crate).
+//! * [`theory`]: one named f64 definition per quantity of Theorem 5.1 (c(n), L_bar, law (4)'s
+//!   gains, the (iii) budget, R_Delta as the controller holds it); the interval twins are in
+//!   `cavoid_proofs::quantities`.
+//! * [`check`]: `cavoid check`, the conditions of Theorem 5.1 / Corollary 5.1 evaluated in f64
+//!   (numbers for a quick look; certificates come from the `cavoid-proofs` crate).
+//! * `certify` and `design` (feature `cli`): `cavoid certify`, the hypothesis ledger of a
+//!   scenario certified with interval arithmetic, and `cavoid design`, parameters synthesized to
+//!   satisfy it.
 //!
 //! ## Example: build a scenario, run it, read its summary
 //!
@@ -39,8 +45,10 @@
 pub mod certify;
 #[cfg(feature = "cli")]
 pub mod cli;
-pub mod controller;
+#[cfg(feature = "cli")]
 pub mod design;
+pub mod check;
+pub mod controller;
 pub mod dynamics;
 pub mod error;
 #[cfg(feature = "falsify")]
@@ -54,4 +62,5 @@ pub mod regions;
 pub mod scenario;
 pub mod sensing;
 pub mod sim;
+pub mod theory;
 pub mod vecops;

@@ -370,7 +370,8 @@ impl Scenario {
                 r,
             ));
         }
-        let r_delta = big_r - delta;
+        // Rounded down, never above the real R - Delta (see `theory::r_delta`).
+        let r_delta = crate::theory::r_delta(big_r, delta);
         let h = positive("h", self.h)?;
         if h >= r_delta {
             return Err(ScenarioError::invalid(

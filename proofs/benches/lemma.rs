@@ -16,7 +16,7 @@ fn lemma(c: &mut Criterion) {
             r: 3.67,
             delta: 0.15,
             h: 10.19,
-            big_r: 20.0,
+            r_delta: 20.0 - 0.15,
         };
         g.bench_function(format!("certify_all_claims_n{n}"), |b| {
             b.iter(|| lp.certify(Budget::default()))

@@ -21,6 +21,15 @@
 use crate::bnb::{iv, IBox, Tri};
 use inari::Interval;
 
+/// [a, b] when a <= b; the empty set otherwise (an empty piece of Y, e.g. Y1 when h < r - Delta).
+fn ordered(a: f64, b: f64) -> Interval {
+    if a <= b {
+        iv(a, b)
+    } else {
+        Interval::EMPTY
+    }
+}
+
 /// The scalar parameters of (5)-(6) and of Lemma 4.1's domain.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AvoidanceParams {
@@ -43,8 +52,8 @@ impl AvoidanceParams {
     /// the formulas extend continuously, so claims proved on the closure hold on the piece).
     pub fn range(&self, p: Piece) -> Interval {
         match p {
-            Piece::Y1 => iv(self.rho_min.inf(), self.h.sup()),
-            Piece::Y2 => iv(self.h.inf(), self.r_delta.sup()),
+            Piece::Y1 => ordered(self.rho_min.inf(), self.h.sup()),
+            Piece::Y2 => ordered(self.h.inf(), self.r_delta.sup()),
         }
     }
 

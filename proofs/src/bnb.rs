@@ -52,7 +52,7 @@ fn point_box(b: &IBox) -> (Vec<f64>, IBox) {
     let p: Vec<f64> = b.iter().map(|x| x.mid()).collect();
     let pb = p
         .iter()
-        .map(|&x| interval!(x, x).expect("finite midpoint"))
+        .map(|&x| pt(x))
         .collect();
     (p, pb)
 }
@@ -67,8 +67,8 @@ fn split(b: &IBox) -> (IBox, IBox) {
     let m = b[k].mid();
     let mut lo = b.clone();
     let mut hi = b.clone();
-    lo[k] = interval!(b[k].inf(), m).expect("ordered");
-    hi[k] = interval!(m, b[k].sup()).expect("ordered");
+    lo[k] = iv(b[k].inf(), m);
+    hi[k] = iv(m, b[k].sup());
     (lo, hi)
 }
 
@@ -240,7 +240,7 @@ pub fn enclose_sup(
     let try_point = |p: Vec<f64>, boxes: &mut u64, lo: &mut f64, witness: &mut Vec<f64>| {
         let pb: IBox = p
             .iter()
-            .map(|&x| interval!(x, x).expect("finite"))
+            .map(|&x| pt(x))
             .collect();
         *boxes += 1;
         if let Some(y) = f(&pb) {
@@ -306,12 +306,15 @@ pub fn enclose_sup(
     }
 }
 
-/// The interval [a, b] (a <= b, finite).
+/// The interval [a, b]. Total: where [a, b] is not a valid interval (a > b, NaN, an infinite
+/// point) the result is the whole real line, the only sound enclosure of an unknown value, so
+/// every comparison with it is undecided instead of a panic.
 pub fn iv(a: f64, b: f64) -> Interval {
-    interval!(a, b).expect("valid interval bounds")
+    interval!(a, b).unwrap_or(Interval::ENTIRE)
 }
 
-/// The point interval [x, x].
+/// The point interval [x, x] of a finite f64; the whole real line for a non-finite x (see
+/// [`iv`]).
 pub fn pt(x: f64) -> Interval {
-    interval!(x, x).expect("finite")
+    interval!(x, x).unwrap_or(Interval::ENTIRE)
 }

@@ -4,6 +4,7 @@
 //! paper describes as "h > (1 + 4 sqrt(n) - 2 sqrt(n-1)) R_Delta / 8".
 
 use crate::bnb::{iv, pt};
+use crate::certificate::{pair, ser_opt_pair, ser_pair, ser_pairs};
 use crate::lemma41::c_n;
 use inari::Interval;
 use serde::Serialize;
@@ -31,6 +32,21 @@ fn push_merge(set: &mut IntervalSet, a: f64, b: f64) {
     set.push([a, b]);
 }
 
+/// Union of interval sets in any order: sorted by left end, overlapping or touching intervals
+/// merged (a merge of unsorted input would swallow the gaps between them).
+pub fn union(parts: &[&IntervalSet]) -> IntervalSet {
+    let mut all: Vec<[f64; 2]> = parts.iter().flat_map(|p| p.iter().copied()).collect();
+    all.sort_by(|x, y| x[0].total_cmp(&y[0]).then(x[1].total_cmp(&y[1])));
+    let mut out = IntervalSet::new();
+    for [a, b] in all {
+        push_merge(&mut out, a, b);
+    }
+    out
+}
+
+/// Largest number of boxes [`classify_le`] evaluates before it leaves the rest undecided.
+pub const CLASSIFY_MAX_BOXES: u64 = 200_000;
+
 /// Classify {x in [a, b] : f(x) <= c}: bisection with interval evaluation down to width tol.
 pub fn classify_le(
     a: f64,
@@ -44,6 +60,13 @@ pub fn classify_le(
         undecided: vec![],
         boxes: 0,
     };
+    if !(a < b) || !a.is_finite() || !b.is_finite() {
+        return out;
+    }
+    if c.is_empty() {
+        out.undecided.push([a, b]);
+        return out;
+    }
     // Depth-first, left to right, so the output comes sorted.
     let mut stack = vec![(a, b)];
     while let Some((lo, hi)) = stack.pop() {
@@ -56,11 +79,12 @@ pub fn classify_le(
             push_merge(&mut out.inside, lo, hi);
             continue;
         }
-        if hi - lo <= tol {
+        let m = 0.5 * (lo + hi);
+        // Too narrow, not splittable in f64, or out of budget: undecided (never inside).
+        if hi - lo <= tol || m <= lo || m >= hi || out.boxes >= CLASSIFY_MAX_BOXES {
             push_merge(&mut out.undecided, lo, hi);
             continue;
         }
-        let m = 0.5 * (lo + hi);
         stack.push((m, hi));
         stack.push((lo, m));
     }
@@ -113,31 +137,94 @@ fn branch(
     Ok(Some(((base - s) / two_l, (base + s) / two_l)))
 }
 
+/// Whether the printed closed forms of (ii) define h_lower and h_upper.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PrintedStatus {
+    /// At least one branch has a certainly non-negative discriminant, none an undecided one.
+    Defined,
+    /// Both discriminants are certainly negative: no real h_lower, h_upper exist.
+    Undefined,
+    /// The sign of a discriminant is not decided by the enclosures (or L_bar is not a
+    /// positive finite number), so whether the printed bounds exist is not decided.
+    Undecided,
+}
+
 /// The h-bounds report for given n, r, R_Delta (enclosure) and L_bar (enclosure).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct HBounds {
+    #[serde(serialize_with = "ser_pair")]
     pub l_bar: [f64; 2],
     /// {h in (r, R_Delta) : min(L2a, L2b) <= L_bar}, certified inner approximation.
+    #[serde(serialize_with = "ser_pairs")]
     pub admissible: IntervalSet,
+    #[serde(serialize_with = "ser_pairs")]
     pub admissible_undecided: IntervalSet,
     /// Branch (9) alone: {L2a <= L_bar}; branch (10) alone: {L2b <= L_bar}.
+    #[serde(serialize_with = "ser_pairs")]
     pub branch_a: IntervalSet,
+    #[serde(serialize_with = "ser_pairs")]
     pub branch_b: IntervalSet,
-    /// The printed (h_lower, h_upper) (outer enclosure of the endpoints), if defined.
+    pub printed_status: PrintedStatus,
+    /// Enclosure of the printed h_lower (the min over the defined branches' lower roots).
+    #[serde(serialize_with = "ser_opt_pair")]
+    pub printed_lower: Option<[f64; 2]>,
+    /// Enclosure of the printed h_upper (the max over the defined branches' upper roots).
+    #[serde(serialize_with = "ser_opt_pair")]
+    pub printed_upper: Option<[f64; 2]>,
+    /// [inf h_lower, sup h_upper], for display only: every h in it is not certainly admitted
+    /// by the printed interval (compare with `printed_lower` / `printed_upper`).
+    #[serde(serialize_with = "ser_opt_pair")]
     pub printed: Option<[f64; 2]>,
     pub printed_branch_a_defined: Option<bool>,
     pub printed_branch_b_defined: Option<bool>,
     /// h the printed interval admits although min(L2a, L2b) > L_bar there.
+    #[serde(serialize_with = "ser_pairs")]
     pub printed_admits_failing: IntervalSet,
     /// h that satisfy min(L2a, L2b) <= L_bar but the printed interval excludes.
+    #[serde(serialize_with = "ser_pairs")]
     pub printed_excludes_holding: IntervalSet,
     /// The tight variant: {h : max(1/h, 1/(R_Delta - h)) <= L_bar} = [1/L_bar, R_Delta - 1/L_bar].
+    #[serde(serialize_with = "ser_pairs")]
     pub admissible_tight: IntervalSet,
     /// {h in (0, R_Delta) : L2b(h) < L2a(h)}, certified.
+    #[serde(serialize_with = "ser_pairs")]
     pub l2b_better: IntervalSet,
     /// The printed threshold (1 + 4 sqrt(n) - 2 sqrt(n-1)) R_Delta / 8.
+    #[serde(serialize_with = "ser_pair")]
     pub printed_l2b_threshold: [f64; 2],
     pub boxes: u64,
+}
+
+/// The printed closed forms of (ii): enclosures of (h_lower, h_upper) with their status.
+pub fn printed_bounds(
+    n: usize,
+    r_delta: Interval,
+    l_bar: Interval,
+) -> (PrintedStatus, Option<(Interval, Interval)>, [Option<bool>; 2]) {
+    if l_bar.is_empty() || !(l_bar.inf() > 0.0) || !l_bar.sup().is_finite() {
+        return (PrintedStatus::Undecided, None, [None, None]);
+    }
+    let sn = pt(n as f64).sqrt();
+    let x = l_bar * r_delta;
+    let ka = pt(2.0) * (pt(1.0) + pt(2.0) * sn);
+    let kb = pt(5.0) + pt(2.0) * pt(n as f64 - 1.0).sqrt();
+    let ra = branch(x, l_bar, true, ka);
+    let rb = branch(x, l_bar, false, kb);
+    let defined = [ra.ok().map(|v| v.is_some()), rb.ok().map(|v| v.is_some())];
+    let (Ok(ra), Ok(rb)) = (ra, rb) else {
+        return (PrintedStatus::Undecided, None, defined);
+    };
+    let mut lo: Option<Interval> = None;
+    let mut hi: Option<Interval> = None;
+    for (l, u) in [ra, rb].into_iter().flatten() {
+        lo = Some(lo.map_or(l, |v| v.min(l)));
+        hi = Some(hi.map_or(u, |v| v.max(u)));
+    }
+    match (lo, hi) {
+        (Some(l), Some(u)) => (PrintedStatus::Defined, Some((l, u)), defined),
+        _ => (PrintedStatus::Undefined, None, defined),
+    }
 }
 
 pub fn h_bounds(n: usize, r: f64, r_delta: Interval, l_bar: Interval) -> HBounds {
@@ -145,7 +232,7 @@ pub fn h_bounds(n: usize, r: f64, r_delta: Interval, l_bar: Interval) -> HBounds
     let cn = c_n(n);
     let l2a = |h: Interval| h.recip() + r_delta * sn / (h * (r_delta - h));
     let l2b = |h: Interval| (r_delta - h).recip() + cn * r_delta / (pt(4.0) * h * (r_delta - h));
-    let tol = 1e-12 * r_delta.sup();
+    let tol = 1e-12 * r_delta.sup().abs();
     let (a, b) = (r, r_delta.inf());
     let min_f = |h: Interval| l2a(h).min(l2b(h));
     let adm = classify_le(a, b, &min_f, l_bar, tol);
@@ -163,32 +250,24 @@ pub fn h_bounds(n: usize, r: f64, r_delta: Interval, l_bar: Interval) -> HBounds
         tol,
     );
 
-    let x = l_bar * r_delta;
-    let ka = pt(2.0) * (pt(1.0) + pt(2.0) * sn);
-    let kb = pt(5.0) + pt(2.0) * pt(n as f64 - 1.0).sqrt();
-    let ra = branch(x, l_bar, true, ka);
-    let rb = branch(x, l_bar, false, kb);
-    let mut printed = None;
-    if let (Ok(ra), Ok(rb)) = (ra, rb) {
-        let mut lo: Option<Interval> = None;
-        let mut hi: Option<Interval> = None;
-        for (l, u) in [ra, rb].into_iter().flatten() {
-            lo = Some(lo.map_or(l, |v| v.min(l)));
-            hi = Some(hi.map_or(u, |v| v.max(u)));
-        }
-        if let (Some(l), Some(u)) = (lo, hi) {
-            printed = Some([l.inf(), u.sup()]);
-        }
-    }
-    let (admits, excludes) = match printed {
-        Some([pl, ph]) => {
-            let p = vec![[pl.max(a), ph.min(b)]];
-            let mut adm_outer = adm.inside.clone();
-            for u in &adm.undecided {
-                push_merge(&mut adm_outer, u[0], u[1]);
-            }
-            adm_outer.sort_by(|x, y| x[0].total_cmp(&y[0]));
-            (difference(&p, &adm_outer), difference(&adm.inside, &p))
+    let (printed_status, lu, [pa, pb]) = printed_bounds(n, r_delta, l_bar);
+    let printed = lu.map(|(l, u)| [l.inf(), u.sup()]);
+    let (admits, excludes) = match lu {
+        Some((l, u)) => {
+            // Certainly admitted by the printed interval: [sup h_lower, inf h_upper]; possibly
+            // admitted: [inf h_lower, sup h_upper]. "Admits failing" compares the possible set
+            // with every h not certainly outside the admissible set.
+            let possible = vec![[l.inf().max(a), u.sup().min(b)]];
+            let certain = if l.sup() <= u.inf() {
+                vec![[l.sup().max(a), u.inf().min(b)]]
+            } else {
+                vec![]
+            };
+            let adm_outer = union(&[&adm.inside, &adm.undecided]);
+            (
+                difference(&possible, &adm_outer),
+                difference(&adm.inside, &certain),
+            )
         }
         None => (vec![], adm.inside.clone()),
     };
@@ -199,9 +278,12 @@ pub fn h_bounds(n: usize, r: f64, r_delta: Interval, l_bar: Interval) -> HBounds
         admissible_undecided: adm.undecided,
         branch_a: ba.inside,
         branch_b: bb.inside,
+        printed_status,
+        printed_lower: lu.map(|(l, _)| pair(l)),
+        printed_upper: lu.map(|(_, u)| pair(u)),
         printed,
-        printed_branch_a_defined: ra.ok().map(|v| v.is_some()),
-        printed_branch_b_defined: rb.ok().map(|v| v.is_some()),
+        printed_branch_a_defined: pa,
+        printed_branch_b_defined: pb,
         printed_admits_failing: admits,
         printed_excludes_holding: excludes,
         admissible_tight: tight.inside,

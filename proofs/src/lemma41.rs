@@ -22,7 +22,7 @@
 
 use crate::avoidance::{two_norm_at_most, AvoidanceParams, Piece};
 use crate::bnb::{decide_with_seeds, enclose_sup, iv, prove_le, pt, Budget, IBox, Proof, Tri};
-use crate::certificate::{pair, Certificate, Verdict, Work};
+use crate::certificate::{pair, ser_f64, ser_pair, Certificate, Verdict, Work};
 use inari::Interval;
 use serde::Serialize;
 
@@ -33,8 +33,9 @@ pub struct LemmaParams {
     pub r: f64,
     pub delta: f64,
     pub h: f64,
-    /// R (R_Delta = R - Delta is computed in interval arithmetic).
-    pub big_r: f64,
+    /// R_Delta as the controller holds it (an f64: the controller's avoidance function (5)-(6)
+    /// vanishes beyond this value, so the certificate is about it, not about the real R - Delta).
+    pub r_delta: f64,
 }
 
 /// The printed constants (7)-(10), as enclosures.
@@ -49,17 +50,25 @@ pub struct PaperConstants {
 /// Lipschitz constants as JSON.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LipschitzReport {
+    #[serde(serialize_with = "ser_pair")]
     pub paper: [f64; 2],
+    #[serde(serialize_with = "ser_pair")]
     pub l1: [f64; 2],
+    #[serde(serialize_with = "ser_pair")]
     pub l2a: [f64; 2],
+    #[serde(serialize_with = "ser_pair")]
     pub l2b: [f64; 2],
     /// Certified enclosure of the true supremum.
+    #[serde(serialize_with = "ser_pair")]
     pub tight: [f64; 2],
+    #[serde(serialize_with = "ser_f64")]
     pub tight_relative_width: f64,
     /// max(1/(r - Delta), 1/h, 1/(R_Delta - h)).
+    #[serde(serialize_with = "ser_pair")]
     pub tight_closed_form: [f64; 2],
     pub tight_witness_z: Vec<f64>,
     /// paper L / tight L.
+    #[serde(serialize_with = "ser_pair")]
     pub ratio_paper_over_tight: [f64; 2],
     /// Corroboration of the radial reduction by full-dimensional branch and bound at a slack
     /// (n = 2, 3). Not one of the conditions: where the supremum is attained on a whole annulus
@@ -67,14 +76,17 @@ pub struct LipschitzReport {
     pub tight_full_dimensional_check: Option<Certificate>,
 }
 
-/// c(n) = 3 + 2 sqrt(n - 1), the constant of (8) and (10).
-pub fn c_n(n: usize) -> Interval {
-    pt(3.0) + pt(2.0) * pt(n as f64 - 1.0).sqrt()
-}
+pub use crate::quantities::c_n;
 
 impl LemmaParams {
     pub fn r_delta(&self) -> Interval {
-        pt(self.big_r) - pt(self.delta)
+        pt(self.r_delta)
+    }
+    /// Lemma 4.1's domain Y = {|z| >= r - Delta} excludes the origin, where (6) is undefined,
+    /// and the pieces are ordered: 0 < r - Delta and h < R_Delta. Certified margin: the least of
+    /// r - Delta and R_Delta - h.
+    pub fn domain_margin(&self) -> Interval {
+        (pt(self.r) - pt(self.delta)).min(self.r_delta() - pt(self.h))
     }
     pub fn avoidance(&self) -> AvoidanceParams {
         AvoidanceParams {
@@ -150,28 +162,37 @@ impl LemmaParams {
         domain: &str,
         margin: Interval,
     ) -> Certificate {
-        Certificate {
-            id: id.into(),
-            claim,
-            verdict: proof.verdict,
-            margin: pair(margin),
-            domain: domain.into(),
-            agent: None,
-            witness: proof.witness.map(|(w, _)| w),
-            work: proof.work,
-        }
+        let mut c = Certificate::with_verdict(id, claim, margin, proof.verdict);
+        c.domain = domain.into();
+        c.witness = proof.witness.map(|(w, _)| w);
+        c.work = proof.work;
+        c
     }
 
     fn describe(&self) -> String {
         format!(
-            "n = {}, r = {}, Delta = {}, h = {}, R = {}",
-            self.n, self.r, self.delta, self.h, self.big_r
+            "n = {}, r = {}, Delta = {}, h = {}, R_Delta = {}",
+            self.n, self.r, self.delta, self.h, self.r_delta
         )
     }
 
     /// Everything Lemma 4.1 claims, plus the tight constant.
     pub fn certify(&self, budget: Budget) -> (LipschitzReport, Vec<Certificate>) {
         let k = self.paper_constants();
+        let dm = self.domain_margin();
+        let domain_cert = Certificate::closed_form(
+            "lemma_4_1_domain",
+            format!(
+                "Lemma 4.1's domain Y = {{|q_i - q_j| >= r - Delta}} excludes the origin and its pieces are ordered: r - Delta > 0 and h < R_Delta ({})",
+                self.describe()
+            ),
+            dm,
+            true,
+        )
+        .paper("Lemma 4.1 (domain Y); (5) needs h < R_Delta");
+        if domain_cert.verdict != Verdict::Holds {
+            return self.not_evaluated(domain_cert, k);
+        }
         let tight = self.tight_enclosure(budget);
         let t_iv = iv(tight.0.lo, tight.0.hi);
         let mut certs = Vec::new();
@@ -189,16 +210,34 @@ impl LemmaParams {
         let v = y1.verdict.and(y2.verdict);
         let work = y1.work.plus(y2.work);
         let witness = y1.witness.clone().or(y2.witness.clone()).map(|(w, _)| w);
-        certs.push(Certificate {
-            id: "lemma_4_1".into(),
-            claim: format!("||d^2 V^a/dq_i dq_j||_2 <= L = max(L1, min(L2a, L2b)) = {:.9} on Y ({p}); zero on Y3 by (6)", k.l.sup()),
-            verdict: v,
-            margin: pair(k.l - t_iv),
-            domain: format!("Y = Y1 u Y2 u Y3, |z| >= r - Delta ({full})"),
-            agent: None,
-            witness,
-            work,
-        });
+        let mut c = Certificate::with_verdict(
+            "lemma_4_1",
+            format!("||d^2 V^a/dq_i dq_j||_2 <= L = max(L1, min(L2a, L2b)) = {:.9} on Y ({p}); zero on Y3 by (6)", k.l.sup()),
+            k.l - t_iv,
+            v,
+        )
+        .paper("Lemma 4.1, (7)-(10)");
+        c.domain = format!("Y = Y1 u Y2 u Y3, |z| >= r - Delta ({full})");
+        c.witness = witness;
+        c.work = work;
+        certs.push(domain_cert);
+        certs.push(c);
+        // The tight constant: [lo, hi] encloses sup_Y ||.||_2 by construction (best-first branch
+        // and bound), so hi is a certified Lipschitz constant whenever it is finite.
+        let tight_ok = tight.0.hi.is_finite() && tight.0.lo <= tight.0.hi;
+        let mut c = Certificate::with_verdict(
+            "lemma_4_1_tight",
+            format!(
+                "||d^2 V^a/dq_i dq_j||_2 <= L*_hi = {:.12} on Y, the upper end of the certified enclosure [{:.12}, {:.12}] of its supremum (radial reduction, branch and bound; {p})",
+                tight.0.hi, tight.0.lo, tight.0.hi
+            ),
+            if tight_ok { iv(0.0, tight.0.hi - tight.0.lo) } else { Interval::ENTIRE },
+            if tight_ok { Verdict::Holds } else { Verdict::Undecided },
+        )
+        .paper("Lemma 4.1 (its claim with the certified tight constant in place of (7))");
+        c.domain = "Y = {|z| >= r - Delta}, radial form rho in [r - Delta, R_Delta]".into();
+        c.work = tight.0.work;
+        certs.push(c);
         for (id, piece, c, name, dom) in [
             ("lemma_4_1_y1", Piece::Y1, k.l1, "L1 (8)", &dom1),
             ("lemma_4_1_y2a", Piece::Y2, k.l2a, "L2a (9)", &dom2),
@@ -206,13 +245,17 @@ impl LemmaParams {
         ] {
             let pr = self.two_norm_le(piece, c, budget);
             let sup_piece = self.tight_piece(piece);
-            certs.push(self.cert(
-                id,
-                format!("||d^2 V^a/dq_i dq_j||_2 <= {name} = {:.9} ({p})", c.sup()),
-                pr,
-                dom,
-                c - sup_piece,
-            ));
+            certs.push(
+                self.cert(
+                    id,
+                    format!("||d^2 V^a/dq_i dq_j||_2 <= {name} = {:.9} ({p})", c.sup()),
+                    pr,
+                    dom,
+                    c - sup_piece,
+                )
+                .paper(&format!("Lemma 4.1, {name} on its piece (intermediate claim)"))
+                .step(),
+            );
         }
         // The proof's route through the 1-norm (11)-(13).
         if self.n <= 3 {
@@ -242,34 +285,58 @@ impl LemmaParams {
                 } else {
                     Interval::ENTIRE
                 };
-                certs.push(self.cert(id, format!("||d^2 V^a/dq_i dq_j||_1 <= {name} = {:.9} (intermediate claim of the proof; {p})", c.sup()), pr, dom, margin));
+                certs.push(
+                    self.cert(id, format!("||d^2 V^a/dq_i dq_j||_1 <= {name} = {:.9} (intermediate claim of the proof; {p})", c.sup()), pr, dom, margin)
+                        .paper("proof of Lemma 4.1, (11)-(13)")
+                        .step(),
+                );
             }
         }
-        // The step "numerator maximized at |x_l - y_l| = rho/2": true maximum (n+3)/4 rho^2 versus
-        // the printed (3 + 2 sqrt(n-1))/4 rho^2.
+        // The step "numerator maximized at |x_l - y_l| = rho/2". Over t = |x_l - y_l| in
+        // [0, rho], rho^2 - t^2 + sqrt(n-1) t rho is a concave parabola in t with vertex
+        // t* = sqrt(n-1) rho/2: inside [0, rho] for n <= 5 (maximum (n+3)/4 rho^2), beyond rho for
+        // n >= 6 (maximum at t = rho: sqrt(n-1) rho^2). Printed: (3 + 2 sqrt(n-1))/4 rho^2.
         let printed = c_n(self.n) / pt(4.0);
-        let truth = (pt(self.n as f64) + pt(3.0)) / pt(4.0);
-        certs.push(Certificate::closed_form(
-            "lemma_4_1_step_maximizer",
-            format!(
-                "max_t (rho^2 - t^2 + sqrt(n-1) t rho) <= (3 + 2 sqrt(n-1)) rho^2 / 4, i.e. the printed maximizer t = rho/2 (n = {}); the true maximizer is t = sqrt(n-1) rho/2 with value (n+3)/4 rho^2",
-                self.n
-            ),
-            printed - truth,
-            false,
-        ));
+        let nm1 = pt(self.n as f64 - 1.0);
+        let (truth, where_) = if self.n <= 5 {
+            (
+                (pt(self.n as f64) + pt(3.0)) / pt(4.0),
+                "t* = sqrt(n-1) rho/2 with value (n+3)/4 rho^2",
+            )
+        } else {
+            (
+                nm1.sqrt(),
+                "t = rho (the vertex sqrt(n-1) rho/2 lies beyond rho for n >= 6) with value sqrt(n-1) rho^2",
+            )
+        };
+        certs.push(
+            Certificate::closed_form(
+                "lemma_4_1_step_maximizer",
+                format!(
+                    "max over t in [0, rho] of (rho^2 - t^2 + sqrt(n-1) t rho) <= (3 + 2 sqrt(n-1)) rho^2 / 4, the value at the printed maximizer t = rho/2 (n = {}); the true maximizer is {where_}",
+                    self.n
+                ),
+                printed - truth,
+                false,
+            )
+            .paper("proof of Lemma 4.1, the step before L1 (8)")
+            .step(),
+        );
         // |dV^a/dq_i| <= 1 on R^n \ {0}: radial, |(6)| = |phi'(rho)|.
         let av = self.avoidance();
         let g = |b: &IBox| Some(av.gradient_norm_radial(b[0]));
         let rmax = 2.0 * self.r_delta().sup() + 1.0;
         let gp = prove_le(vec![iv(f64::MIN_POSITIVE, rmax)], &g, pt(1.0), budget);
-        certs.push(self.cert(
-            "gradient_norm",
-            format!("|dV^a_ij/dq_i| <= 1 for all q_i != q_j ({p}); |(6)| = |phi'(|z|)| is radial, 0 beyond R_Delta"),
-            gp,
-            &format!("|z| in (0, {rmax}] by branch and bound; 0 beyond R_Delta by (6)"),
-            iv(0.0, 1.0),
-        ));
+        certs.push(
+            self.cert(
+                "gradient_norm",
+                format!("|dV^a_ij/dq_i| <= 1 for all q_i != q_j ({p}); |(6)| = |phi'(|z|)| is radial, 0 beyond R_Delta"),
+                gp,
+                &format!("|z| in (0, {rmax}] by branch and bound; 0 beyond R_Delta by (6)"),
+                iv(0.0, 1.0),
+            )
+            .paper("(6): |dV^a/dq_i| <= 1, used by the input bound (2)"),
+        );
         let mut full_check = None;
         // Full-dimensional cross-check of the tight constant (slack 1e-3 for n = 2, 0.3 for n = 3:
         // the supremum is attained on a whole sphere, which boxes must cover at the slack's scale).
@@ -278,19 +345,21 @@ impl LemmaParams {
             let c = pt(tight.0.hi) * pt(1.0 + slack);
             let a = self.two_norm_le(Piece::Y1, c, budget);
             let b = self.two_norm_le(Piece::Y2, c, budget);
-            full_check = Some(Certificate {
-                id: "lemma_4_1_tight_full_dimensional".into(),
-                claim: format!(
+            let mut fc = Certificate::with_verdict(
+                "lemma_4_1_tight_full_dimensional",
+                format!(
                     "||d^2 V^a/dq_i dq_j||_2 <= (1 + {slack}) tight_hi = {:.9} on Y, by full-dimensional branch and bound (independent of the radial reduction; {p})",
                     c.sup()
                 ),
-                verdict: a.verdict.and(b.verdict),
-                margin: pair(c - t_iv),
-                domain: format!("Y1 and Y2, z in R^{}", self.n),
-                agent: None,
-                witness: a.witness.or(b.witness).map(|(w, _)| w),
-                work: a.work.plus(b.work),
-            });
+                c - t_iv,
+                a.verdict.and(b.verdict),
+            )
+            .paper("cross-check of the radial reduction")
+            .step();
+            fc.domain = format!("Y1 and Y2, z in R^{}", self.n);
+            fc.witness = a.witness.or(b.witness).map(|(w, _)| w);
+            fc.work = a.work.plus(b.work);
+            full_check = Some(fc);
         }
         let closed = self.tight_closed_form();
         let ratio = k.l / t_iv;
@@ -305,6 +374,44 @@ impl LemmaParams {
             tight_witness_z: tight.1,
             ratio_paper_over_tight: pair(ratio),
             tight_full_dimensional_check: full_check,
+        };
+        (report, certs)
+    }
+
+    /// The report when Lemma 4.1's domain hypothesis does not hold: nothing is evaluated (the
+    /// Jacobian is unbounded near the origin), the lemma's claims are undecided.
+    fn not_evaluated(
+        &self,
+        domain_cert: Certificate,
+        k: PaperConstants,
+    ) -> (LipschitzReport, Vec<Certificate>) {
+        let why = "not evaluated: Lemma 4.1's domain hypothesis (r - Delta > 0, h < R_Delta) is not certified";
+        let mut certs = vec![domain_cert];
+        for (id, r) in [
+            ("lemma_4_1", "Lemma 4.1, (7)-(10)"),
+            ("lemma_4_1_tight", "Lemma 4.1 (its claim with the certified tight constant in place of (7))"),
+        ] {
+            certs.push(
+                Certificate::with_verdict(id, why.into(), Interval::ENTIRE, Verdict::Undecided)
+                    .paper(r),
+            );
+        }
+        certs.push(
+            Certificate::with_verdict("gradient_norm", why.into(), Interval::ENTIRE, Verdict::Undecided)
+                .paper("(6): |dV^a/dq_i| <= 1, used by the input bound (2)"),
+        );
+        let e = [f64::NEG_INFINITY, f64::INFINITY];
+        let report = LipschitzReport {
+            paper: pair(k.l),
+            l1: pair(k.l1),
+            l2a: pair(k.l2a),
+            l2b: pair(k.l2b),
+            tight: e,
+            tight_relative_width: f64::INFINITY,
+            tight_closed_form: pair(self.tight_closed_form()),
+            tight_witness_z: vec![],
+            ratio_paper_over_tight: e,
+            tight_full_dimensional_check: None,
         };
         (report, certs)
     }

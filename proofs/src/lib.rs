@@ -7,7 +7,10 @@
 //! * [`avoidance`] and [`lemma41`]: Lemma 4.1, its intermediate claims, and the tight constant
 //!   L* = max(1/(r - Delta), 1/h, 1/(R_Delta - h)) with its radial reduction.
 //! * [`hbounds`]: condition (ii) as a certified union of intervals of admissible h.
-//! * [`theorem`]: Theorem 5.1 (i)-(iii), Corollary 5.1, the hypotheses and the input bound.
+//! * [`quantities`]: one named interval definition per quantity of Theorem 5.1 (c(n), L_bar,
+//!   law (4)'s gains, the (iii) budget, lambda bounds).
+//! * [`theorem`]: the hypothesis ledger of Theorem 5.1 / Corollary 5.1: every relation the proof
+//!   uses, on the design and on the scenario file (initial state, sensing bound, loop).
 //!
 //! Every verdict is three-valued ([`certificate::Verdict`]); nothing here is decided by an f64
 //! comparison of f64 results. This crate knows nothing of the simulator: the core crate converts
@@ -19,7 +22,9 @@ pub mod certificate;
 pub mod hbounds;
 pub mod lemma41;
 pub mod objective;
+pub mod quantities;
 pub mod theorem;
 
 pub use certificate::{Certificate, Verdict};
-pub use theorem::{AgentDesign, CertifyReport, Design, Variant};
+pub use certificate::{Role, Scope};
+pub use theorem::{AgentDesign, CertifyReport, Design, Model, SensingBound, Theorem, Variant};

@@ -9,7 +9,7 @@
 //! g(x) <= (alpha delta / sigma) P sech X, which we add as a rigorous tail bound.
 
 use crate::bnb::{enclose_sup, iv, prove_le, pt, Budget, IBox};
-use crate::certificate::{pair, Certificate, Verdict, Work};
+use crate::certificate::{Certificate, Verdict, Work};
 use inari::Interval;
 
 /// Parameters of (17) (the f64 values the controller runs with, as point intervals).
@@ -143,19 +143,20 @@ impl ObjectiveParams {
         } else {
             Verdict::Undecided
         };
-        Certificate {
-            id: "objective_gradient_bound".into(),
-            claim: format!(
+        let mut c = Certificate::with_verdict(
+            "objective_gradient_bound",
+            format!(
                 "sup_q |grad V^o(q)| <= beta = {stated} for (17) with alpha = {}, sigma = {}, delta = {}; certified sup in [{:.12}, {:.12}]",
                 self.alpha, self.sigma, self.delta, enc.lo, enc.hi
             ),
+            margin,
             verdict,
-            margin: pair(margin),
-            domain: format!("q in R^n (x = |q - q^d|/sigma in [0, {X_TAIL}] by branch and bound, tail bound {:.3e} beyond)", enc.tail_bound),
-            agent: None,
-            witness: if verdict == Verdict::Fails { Some(vec![enc.argmax_x * self.sigma]) } else { None },
-            work: enc.work,
-        }
+        )
+        .paper("Property 4.2 (beta_i in (4))");
+        c.domain = format!("q in R^n (x = |q - q^d|/sigma in [0, {X_TAIL}] by branch and bound, tail bound {:.3e} beyond)", enc.tail_bound);
+        c.witness = if verdict == Verdict::Fails { Some(vec![enc.argmax_x * self.sigma]) } else { None };
+        c.work = enc.work;
+        c
     }
 
     /// Property 4.1: 0 <= V^o <= alpha on R^n.
@@ -181,21 +182,21 @@ impl ObjectiveParams {
             },
         );
         let v = upper.verdict.and(nonneg.verdict);
-        Certificate {
-            id: "property_4_1".into(),
-            claim: format!(
+        let mut c = Certificate::with_verdict(
+            "property_4_1",
+            format!(
                 "0 <= V^o(q) <= alpha = {} for all q (1 - sech x in [0, 1] for all x)",
                 self.alpha
             ),
-            verdict: v,
-            margin: [0.0, self.alpha],
-            domain: format!(
-                "x in [0, {X_TAIL}] by branch and bound; beyond, 1 - sech x is increasing and < 1"
-            ),
-            agent: None,
-            witness: None,
-            work: upper.work.plus(nonneg.work),
-        }
+            iv(0.0, self.alpha),
+            v,
+        )
+        .paper("Property 4.1");
+        c.domain = format!(
+            "x in [0, {X_TAIL}] by branch and bound; beyond, 1 - sech x is increasing and < 1"
+        );
+        c.work = upper.work.plus(nonneg.work);
+        c
     }
 }
 

@@ -1,18 +1,97 @@
-//! Theorem 5.1 (i)-(iii), Corollary 5.1 (15), the hypotheses on the initial state and the input
-//! bound, for a concrete design, in the paper's variant (the printed Lipschitz constant (7)) and
-//! the tight variant (the certified L* of Lemma 4.1).
+//! The hypothesis ledger of Theorem 5.1 / Corollary 5.1 for a concrete design and scenario file.
 //!
-//! Parameters are the f64 values the controller runs with; each is enclosed as the point interval
-//! [x, x]. A decimal such as 0.15 in a scenario file is therefore certified as the f64 nearest to
-//! it, which is what the simulator and any implementation reading the same file use.
+//! Every relation the proof of Theorem 5.1 (or of Corollary 5.1 when Delta = 0) uses is one
+//! entry with its own id and paper reference, read off the proof line by line:
+//!
+//! | step of the proof | entries |
+//! |---|---|
+//! | the plant (1) and the V_dot computation invoke Property 2.1; V >= 0 and V(0) use 2.2 | `property_2_1`, `property_2_2`, `dissipation` |
+//! | (2)-(4): the law's gains and its input bound | `mu_bar_law_4`, `gamma_law_4`, `input_bound`, `gradient_norm`, `epsilon_range` |
+//! | Properties 4.1/4.2 of the objective | `property_4_1`, `objective_gradient_bound` |
+//! | Lemma 4.1 on Y = {\|z\| >= r - Delta} | `lemma_4_1_domain`, `lemma_4_1` (paper route), `lemma_4_1_tight` (tight route) |
+//! | theta_ij is on wherever (6) differs at q_j and q^_j | `theta_covers_avoidance` |
+//! | V_dot <= sum (L Delta - gamma_i/(mu_bar_i (N-1))) \|q_dot_i\| <= 0 | `theta_dominance` / `theta_dominance_tight`, `lipschitz_bound` / `lipschitz_bound_tight`, `l_bar_range`, `theorem_5_1_i`, `theorem_5_1_ii` (and `_tight`) |
+//! | V(0) <= sum (lambda_bar eta^2/(2 mu_bar) + alpha) and the contradiction | `theorem_5_1_iii` / `corollary_5_1` (15), `initial_separation`, `initial_speed` |
+//! | the theorem's setting: \|d_ij\| <= Delta, continuous-time control | `sensing_bound`, `continuous_loop` |
+//!
+//! Entries with [`Role::DerivationStep`] check the paper's intermediate claims (the 1-norm steps
+//! of Lemma 4.1, its pieces, the printed maximizer); they are reported and do not enter
+//! `all_hold`. `all_hold` is true exactly when every hypothesis of the selected route(s) is
+//! certified: Theorem 5.1 (or Corollary 5.1) then applies to this design and this file.
+//!
+//! Parameters are the f64 values the controller runs with, each enclosed as a point interval;
+//! derived quantities (lambda bounds, c(n), L_bar, the (iii) budget, law (4)'s gains) are
+//! computed in interval arithmetic from them ([`crate::quantities`]). R_Delta is the f64 the
+//! controller holds (not the real R - Delta), and `theta_covers_avoidance` checks the relation
+//! between it and R that the proof needs.
 
 use crate::bnb::{iv, pt, Budget};
-use crate::certificate::{pair, Certificate, Verdict, Work};
-use crate::hbounds::{h_bounds, HBounds, IntervalSet};
-use crate::lemma41::{c_n, total_work, LemmaParams, LipschitzReport};
+use crate::certificate::{
+    and_all, pair, ser_pair, ser_pairs, Certificate, Role, Scope, Verdict, Work,
+};
+use crate::hbounds::{h_bounds, HBounds, IntervalSet, PrintedStatus};
+use crate::lemma41::{total_work, LemmaParams, LipschitzReport};
 use crate::objective::{BetaEnclosure, ObjectiveParams};
+use crate::quantities as q;
 use inari::Interval;
 use serde::Serialize;
+
+/// The dynamics model of an agent, as far as the proof needs it (Properties 2.1, 2.2 and the
+/// dissipation term).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Model {
+    /// (16): m q_ddot = u - rho q_dot (M = m I, C = 0).
+    PointMass { mass: f64, damping: f64 },
+    /// M(q) = m I + a w w^T, w_k = cos(omega q_k), C from the Christoffel symbols, damping rho.
+    AddedMassField {
+        mass: f64,
+        added_mass: f64,
+        damping: f64,
+    },
+}
+
+impl Model {
+    fn mass(&self) -> f64 {
+        match *self {
+            Model::PointMass { mass, .. } | Model::AddedMassField { mass, .. } => mass,
+        }
+    }
+    fn added(&self) -> f64 {
+        match *self {
+            Model::PointMass { .. } => 0.0,
+            Model::AddedMassField { added_mass, .. } => added_mass,
+        }
+    }
+    fn damping(&self) -> f64 {
+        match *self {
+            Model::PointMass { damping, .. } | Model::AddedMassField { damping, .. } => damping,
+        }
+    }
+    /// Property 2.2: (lambda_min, lambda_max) enclosures.
+    pub fn lambda_bounds(&self, n: usize) -> (Interval, Interval) {
+        (pt(self.mass()), q::lambda_max(self.mass(), self.added(), n))
+    }
+    fn name(&self) -> &'static str {
+        match self {
+            Model::PointMass { .. } => "point_mass (16)",
+            Model::AddedMassField { .. } => "added_mass_field",
+        }
+    }
+}
+
+/// What the scenario's sensing model guarantees about |d_ij(t)|.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SensingBound {
+    /// |d_ij| <= this radius, by the model's definition (none: 0; uniform ball; adversaries).
+    Radius(f64),
+    /// The model's errors are these vectors (bias; explicit sequences): |d| <= max |v|.
+    Vectors(Vec<Vec<f64>>),
+    /// Componentwise rounding of the relative position to multiples of `step`:
+    /// |d| <= step sqrt(n) / 2.
+    Quantization(f64),
+    /// No a-priori bound (e.g. a measurement delay): the error depends on the motion.
+    Unbounded(String),
+}
 
 /// One agent of a design.
 #[derive(Debug, Clone, PartialEq)]
@@ -23,19 +102,20 @@ pub struct AgentDesign {
     /// beta as stated by the design.
     pub beta: f64,
     pub eta: f64,
-    /// Largest eigenvalue bound of M_i (Property 2.2).
-    pub lambda_max: f64,
+    pub model: Model,
     pub objective: ObjectiveParams,
     pub q0: Vec<f64>,
     pub qd0: Vec<f64>,
 }
 
-/// A design: the group-wide parameters and the agents.
+/// A design and the parts of its scenario file the theorem has hypotheses about.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Design {
     pub n: usize,
     pub big_r: f64,
     pub delta: f64,
+    /// R_Delta as the controller holds it (the f64 its avoidance function (5)-(6) uses).
+    pub r_delta: f64,
     pub r_star: f64,
     pub r: f64,
     pub h: f64,
@@ -43,45 +123,93 @@ pub struct Design {
     /// L_bar as chosen by the design; None: the largest allowed, eps / ((N - 1) Delta).
     pub l_bar: Option<f64>,
     pub agents: Vec<AgentDesign>,
+    /// The sensing model's guarantee, and its name for the report.
+    pub sensing: SensingBound,
+    pub sensing_name: String,
+    /// The control law is evaluated continuously (the theorem's setting), not sampled and held.
+    pub continuous_loop: bool,
+    /// The law is (2)-(6) as printed (false for a deliberately modified law, e.g. the fuzz
+    /// suite's planted theta with the wrong sign).
+    pub law_is_paper: bool,
 }
 
 /// Which Lipschitz constant the Theorem 5.1 conditions use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Variant {
+    /// The printed constant (7) and the printed conditions (i)-(ii).
     Paper,
+    /// The certified tight constant of Lemma 4.1's claim and its closed-form conditions.
     Tight,
+    /// Both routes; `all_hold` needs the hypotheses of both.
     Both,
+}
+
+/// Which result the ledger is about.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Theorem {
+    /// Delta > 0.
+    Theorem51,
+    /// Delta = 0.
+    Corollary51,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BetaEntry {
     pub agent: usize,
+    #[serde(serialize_with = "ser_pair")]
     pub certified: [f64; 2],
     pub stated: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SmallestR {
-    /// max(r*, (3 + 2 sqrt(n-1))/(4 L_bar) + Delta) with L_bar = eps/((N-1) Delta).
+    /// max(r*, (3 + 2 sqrt(n-1))/(4 L_bar) + Delta).
+    #[serde(serialize_with = "ser_pair")]
     pub paper: [f64; 2],
     /// max(r*, 1/L_bar + Delta).
+    #[serde(serialize_with = "ser_pair")]
     pub tight: [f64; 2],
 }
+
+/// What a certificate is about, printed with every report.
+pub const ABOUT: &str = "A certificate is about the design parameters as the controller holds them (the f64 \
+values of the scenario file, derived values such as R_Delta = fl(R - Delta) as the controller computes \
+them), the control law (2)-(6) evaluated in exact arithmetic, and -- only when every scenario-scope \
+hypothesis holds -- this scenario file: its initial state, its sensing model (|d_ij| <= Delta) and a \
+continuous-time loop. all_hold = true means Theorem 5.1 (Corollary 5.1 when Delta = 0) applies, so no \
+pair of the continuous-time closed loop ever comes closer than r. It says nothing about the simulator's \
+floating-point integration, a sampled-data loop, or sensing errors beyond Delta.";
 
 /// Everything `cavoid certify` reports.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CertifyReport {
     pub variant: Variant,
+    pub theorem: Theorem,
     pub parameters: String,
+    pub about: String,
+    /// The hypothesis ledger: every relation the proof uses ([`Role::Hypothesis`]).
+    pub ledger: Vec<Certificate>,
+    /// The paper's intermediate derivation steps (reported; not part of `all_hold`).
+    pub derivation_steps: Vec<Certificate>,
+    /// `ledger` followed by `derivation_steps`.
     pub conditions: Vec<Certificate>,
     pub lipschitz: LipschitzReport,
     pub beta: Vec<BetaEntry>,
     /// The certified admissible set of h (paper constants, condition (ii)).
+    #[serde(serialize_with = "ser_pairs")]
     pub admissible_h: IntervalSet,
     pub h_bounds: Option<HBounds>,
     pub smallest_r: Option<SmallestR>,
+    /// Every design-scope hypothesis holds.
+    pub design_holds: bool,
+    /// Every scenario-scope hypothesis holds (initial state, sensing bound, continuous loop).
+    pub scenario_holds: bool,
+    /// Every hypothesis holds: the theorem applies to this design and this file.
     pub all_hold: bool,
+    /// Ids of the hypotheses that do not hold (fails or undecided).
+    pub not_holding: Vec<String>,
     pub work: Work,
 }
 
@@ -96,26 +224,45 @@ fn min_iv(xs: &[Interval]) -> Interval {
         .unwrap_or(Interval::EMPTY)
 }
 
-fn and_all(cs: &[Verdict]) -> Verdict {
-    cs.iter().copied().fold(Verdict::Holds, Verdict::and)
+fn cert(id: &str, paper: &str, claim: String, margin: Interval, verdict: Verdict) -> Certificate {
+    Certificate::with_verdict(id, claim, margin, verdict).paper(paper)
 }
 
-fn cert(id: &str, claim: String, margin: Interval, verdict: Verdict) -> Certificate {
-    let mut c = Certificate::closed_form(id, claim, margin, false);
-    c.verdict = verdict;
+/// A structural (non-numeric) entry: holds or fails by the model's definition.
+fn structural(id: &str, paper: &str, claim: String, holds: bool) -> Certificate {
+    let mut c = Certificate::with_verdict(
+        id,
+        claim,
+        Interval::EMPTY,
+        if holds {
+            Verdict::Holds
+        } else {
+            Verdict::Fails
+        },
+    )
+    .paper(paper);
+    c.domain = "structural (by the model's definition)".into();
     c
+}
+
+fn fmt(x: Interval) -> String {
+    if x.is_empty() {
+        return "undefined (a division by zero or an empty domain)".into();
+    }
+    let [a, b] = pair(x);
+    format!("[{a:.9}, {b:.9}]")
 }
 
 impl Design {
     pub fn n_agents(&self) -> usize {
         self.agents.len()
     }
-    fn r_delta(&self) -> Interval {
-        pt(self.big_r) - pt(self.delta)
+    fn r_delta_iv(&self) -> Interval {
+        pt(self.r_delta)
     }
     /// The largest L_bar Theorem 5.1 allows: eps / ((N - 1) Delta).
     pub fn l_bar_max(&self) -> Interval {
-        pt(self.epsilon) / (pt(self.n_agents() as f64 - 1.0) * pt(self.delta))
+        q::l_bar_max(self.epsilon, self.n_agents(), self.delta)
     }
     /// The L_bar the conditions are checked with.
     pub fn l_bar(&self) -> Interval {
@@ -128,21 +275,31 @@ impl Design {
         sum(self
             .agents
             .iter()
-            .map(|a| pt(a.lambda_max) * pt(a.eta).sqr() / (pt(2.0) * pt(a.mu_bar))))
+            .map(|a| q::kinetic_term(a.model.lambda_bounds(self.n).1, a.eta, a.mu_bar)))
     }
     fn alphas(&self) -> Interval {
         sum(self.agents.iter().map(|a| pt(a.objective.alpha)))
     }
+    /// Certified enclosure of the largest |d_ij| the sensing model can produce (None: no
+    /// a-priori bound).
+    pub fn sensing_bound(&self) -> Option<Interval> {
+        match &self.sensing {
+            SensingBound::Radius(r) => Some(pt(*r)),
+            SensingBound::Vectors(vs) => Some(
+                vs.iter()
+                    .map(|v| sum(v.iter().map(|x| pt(*x).sqr())).sqrt())
+                    .fold(pt(0.0), |a, b| a.max(b)),
+            ),
+            SensingBound::Quantization(s) => {
+                Some(pt(*s) * pt(self.n as f64).sqrt() / pt(2.0))
+            }
+            SensingBound::Unbounded(_) => None,
+        }
+    }
 
-    pub fn certify(&self, variant: Variant, budget: Budget) -> CertifyReport {
+    /// The scenario-scope hypotheses: initial state, sensing bound, continuous loop.
+    fn scenario_entries(&self, out: &mut Vec<Certificate>) {
         let na = self.n_agents();
-        let mut conditions = Vec::new();
-        let params = format!(
-            "N = {na}, n = {}, R = {}, Delta = {}, r* = {}, r = {}, h = {}, eps = {} (f64 values as point intervals)",
-            self.n, self.big_r, self.delta, self.r_star, self.r, self.h, self.epsilon
-        );
-
-        // Hypotheses on the initial state.
         let mut seps = Vec::new();
         for i in 0..na {
             for j in i + 1..na {
@@ -155,238 +312,569 @@ impl Design {
                 seps.push(d - pt(self.big_r));
             }
         }
-        let m = min_iv(&seps);
-        conditions.push(Certificate::closed_form(
-            "initial_separation",
-            format!("|q_i(0) - q_j(0)| >= R = {} for all i != j", self.big_r),
-            m,
-            false,
-        ));
+        out.push(
+            Certificate::closed_form(
+                "initial_separation",
+                format!("|q_i(0) - q_j(0)| >= R = {} for all i != j", self.big_r),
+                min_iv(&seps),
+                false,
+            )
+            .paper("Theorem 5.1 / Corollary 5.1: ||q_i(0) - q_j(0)|| >= R")
+            .scenario(),
+        );
         for (i, a) in self.agents.iter().enumerate() {
             let s = sum(a.qd0.iter().map(|v| pt(*v).sqr())).sqrt();
-            conditions.push(
+            out.push(
                 Certificate::closed_form(
                     "initial_speed",
-                    format!("|q_dot_{i}(0)| <= eta_{i} = {}", a.eta),
+                    format!("|q_dot_{}(0)| <= eta_{} = {}", i + 1, i + 1, a.eta),
                     pt(a.eta) - s,
                     false,
                 )
+                .paper("Theorem 5.1 / Corollary 5.1: ||q_dot_i(0)|| <= eta_i")
+                .scenario()
                 .for_agent(i),
             );
         }
+        let delta = pt(self.delta);
+        let c = match self.sensing_bound() {
+            Some(b) => Certificate::with_verdict(
+                "sensing_bound",
+                format!(
+                    "the sensing model {} keeps |d_ij(t)| <= Delta = {}: its bound is {}",
+                    self.sensing_name,
+                    self.delta,
+                    fmt(b)
+                ),
+                delta - b,
+                Verdict::le(b, delta),
+            ),
+            None => {
+                let why = match &self.sensing {
+                    SensingBound::Unbounded(w) => w.clone(),
+                    _ => String::new(),
+                };
+                Certificate::with_verdict(
+                    "sensing_bound",
+                    format!(
+                        "the sensing model {} keeps |d_ij(t)| <= Delta = {}: not decided, the model has no a-priori bound ({why})",
+                        self.sensing_name, self.delta
+                    ),
+                    Interval::ENTIRE,
+                    Verdict::Undecided,
+                )
+            }
+        };
+        out.push(
+            c.paper("Section II and Theorem 5.1: ||d_ij(t)|| <= Delta for all t (Corollary 5.1: d_ij = 0)")
+                .scenario(),
+        );
+        out.push(
+            structural(
+                "continuous_loop",
+                "Theorem 5.1 / Corollary 5.1: the control (2)-(6) acts in continuous time",
+                if self.continuous_loop {
+                    "the control law is evaluated continuously (simulation.mode = continuous)".into()
+                } else {
+                    "the control law is evaluated continuously: NOT covered, the file's loop is sampled (zero-order hold); the theorem is continuous-time".into()
+                },
+                self.continuous_loop,
+            )
+            .scenario(),
+        );
+    }
 
-        // Properties 4.1 / 4.2 and the input bound.
-        let mut betas: Vec<BetaEnclosure> = Vec::new();
+    /// Properties 2.1, 2.2 and the dissipation of each agent's model.
+    fn model_entries(&self, out: &mut Vec<Certificate>) {
+        for (i, a) in self.agents.iter().enumerate() {
+            let k = i + 1;
+            out.push(
+                structural(
+                    "property_2_1",
+                    "Property 2.1 (used in the V_dot computation of Theorem 5.1's proof)",
+                    match a.model {
+                        Model::PointMass { .. } => format!("agent {k}, {}: M = m I is constant and C = 0, so M_dot = 0 = C + C^T", a.model.name()),
+                        Model::AddedMassField { .. } => format!("agent {k}, {}: C is built from the Christoffel symbols of the first kind of M, so M_dot = C + C^T", a.model.name()),
+                    },
+                    true,
+                )
+                .for_agent(i),
+            );
+            let (lmin, lmax) = a.model.lambda_bounds(self.n);
+            out.push(
+                Certificate::closed_form(
+                    "property_2_2",
+                    format!(
+                        "agent {k}, {}: lambda_min I <= M(q) <= lambda_bar I with lambda_min = {} > 0 and lambda_bar = {} (m + a n for the added-mass field, |w|^2 <= n)",
+                        a.model.name(),
+                        fmt(lmin),
+                        fmt(lmax)
+                    ),
+                    lmin,
+                    true,
+                )
+                .paper("Property 2.2 (lambda_bar_i in (iii) / (15); V >= 0)")
+                .for_agent(i),
+            );
+            out.push(
+                Certificate::closed_form(
+                    "dissipation",
+                    format!(
+                        "agent {k}: the model's dissipation rho = {} >= 0, so its term -rho |q_dot|^2 / mu_bar in V_dot is <= 0",
+                        a.model.damping()
+                    ),
+                    pt(a.model.damping()),
+                    false,
+                )
+                .paper("(16): the term -rho q_dot added to (1)")
+                .for_agent(i),
+            );
+        }
+    }
+
+    /// Properties 4.1 / 4.2, law (4)'s gains and the input bound (2), per agent.
+    fn gain_entries(&self, out: &mut Vec<Certificate>) -> Vec<BetaEntry> {
+        let na = self.n_agents();
         let mut beta_entries = Vec::new();
         for (i, a) in self.agents.iter().enumerate() {
-            let enc = a.objective.beta_enclosure();
-            conditions.push(a.objective.certify_beta(a.beta, &enc).for_agent(i));
-            conditions.push(a.objective.certify_property_4_1().for_agent(i));
+            let k = i + 1;
+            let enc: BetaEnclosure = a.objective.beta_enclosure();
+            out.push(a.objective.certify_beta(a.beta, &enc).for_agent(i));
+            out.push(a.objective.certify_property_4_1().for_agent(i));
             beta_entries.push(BetaEntry {
                 agent: i,
                 certified: [enc.lo, enc.hi],
                 stated: a.beta,
             });
-            // |u_i| <= mu_bar |grad V^o| + mu_bar (N - 1) + gamma <= mu_i.
-            let need = pt(a.mu_bar) * (iv(enc.lo, enc.hi) + pt(na as f64 - 1.0)) + pt(a.gamma);
-            conditions.push(
-                Certificate::closed_form(
-                    "input_bound",
+            let law = q::mu_bar_law_4(a.mu, na, self.epsilon, a.beta);
+            out.push(
+                cert(
+                    "mu_bar_law_4",
+                    "(4): mu_bar_i = mu_i / (N - 1 + eps + beta_i)",
                     format!(
-                        "mu_bar_{i} (sup|grad V^o_{i}| + N - 1) + gamma_{i} <= mu_{i} = {} (|dV^a/dq_i| <= 1, |sum theta| <= 1), mu_bar = {}, gamma = {}",
-                        a.mu, a.mu_bar, a.gamma
+                        "agent {k}: mu_bar = {} <= mu/(N - 1 + eps + beta) = {} (law (4)'s value, rarely an f64; a smaller mu_bar spends less input and is checked by (iii) and theta dominance)",
+                        a.mu_bar,
+                        fmt(law)
                     ),
-                    pt(a.mu) - need,
-                    false,
+                    law - pt(a.mu_bar),
+                    Verdict::le(pt(a.mu_bar), law),
                 )
                 .for_agent(i),
             );
-            betas.push(enc);
+            let g = q::gamma_law_4(self.epsilon, a.mu_bar);
+            out.push(
+                cert(
+                    "gamma_law_4",
+                    "(4): gamma_i = eps mu_bar_i",
+                    format!(
+                        "agent {k}: gamma = {} <= eps mu_bar = {} (law (4)'s value; whether gamma is large enough is theta_dominance)",
+                        a.gamma,
+                        fmt(g)
+                    ),
+                    g - pt(a.gamma),
+                    Verdict::le(pt(a.gamma), g),
+                )
+                .for_agent(i),
+            );
+            // |u_i| <= mu_bar |grad V^o| + mu_bar (N - 1) + gamma (|dV^a/dq_i| <= 1 by
+            // `gradient_norm`, |sum_j theta_ij| <= 1) <= mu_i.
+            let need = pt(a.mu_bar) * (iv(enc.lo, enc.hi) + pt(na as f64) - pt(1.0)) + pt(a.gamma);
+            out.push(
+                cert(
+                    "input_bound",
+                    "(2): ||u_i|| <= mu_i",
+                    format!(
+                        "agent {k}: mu_bar (sup|grad V^o| + N - 1) + gamma = {} <= mu = {} (|dV^a/dq_i| <= 1, |sum_j theta_ij| <= 1), mu_bar = {}, gamma = {}",
+                        fmt(need),
+                        a.mu,
+                        a.mu_bar,
+                        a.gamma
+                    ),
+                    pt(a.mu) - need,
+                    Verdict::le(need, pt(a.mu)),
+                )
+                .for_agent(i),
+            );
         }
+        beta_entries
+    }
 
-        // Lemma 4.1 for this design.
+    /// Theta dominance per agent for a Lipschitz bound `l` (the route's certified constant).
+    fn theta_dominance(&self, id: &str, l: Interval, what: &str, out: &mut Vec<Certificate>) {
+        let na = self.n_agents();
+        for (i, a) in self.agents.iter().enumerate() {
+            let m = q::theta_dominance_margin(a.gamma, a.mu_bar, na, self.delta, l);
+            out.push(
+                Certificate::closed_form(
+                    id,
+                    format!(
+                        "agent {}: gamma/mu_bar = {} / {} >= (N - 1) Delta L with L = {what} = {}",
+                        i + 1,
+                        a.gamma,
+                        a.mu_bar,
+                        fmt(l)
+                    ),
+                    m,
+                    false,
+                )
+                .paper("proof of Theorem 5.1: V_dot <= sum_i sum_j (L Delta - gamma_i/(mu_bar_i (N-1))) |q_dot_i| <= 0")
+                .for_agent(i),
+            );
+        }
+    }
+
+    pub fn certify(&self, variant: Variant, budget: Budget) -> CertifyReport {
+        let na = self.n_agents();
+        let theorem = if self.delta > 0.0 {
+            Theorem::Theorem51
+        } else {
+            Theorem::Corollary51
+        };
+        let paper_route = theorem == Theorem::Theorem51 && variant != Variant::Tight;
+        let tight_route = theorem == Theorem::Theorem51 && variant != Variant::Paper;
+        let mut conditions = Vec::new();
+        let params = format!(
+            "N = {na}, n = {}, R = {}, Delta = {}, R_Delta = {} (the controller's f64), r* = {}, r = {}, h = {}, eps = {}, L_bar = {} (f64 values as point intervals)",
+            self.n,
+            self.big_r,
+            self.delta,
+            self.r_delta,
+            self.r_star,
+            self.r,
+            self.h,
+            self.epsilon,
+            match self.l_bar {
+                Some(l) => l.to_string(),
+                None => "eps/((N-1) Delta)".into(),
+            }
+        );
+
+        self.scenario_entries(&mut conditions);
+        conditions.push(structural(
+            "control_law",
+            "(2)-(6): the control law the theorem is about",
+            if self.law_is_paper {
+                "the controller is (2)-(6) as printed (theta_ij with the sign of (4))".into()
+            } else {
+                "the controller is NOT (2)-(6): the case modifies the law (theta with the wrong sign)".into()
+            },
+            self.law_is_paper,
+        ));
+        self.model_entries(&mut conditions);
+        let beta_entries = self.gain_entries(&mut conditions);
+        conditions.push(
+            cert(
+                "epsilon_range",
+                "(4) and Theorem 5.1: eps in [0, 1)",
+                format!("0 <= eps = {} < 1", self.epsilon),
+                pt(self.epsilon).min(pt(1.0) - pt(self.epsilon)),
+                Verdict::le(pt(0.0), pt(self.epsilon)).and(Verdict::lt(pt(self.epsilon), pt(1.0))),
+            ),
+        );
+
+        // Lemma 4.1 for this design (R_Delta as the controller holds it).
         let lp = LemmaParams {
             n: self.n,
             r: self.r,
             delta: self.delta,
             h: self.h,
-            big_r: self.big_r,
+            r_delta: self.r_delta,
         };
         let (lipschitz, lemma_certs) = lp.certify(budget);
-        conditions.extend(lemma_certs);
-
-        let rd = self.r_delta();
-        let (r, h, rs) = (pt(self.r), pt(self.h), pt(self.r_star));
-        let budget_iii = if self.delta > 0.0 {
-            (rd + h) / pt(2.0)
-        } else {
-            (pt(self.big_r) + h) / pt(2.0)
-        } - r
-            - self.kinetic();
-        let mut hb = None;
-        let mut smallest = None;
-        let mut admissible = vec![];
-        if self.delta > 0.0 {
-            let lb = self.l_bar();
-            if let Some(l) = self.l_bar {
-                let m = self.l_bar_max() - pt(l);
-                let v = Verdict::of_margin(m, false).and(if l > 0.0 {
-                    Verdict::Holds
-                } else {
-                    Verdict::Fails
-                });
-                conditions.push(cert(
-                    "l_bar_range",
-                    format!("0 < L_bar = {l} <= eps/((N-1) Delta)"),
-                    m,
-                    v,
-                ));
-            }
-            let k = lp.paper_constants();
-            let cn = c_n(self.n);
-            let r_paper = cn / (pt(4.0) * lb) + pt(self.delta);
-            let r_tight = lb.recip() + pt(self.delta);
-            smallest = Some(SmallestR {
-                paper: pair(r_paper.max(rs)),
-                tight: pair(r_tight.max(rs)),
-            });
-            let b = h_bounds(self.n, self.r, rd, lb);
-            admissible = b.admissible.clone();
-            let strict_rd = |x: Interval| Verdict::of_margin(rd - x, true);
-            if matches!(variant, Variant::Paper | Variant::Both) {
-                let parts = [r_paper - rs, r - r_paper, rd - r];
-                let v = and_all(&[
-                    Verdict::of_margin(parts[0], false),
-                    Verdict::of_margin(parts[1], false),
-                    strict_rd(r),
-                ]);
-                conditions.push(cert(
-                    "theorem_5_1_i",
-                    format!(
-                        "r* <= (3+2sqrt(n-1))/(4 L_bar) + Delta <= r < R_Delta with L_bar = {} in [{:.9}, {:.9}]; smallest r = [{:.9}, {:.9}]",
-                        if self.l_bar.is_some() { "the stated value" } else { "eps/((N-1) Delta)" },
-                        lb.inf(),
-                        lb.sup(),
-                        r_paper.inf(),
-                        r_paper.sup()
-                    ),
-                    min_iv(&parts),
-                    v,
-                ));
-                let (v, m) = match b.printed {
-                    Some([lo, hi]) => {
-                        let (lo, hi) = (iv(lo, lo), iv(hi, hi));
-                        let parts = [lo - r, h - lo, hi - h, rd - hi];
-                        let v = and_all(&[
-                            Verdict::of_margin(parts[0], true),
-                            Verdict::of_margin(parts[1], false),
-                            Verdict::of_margin(parts[2], false),
-                            Verdict::of_margin(parts[3], true),
-                        ]);
-                        (v, min_iv(&parts))
-                    }
-                    None => (
-                        Verdict::Fails,
-                        pt(f64::NEG_INFINITY).convex_hull(pt(f64::MIN)),
-                    ),
-                };
-                conditions.push(cert(
-                    "theorem_5_1_ii",
-                    format!(
-                        "r < h_lower <= h = {} <= h_upper < R_Delta with the printed closed forms (a branch with negative discriminant is left out); printed [h_lower, h_upper] = {:?}",
-                        self.h, b.printed
-                    ),
-                    m,
-                    v,
-                ));
-                conditions.push(Certificate::closed_form(
-                    "lipschitz_bound",
-                    format!("L = max(L1, min(L2a, L2b)) = [{:.9}, {:.9}] <= L_bar (what the proof of Theorem 5.1 uses (i)-(ii) for)", k.l.inf(), k.l.sup()),
-                    lb - k.l,
-                    false,
-                ));
-                conditions.push(Certificate::closed_form(
-                    "theorem_5_1_iii",
-                    format!("sum alpha = {} < (R_Delta + h)/2 - r - sum lambda_max eta^2/(2 mu_bar) = [{:.9}, {:.9}]", self.alphas().sup(), budget_iii.inf(), budget_iii.sup()),
-                    budget_iii - self.alphas(),
-                    true,
-                ));
-            }
-            if matches!(variant, Variant::Tight | Variant::Both) {
-                let lt = lp.tight_closed_form();
-                let rmin = r_tight.max(rs);
-                let v = and_all(&[Verdict::of_margin(r - rmin, false), strict_rd(r)]);
-                conditions.push(cert(
-                    "theorem_5_1_i_tight",
-                    format!("max(r*, 1/L_bar + Delta) = [{:.9}, {:.9}] <= r < R_Delta (tight Y1 constant 1/(r - Delta) <= L_bar)", rmin.inf(), rmin.sup()),
-                    (r - rmin).min(rd - r),
-                    v,
-                ));
-                let parts = [h - r, lb - h.recip(), lb - (rd - h).recip(), rd - h];
-                let v = and_all(&[
-                    Verdict::of_margin(parts[0], true),
-                    Verdict::of_margin(parts[1], false),
-                    Verdict::of_margin(parts[2], false),
-                    Verdict::of_margin(parts[3], true),
-                ]);
-                conditions.push(cert(
-                    "theorem_5_1_ii_tight",
-                    format!(
-                        "r < h < R_Delta and max(1/h, 1/(R_Delta - h)) <= L_bar, i.e. h in {:?}",
-                        b.admissible_tight
-                    ),
-                    min_iv(&parts),
-                    v,
-                ));
-                conditions.push(Certificate::closed_form(
-                    "lipschitz_bound_tight",
-                    format!(
-                        "L* = max(1/(r-Delta), 1/h, 1/(R_Delta-h)) = [{:.9}, {:.9}] <= L_bar",
-                        lt.inf(),
-                        lt.sup()
-                    ),
-                    lb - lt,
-                    false,
-                ));
-                conditions.push(Certificate::closed_form(
-                    "theorem_5_1_iii_tight",
-                    format!("sum alpha < (R_Delta + h)/2 - r - sum lambda_max eta^2/(2 mu_bar) = [{:.9}, {:.9}] (same as (iii))", budget_iii.inf(), budget_iii.sup()),
-                    budget_iii - self.alphas(),
-                    true,
-                ));
-            }
-            hb = Some(b);
-        } else {
-            // Corollary 5.1: eps = 0, Delta = 0, (15).
-            let mut c = Certificate::closed_form(
-                "corollary_5_1",
-                format!(
-                    "eps = 0, r >= r*, h < R and sum alpha = {} < (R + h)/2 - r - sum lambda_max eta^2/(2 mu_bar) = [{:.9}, {:.9}] (15)",
-                    self.alphas().sup(),
-                    budget_iii.inf(),
-                    budget_iii.sup()
-                ),
-                budget_iii - self.alphas(),
-                true,
-            );
-            if self.epsilon != 0.0 || self.r < self.r_star || self.h >= self.big_r {
-                c.verdict = Verdict::Fails;
+        for mut c in lemma_certs {
+            let used = match c.id.as_str() {
+                "lemma_4_1" => paper_route,
+                "lemma_4_1_tight" => tight_route,
+                _ => true,
+            };
+            if !used {
+                c.role = Role::DerivationStep;
             }
             conditions.push(c);
         }
 
-        let all_hold = conditions.iter().all(|c| c.verdict == Verdict::Holds);
+        let (rd, r, h, rs, delta) = (
+            self.r_delta_iv(),
+            pt(self.r),
+            pt(self.h),
+            pt(self.r_star),
+            pt(self.delta),
+        );
+        // theta_ij switches at R on the sensed distance; (6) vanishes beyond R_Delta at the true
+        // and at the sensed distance. With |d| <= Delta, (6) nonzero at either implies the sensed
+        // distance is < R_Delta + Delta, so theta_ij is on if R_Delta + Delta <= R.
+        conditions.push(cert(
+            "theta_covers_avoidance",
+            "(4)-(6) and the proof of Theorem 5.1: each pair term of V_dot is paired with its theta_ij",
+            format!(
+                "R_Delta + Delta = {} + {} <= R = {}: wherever dV^a/dq_i differs at q_j and q^_j, the sensed distance is <= R and theta_ij is on",
+                self.r_delta, self.delta, self.big_r
+            ),
+            pt(self.big_r) - (rd + delta),
+            Verdict::le(rd + delta, pt(self.big_r)),
+        ));
+
+        let kinetic = self.kinetic();
+        let budget_iii = q::alpha_budget(rd, self.h, self.r, kinetic);
+        let alphas = self.alphas();
+        let mut hb = None;
+        let mut smallest = None;
+        let mut admissible = vec![];
+        match theorem {
+            Theorem::Theorem51 => {
+                let lb = self.l_bar();
+                let lmax = self.l_bar_max();
+                // Without a stated L_bar it *is* eps/((N-1) Delta): only L_bar > 0 is to check.
+                let (m, v) = match self.l_bar {
+                    Some(_) => (
+                        lb.min(lmax - lb),
+                        Verdict::lt(pt(0.0), lb).and(Verdict::le(lb, lmax)),
+                    ),
+                    None => (lb, Verdict::lt(pt(0.0), lb)),
+                };
+                conditions.push(cert(
+                    "l_bar_range",
+                    "Theorem 5.1: L_bar in (0, eps/((N-1) Delta)]",
+                    format!(
+                        "0 < L_bar = {} <= eps/((N-1) Delta) = {}{}",
+                        fmt(lb),
+                        fmt(lmax),
+                        if self.l_bar.is_none() { " (L_bar not stated: the largest allowed value)" } else { "" }
+                    ),
+                    m,
+                    v,
+                ));
+                let r_paper = q::r_min_paper(self.n, lb, self.delta);
+                let r_tight = q::r_min_tight(lb, self.delta);
+                smallest = Some(SmallestR {
+                    paper: pair(r_paper.max(rs)),
+                    tight: pair(r_tight.max(rs)),
+                });
+                let b = h_bounds(self.n, self.r, rd, lb);
+                admissible = b.admissible.clone();
+                if paper_route {
+                    let parts = [r_paper - rs, r - r_paper, rd - r];
+                    let v = and_all(&[
+                        Verdict::le(rs, r_paper),
+                        Verdict::le(r_paper, r),
+                        Verdict::lt(r, rd),
+                    ]);
+                    conditions.push(cert(
+                        "theorem_5_1_i",
+                        "Theorem 5.1 (i)",
+                        format!(
+                            "r* <= (3+2sqrt(n-1))/(4 L_bar) + Delta = {} <= r < R_Delta with L_bar = {}",
+                            fmt(r_paper),
+                            fmt(lb)
+                        ),
+                        min_iv(&parts),
+                        v,
+                    ));
+                    let (v, m, what) = match (b.printed_status, b.printed_lower, b.printed_upper) {
+                        (PrintedStatus::Defined, Some(lo), Some(hi)) => {
+                            // Enclosures of h_lower and h_upper, each compared in the right
+                            // direction: r < h_lower needs sup r < inf h_lower, h_lower <= h
+                            // needs sup h_lower <= h, h <= h_upper needs h <= inf h_upper.
+                            let (lo, hi) = (iv(lo[0], lo[1]), iv(hi[0], hi[1]));
+                            let v = and_all(&[
+                                Verdict::lt(r, lo),
+                                Verdict::le(lo, h),
+                                Verdict::le(h, hi),
+                                Verdict::lt(hi, rd),
+                            ]);
+                            (
+                                v,
+                                min_iv(&[lo - r, h - lo, hi - h, rd - hi]),
+                                format!("h_lower in {}, h_upper in {}", fmt(lo), fmt(hi)),
+                            )
+                        }
+                        (PrintedStatus::Undefined, ..) => (
+                            Verdict::Fails,
+                            Interval::ENTIRE,
+                            "both discriminants are negative: h_lower and h_upper do not exist".into(),
+                        ),
+                        _ => (
+                            Verdict::Undecided,
+                            Interval::ENTIRE,
+                            "the sign of a discriminant (or L_bar > 0) is not decided: whether h_lower and h_upper exist is undecided".into(),
+                        ),
+                    };
+                    conditions.push(cert(
+                        "theorem_5_1_ii",
+                        "Theorem 5.1 (ii)",
+                        format!(
+                            "r < h_lower <= h = {} <= h_upper < R_Delta with the printed closed forms (a branch with negative discriminant is left out, the printed \"2L\" read as 2 L_bar): {what}",
+                            self.h
+                        ),
+                        m,
+                        v,
+                    ));
+                    let k = lp.paper_constants();
+                    conditions.push(
+                        Certificate::closed_form(
+                            "lipschitz_bound",
+                            format!(
+                                "L = max(L1, min(L2a, L2b)) = {} <= L_bar (what the proof of Theorem 5.1 uses (i)-(ii) for)",
+                                fmt(k.l)
+                            ),
+                            lb - k.l,
+                            false,
+                        )
+                        .paper("proof of Theorem 5.1: L <= L_bar <= eps/((N-1) Delta)"),
+                    );
+                    self.theta_dominance(
+                        "theta_dominance",
+                        k.l,
+                        "max(L1, min(L2a, L2b)) (7)",
+                        &mut conditions,
+                    );
+                }
+                if tight_route {
+                    let rmin = r_tight.max(rs);
+                    conditions.push(cert(
+                        "theorem_5_1_i_tight",
+                        "Theorem 5.1 (i) with the tight constant",
+                        format!(
+                            "max(r*, 1/L_bar + Delta) = {} <= r < R_Delta (tight Y1 constant 1/(r - Delta) <= L_bar)",
+                            fmt(rmin)
+                        ),
+                        (r - rmin).min(rd - r),
+                        Verdict::le(rmin, r).and(Verdict::lt(r, rd)),
+                    ));
+                    let parts = [h - r, lb - h.recip(), lb - (rd - h).recip(), rd - h];
+                    conditions.push(cert(
+                        "theorem_5_1_ii_tight",
+                        "Theorem 5.1 (ii) with the tight constant",
+                        format!(
+                            "r < h < R_Delta and max(1/h, 1/(R_Delta - h)) <= L_bar, i.e. h in {:?}",
+                            b.admissible_tight
+                        ),
+                        min_iv(&parts),
+                        and_all(&[
+                            Verdict::lt(r, h),
+                            Verdict::le(h.recip(), lb),
+                            Verdict::le((rd - h).recip(), lb),
+                            Verdict::lt(h, rd),
+                        ]),
+                    ));
+                    let lt = iv(lipschitz.tight[0], lipschitz.tight[1]);
+                    let lt_hi = pt(lipschitz.tight[1]);
+                    conditions.push(
+                        Certificate::closed_form(
+                            "lipschitz_bound_tight",
+                            format!(
+                                "L*_hi = {} <= L_bar (certified sup in {}; closed form max(1/(r-Delta), 1/h, 1/(R_Delta-h)) = {})",
+                                lipschitz.tight[1],
+                                fmt(lt),
+                                fmt(lp.tight_closed_form())
+                            ),
+                            lb - lt_hi,
+                            false,
+                        )
+                        .paper("proof of Theorem 5.1 with the certified tight constant: L* <= L_bar"),
+                    );
+                    self.theta_dominance(
+                        "theta_dominance_tight",
+                        lt_hi,
+                        "L*_hi, the certified tight constant",
+                        &mut conditions,
+                    );
+                }
+                conditions.push(
+                    Certificate::closed_form(
+                        "theorem_5_1_iii",
+                        format!(
+                            "sum alpha = {} < (R_Delta + h)/2 - r - sum lambda_bar eta^2/(2 mu_bar) = {}",
+                            fmt(alphas),
+                            fmt(budget_iii)
+                        ),
+                        budget_iii - alphas,
+                        true,
+                    )
+                    .paper("Theorem 5.1 (iii)"),
+                );
+                hb = Some(b);
+            }
+            Theorem::Corollary51 => {
+                conditions.push(cert(
+                    "corollary_5_1_epsilon",
+                    "Corollary 5.1: eps = 0",
+                    format!("eps = {} = 0", self.epsilon),
+                    -pt(self.epsilon),
+                    if self.epsilon == 0.0 {
+                        Verdict::Holds
+                    } else {
+                        Verdict::Fails
+                    },
+                ));
+                conditions.push(cert(
+                    "corollary_5_1_r",
+                    "Corollary 5.1: r >= r*",
+                    format!("r = {} >= r* = {}", self.r, self.r_star),
+                    r - rs,
+                    Verdict::le(rs, r),
+                ));
+                conditions.push(cert(
+                    "corollary_5_1_h",
+                    "Corollary 5.1: h < R",
+                    format!("h = {} < R = R_Delta = {}", self.h, self.r_delta),
+                    rd - h,
+                    Verdict::lt(h, rd),
+                ));
+                conditions.push(
+                    Certificate::closed_form(
+                        "corollary_5_1",
+                        format!(
+                            "sum alpha = {} < (R + h)/2 - r - sum lambda_bar eta^2/(2 mu_bar) = {} (15)",
+                            fmt(alphas),
+                            fmt(budget_iii)
+                        ),
+                        budget_iii - alphas,
+                        true,
+                    )
+                    .paper("Corollary 5.1, (15)"),
+                );
+            }
+        }
+
+        let (ledger, derivation_steps): (Vec<_>, Vec<_>) = conditions
+            .iter()
+            .cloned()
+            .partition(|c| c.role == Role::Hypothesis);
+        let holds = |scope: Scope| {
+            ledger
+                .iter()
+                .filter(|c| c.scope == scope)
+                .all(|c| c.verdict == Verdict::Holds)
+        };
+        let design_holds = holds(Scope::Design);
+        let scenario_holds = holds(Scope::Scenario);
+        let mut not_holding: Vec<String> = ledger
+            .iter()
+            .filter(|c| c.verdict != Verdict::Holds)
+            .map(|c| c.id.clone())
+            .collect();
+        not_holding.dedup();
         let work = total_work(&conditions);
+        let mut conditions = ledger.clone();
+        conditions.extend(derivation_steps.iter().cloned());
         CertifyReport {
             variant,
+            theorem,
             parameters: params,
+            about: ABOUT.into(),
+            ledger,
+            derivation_steps,
             conditions,
             lipschitz,
             beta: beta_entries,
             admissible_h: admissible,
             h_bounds: hb,
             smallest_r: smallest,
-            all_hold,
+            design_holds,
+            scenario_holds,
+            all_hold: design_holds && scenario_holds,
+            not_holding,
             work,
         }
     }

@@ -14,7 +14,7 @@ fn example_a(n: usize) -> LemmaParams {
         r: 3.67,
         delta: 0.15,
         h: 10.19,
-        big_r: 20.0,
+        r_delta: 20.0 - 0.15,
     }
 }
 

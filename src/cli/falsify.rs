@@ -108,7 +108,7 @@ pub struct FalsifyArgs {
 }
 
 /// A scenario, a planted case, or a corpus entry, as a case to search around.
-fn read_case(arg: &str) -> Result<(Case, String), Failure> {
+pub(crate) fn read_case(arg: &str) -> Result<(Case, String), Failure> {
     if !std::path::Path::new(arg).is_file() {
         let (s, src) = read_scenario(arg)?;
         return Ok((

@@ -4,7 +4,7 @@ pub mod falsify;
 pub mod figures;
 pub mod output;
 
-use crate::design;
+use crate::check;
 use crate::scenario::{Mode, Scenario, System};
 use crate::sim::{self, Frame, MemoryTrace, Recorder, RunOptions, Summary};
 use clap::{Parser, Subcommand, ValueEnum};
@@ -331,7 +331,7 @@ fn write_outputs(
     dir: &Path,
     sys: &System,
     r: &Run,
-    checks: &[design::Check],
+    checks: &[check::Check],
     source: &str,
 ) -> Result<Vec<PathBuf>, Failure> {
     std::fs::create_dir_all(dir)
@@ -486,7 +486,7 @@ fn print_summary(s: &Summary) {
     );
 }
 
-fn print_checks(checks: &[design::Check]) {
+fn print_checks(checks: &[check::Check]) {
     println!("\ndesign conditions, evaluated in f64 (NOT certificates):");
     for c in checks {
         println!(
@@ -500,20 +500,24 @@ fn print_checks(checks: &[design::Check]) {
 }
 
 fn fmt_iv(m: [f64; 2]) -> String {
+    if m[0].is_nan() || m[1].is_nan() {
+        return "-".into();
+    }
     format!("[{:.6e}, {:.6e}]", m[0], m[1])
 }
 
 fn print_certificate(rep: &cavoid_proofs::CertifyReport) {
-    use cavoid_proofs::Verdict;
+    use cavoid_proofs::{Scope, Verdict};
     println!(
-        "certified conditions ({:?} variant; interval arithmetic, outward rounding)",
-        rep.variant
+        "hypothesis ledger of {} ({:?} route{}; interval arithmetic, outward rounding)",
+        match rep.theorem {
+            cavoid_proofs::Theorem::Theorem51 => "Theorem 5.1",
+            cavoid_proofs::Theorem::Corollary51 => "Corollary 5.1 (Delta = 0)",
+        },
+        rep.variant,
+        if rep.variant == cavoid_proofs::Variant::Both { "s" } else { "" }
     );
-    println!(
-        "  {:<34} {:>5} {:<9} {:<32} claim",
-        "condition", "agent", "verdict", "certified margin"
-    );
-    for c in &rep.conditions {
+    let row = |c: &cavoid_proofs::Certificate| {
         let v = match c.verdict {
             Verdict::Holds => "holds",
             Verdict::Fails => "FAILS",
@@ -524,13 +528,29 @@ fn print_certificate(rep: &cavoid_proofs::CertifyReport) {
             .map(|a| (a + 1).to_string())
             .unwrap_or_else(|| "-".into());
         println!(
-            "  {:<34} {:>5} {:<9} {:<32} {}",
+            "  {:<32} {:>5} {:<8} {:<9} {:<32} {}  [{}]",
             c.id,
             agent,
+            match c.scope {
+                Scope::Design => "design",
+                Scope::Scenario => "file",
+            },
             v,
             fmt_iv(c.margin),
-            c.claim
+            c.claim,
+            c.paper_ref
         );
+    };
+    println!(
+        "  {:<32} {:>5} {:<8} {:<9} {:<32} claim  [paper]",
+        "hypothesis", "agent", "scope", "verdict", "certified margin"
+    );
+    for c in &rep.ledger {
+        row(c);
+    }
+    println!("\nthe paper's derivation steps (reported; not part of the verdict):");
+    for c in &rep.derivation_steps {
+        row(c);
     }
     let l = &rep.lipschitz;
     println!(
@@ -560,9 +580,25 @@ fn print_certificate(rep: &cavoid_proofs::CertifyReport) {
         );
     }
     println!(
-        "work: {} boxes in {:.3} s ({:.0} boxes/s); all conditions hold: {}",
-        rep.work.boxes, rep.work.seconds, rep.work.boxes_per_second, rep.all_hold
+        "work: {} boxes in {:.3} s ({:.0} boxes/s)",
+        rep.work.boxes, rep.work.seconds, rep.work.boxes_per_second
     );
+    println!(
+        "design hypotheses hold: {}; this file's hypotheses (initial state, sensing, loop) hold: {}",
+        rep.design_holds, rep.scenario_holds
+    );
+    if rep.all_hold {
+        println!(
+            "CERTIFIED: {} applies to this design and this file.",
+            match rep.theorem {
+                cavoid_proofs::Theorem::Theorem51 => "Theorem 5.1",
+                cavoid_proofs::Theorem::Corollary51 => "Corollary 5.1",
+            }
+        );
+    } else {
+        println!("NOT CERTIFIED: not holding: {}", rep.not_holding.join(", "));
+    }
+    println!("\n{}", rep.about);
 }
 
 fn verdict(s: &Summary) -> i32 {
@@ -669,7 +705,7 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
             apply_overrides(&mut s, &args);
             let sys = s.validate().map_err(bad_input)?;
             let r = run(&sys, None)?;
-            let checks = design::numeric_checks(&sys);
+            let checks = check::numeric_checks(&sys);
             println!("cavoid audit: {source}\n");
             print_summary(&r.summary);
             println!();
@@ -714,7 +750,7 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
                     .map_err(|e| bad_input(format!("cannot write {}: {e}", p.display())))?;
             }
             if let Some(dir) = &out {
-                let checks = design::numeric_checks(&sys);
+                let checks = check::numeric_checks(&sys);
                 write_outputs(dir, &sys, &r, &checks, &source)?;
             }
             if json {
@@ -730,7 +766,7 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
         Command::Check { scenario, json } => {
             let (s, _) = read_scenario(&scenario)?;
             let sys = s.validate().map_err(bad_input)?;
-            let checks = design::numeric_checks(&sys);
+            let checks = check::numeric_checks(&sys);
             if json {
                 println!(
                     "{}",
@@ -752,8 +788,9 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
             json,
             variant,
         } => {
-            let (s, _) = read_scenario(&scenario)?;
-            let sys = s.validate().map_err(bad_input)?;
+            let (case, _) = falsify::read_case(&scenario)?;
+            case.scenario.validate().map_err(bad_input)?;
+            let sys = case.system().ok_or_else(|| bad_input("invalid case"))?;
             let rep = crate::certify::certify(&sys, variant.variant());
             if json {
                 println!("{}", serde_json::to_string(&rep).expect("serializable"));
@@ -765,11 +802,11 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
         Command::Design { spec, variant, out } => {
             let text = std::fs::read_to_string(&spec)
                 .map_err(|e| bad_input(format!("cannot read {}: {e}", spec.display())))?;
-            let spec: crate::certify::DesignSpec = serde_json::from_str(&text)
+            let spec: crate::design::DesignSpec = serde_json::from_str(&text)
                 .map_err(|e| bad_input(format!("{}: design spec JSON: {e}", spec.display())))?;
-            let syn = match crate::certify::synthesize(&spec, variant.variant()) {
+            let syn = match crate::design::synthesize(&spec, variant.variant()) {
                 Ok(s) => s,
-                Err(crate::certify::DesignError::Input(e)) => return Err(bad_input(e)),
+                Err(crate::design::DesignError::Input(e)) => return Err(bad_input(e)),
                 Err(e) => {
                     return Err(Failure {
                         code: 1,

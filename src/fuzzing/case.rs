@@ -183,7 +183,7 @@ pub fn theorem_design(
         let lbar = eps / ((na as f64 - 1.0) * delta) * (1.0 - 1e-6);
         let r = cn / (4.0 * lbar) + delta;
         let r_star = (r_star_frac * r).max(1e-3 * r);
-        let (lo, hi) = crate::design::printed_h_bounds(lbar, rd, n)?;
+        let (lo, hi) = crate::theory::printed_h_bounds(lbar, rd, n)?;
         // Keep away from the ends of the printed interval and require r < h_lower.
         if !(r < lo && hi < rd && lo < hi) {
             return None;

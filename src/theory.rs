@@ -1,0 +1,135 @@
+//! One named definition per quantity of Theorem 5.1 / Corollary 5.1, in f64.
+//!
+//! These are the f64 twins of `cavoid_proofs::quantities` (same names, same formulas), used
+//! where no interval arithmetic is available or wanted: the f64 checks of `cavoid check`
+//! ([`crate::check`]), the design synthesis ([`crate::design`]) and the fuzz suite's theorem-mode
+//! designs. `tests/cross_check.rs` checks every one against its certified enclosure, so the
+//! formulas cannot drift apart. **Values here are not certificates.**
+
+/// R_Delta as the controller holds it: the largest f64 not above the real R - Delta.
+///
+/// Rounding to nearest may land above R - Delta; the proof of Theorem 5.1 needs
+/// R_Delta + Delta <= R (theta_ij must be on wherever (6) is nonzero, see the ledger entry
+/// `theta_covers_avoidance`), so the controller rounds down. The error of the subtraction is
+/// exact (Fast2Sum, R > Delta >= 0).
+pub fn r_delta(big_r: f64, delta: f64) -> f64 {
+    let s = big_r - delta;
+    let e = (-delta) - (s - big_r);
+    if e < 0.0 {
+        next_down(s)
+    } else {
+        s
+    }
+}
+
+/// The next f64 below x (x finite).
+pub fn next_down(x: f64) -> f64 {
+    if x == 0.0 {
+        -f64::from_bits(1)
+    } else if x > 0.0 {
+        f64::from_bits(x.to_bits() - 1)
+    } else {
+        f64::from_bits(x.to_bits() + 1)
+    }
+}
+
+/// The next f64 above x (x finite).
+pub fn next_up(x: f64) -> f64 {
+    -next_down(-x)
+}
+
+/// c(n) = 3 + 2 sqrt(n - 1), the constant of (8), (10) and condition (i).
+pub fn c_n(n: usize) -> f64 {
+    3.0 + 2.0 * (n as f64 - 1.0).sqrt()
+}
+
+/// The largest L_bar Theorem 5.1 allows: eps / ((N - 1) Delta).
+pub fn l_bar_max(epsilon: f64, n_agents: usize, delta: f64) -> f64 {
+    epsilon / ((n_agents as f64 - 1.0) * delta)
+}
+
+/// mu_bar_i = mu_i / (N - 1 + eps + beta_i), the definition under (4).
+pub fn mu_bar_law_4(mu: f64, n_agents: usize, epsilon: f64, beta: f64) -> f64 {
+    mu / ((n_agents as f64 - 1.0) + epsilon + beta)
+}
+
+/// gamma_i = eps mu_bar_i, the definition under (4).
+pub fn gamma_law_4(epsilon: f64, mu_bar: f64) -> f64 {
+    epsilon * mu_bar
+}
+
+/// The smallest r of condition (i): (3 + 2 sqrt(n - 1)) / (4 L_bar) + Delta.
+pub fn r_min_paper(n: usize, l_bar: f64, delta: f64) -> f64 {
+    c_n(n) / (4.0 * l_bar) + delta
+}
+
+/// The smallest r of the tight route: 1 / L_bar + Delta.
+pub fn r_min_tight(l_bar: f64, delta: f64) -> f64 {
+    1.0 / l_bar + delta
+}
+
+/// Property 2.2's lambda_bar for the built-in models: m for (16), m + a n for the added-mass field.
+pub fn lambda_max(mass: f64, added_mass: f64, n: usize) -> f64 {
+    mass + added_mass * n as f64
+}
+
+/// The kinetic term of (iii) / (15) for one agent: lambda_bar_i eta_i^2 / (2 mu_bar_i).
+pub fn kinetic_term(lambda_max: f64, eta: f64, mu_bar: f64) -> f64 {
+    lambda_max * eta * eta / (2.0 * mu_bar)
+}
+
+/// The right side of (iii) / (15): (R_Delta + h)/2 - r - sum of the kinetic terms.
+pub fn alpha_budget(r_delta: f64, h: f64, r: f64, kinetic_sum: f64) -> f64 {
+    (r_delta + h) / 2.0 - r - kinetic_sum
+}
+
+/// gamma_i / mu_bar_i - (N - 1) Delta L: >= 0 is the theta dominance of Theorem 5.1's proof.
+pub fn theta_dominance_margin(gamma: f64, mu_bar: f64, n_agents: usize, delta: f64, l: f64) -> f64 {
+    gamma / mu_bar - (n_agents as f64 - 1.0) * delta * l
+}
+
+/// The printed h-bounds of condition (ii): (h_lower, h_upper) as the min/max over the two
+/// branches (from L2a = L_bar and L2b = L_bar; the printed "2L" read as 2 L_bar). A branch whose
+/// discriminant is negative has no real roots and is left out; None if both are.
+pub fn printed_h_bounds(l_bar: f64, r_delta: f64, n: usize) -> Option<(f64, f64)> {
+    let nf = n as f64;
+    let x = l_bar * r_delta;
+    let disc_a = 1.0 + x * x - 2.0 * x * (1.0 + 2.0 * nf.sqrt());
+    let disc_b = 1.0 + x * x - x * (5.0 + 2.0 * (nf - 1.0).sqrt());
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    if disc_a >= 0.0 {
+        let sa = disc_a.sqrt();
+        lo = lo.min((x + 1.0 - sa) / (2.0 * l_bar));
+        hi = hi.max((x + 1.0 + sa) / (2.0 * l_bar));
+    }
+    if disc_b >= 0.0 {
+        let sb = disc_b.sqrt();
+        lo = lo.min((x - 1.0 - sb) / (2.0 * l_bar));
+        hi = hi.max((x - 1.0 + sb) / (2.0 * l_bar));
+    }
+    if lo.is_finite() && hi.is_finite() {
+        Some((lo, hi))
+    } else {
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn r_delta_never_rounds_above_r_minus_delta() {
+        // 20 - 0.15 rounds down to nearest already; 1 - 0.1 would round up to nearest? Check
+        // both with exact rational comparison via the Fast2Sum error.
+        for (r, d) in [(20.0, 0.15), (1.0, 0.1), (10.0, 0.3), (3.0, 1e-17), (7.0, 0.0)] {
+            let s = r_delta(r, d);
+            let e = (-d) - (s - r); // exact residual: (R - Delta) - s
+            assert!(e >= 0.0, "R_Delta = {s} above R - Delta for R = {r}, Delta = {d}");
+            assert!(next_up(s) + d > r || next_up(s) > r - d, "not the largest");
+        }
+        assert_eq!(r_delta(20.0, 0.15), 20.0 - 0.15, "Example A unchanged");
+        assert_eq!(r_delta(10.0, 0.0), 10.0);
+    }
+}
