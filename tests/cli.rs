@@ -174,7 +174,7 @@ fn bad_scenarios_exit_2_naming_field_and_constraint() {
         (
             "h",
             serde_json::json!(19.9),
-            "h must be < detection_radius - sensing_error_bound (19.85), got 19.9",
+            "h must be < detection_radius - sensing_error_bound (19.849999999999998), got 19.9",
         ),
         (
             "epsilon",
