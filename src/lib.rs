@@ -42,6 +42,8 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 #[cfg(feature = "cli")]
+pub mod attack;
+#[cfg(feature = "cli")]
 pub mod certify;
 #[cfg(feature = "cli")]
 pub mod cli;

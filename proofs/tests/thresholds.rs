@@ -37,6 +37,12 @@ fn timing() {
         let t = Instant::now();
         let rep = d.certify(Variant::Paper, Budget::default());
         println!("paper {na}: {:?} all_hold {} not {:?}", t.elapsed(), rep.all_hold, rep.not_holding);
-        for c in &rep.conditions { println!("  {} {:?} {:?} {:?} {:?} {:.3}", c.id, c.role, c.verdict, c.agent, c.margin, c.work.seconds); }
+        println!("fd {:?} hb boxes {:?} total work {:?}", rep.lipschitz.tight_full_dimensional_check.as_ref().map(|c| c.work), rep.h_bounds.as_ref().map(|h| h.boxes), rep.work);
+        let t = Instant::now();
+        let e = d.agents[0].objective.beta_enclosure();
+        println!("beta {:?} {:?}", t.elapsed(), e);
+        let t = Instant::now();
+        let _ = cavoid_proofs::hbounds::h_bounds(2, d.r, cavoid_proofs::bnb::pt(d.r_delta), cavoid_proofs::bnb::pt(0.675675675));
+        println!("hb {:?}", t.elapsed());
     }
 }

@@ -69,15 +69,30 @@ pub enum Command {
     },
     /// Certify the design conditions with interval arithmetic (Lemma 4.1, Theorem 5.1 /
     /// Corollary 5.1, beta, the input bound, the initial state). Exit 0 if every condition holds,
-    /// 1 if any fails or is undecided.
+    /// 1 if any fails or is undecided. With --attack, a certified design is then attacked with
+    /// the falsifier inside the theorem's hypotheses; exit 1 on a confirmed violation (a
+    /// contradiction, saved to --corpus).
     Certify {
         scenario: String,
-        /// One JSON object with a `conditions` array instead of the table.
+        /// One JSON object with a `conditions` array instead of the table (with --attack, the
+        /// attack report under "attack").
         #[arg(long)]
         json: bool,
         /// Lipschitz constant for Theorem 5.1: the paper's (7), the certified tight one, or both.
         #[arg(long, value_enum, default_value = "paper")]
         variant: VariantArg,
+        /// If certified, attack the design with the falsifier (CMA-ES) in theorem mode: initial
+        /// separation >= R, speeds <= eta, |d_ij| <= Delta, continuous loop; BUDGET simulations
+        /// split evenly over properties (separation, input bound, V) x sensing errors (knots,
+        /// farther, lyapunov_ascent; the file's own when Delta = 0).
+        #[arg(long, value_name = "BUDGET", num_args = 0..=1, default_missing_value = "200")]
+        attack: Option<u64>,
+        /// Seed of the attack (each run's seed is derived from it).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Where the attack saves a confirmed violation (replayed by cargo test).
+        #[arg(long, default_value = "corpus/counterexamples")]
+        corpus: PathBuf,
     },
     /// Choose epsilon, r, h and the largest alpha budget satisfying Theorem 5.1 (Corollary 5.1
     /// when Delta = 0) for physical specifications, and write a scenario that `certify` accepts.
@@ -601,6 +616,108 @@ fn print_certificate(rep: &cavoid_proofs::CertifyReport) {
     println!("\n{}", rep.about);
 }
 
+/// The loud line of a run that found a confirmed violation of a certified design.
+fn contradiction_line(r: &crate::attack::AttackRun) -> Option<String> {
+    let v = r.violation.as_ref()?;
+    Some(format!(
+        "CONTRADICTION: a certified design violates {:?} (t = {:.4} s, pair {}, agent {}, value {} vs threshold {}; {:?}-guided search, {:?} noise, seed {}){}{}: the certificate or the simulator is wrong",
+        v.kind,
+        v.time,
+        v.pair.map_or("-".into(), |p| format!("{{{}, {}}}", p[0] + 1, p[1] + 1)),
+        v.agent.map_or("-".into(), |a| (a + 1).to_string()),
+        v.value,
+        v.threshold,
+        r.property,
+        r.noise,
+        r.seed,
+        match &r.saved {
+            Some(p) => format!("; counterexample saved to {}", p.display()),
+            None => "; not saved".into(),
+        },
+        match r.case_certified {
+            Some(true) => "; its case re-certifies",
+            Some(false) => "; its case does NOT re-certify (the search left the hypotheses?)",
+            None => "",
+        },
+    ))
+}
+
+fn print_attack(a: &crate::attack::AttackReport) {
+    let s = &a.space;
+    println!(
+        "\nattack: {} falsifier in theorem mode ({} loop, horizon {} s), budget {} simulations split over {} runs, seed {}",
+        match a.method {
+            crate::falsify::Method::Cmaes => "CMA-ES",
+            crate::falsify::Method::Random => "random",
+            crate::falsify::Method::Local => "local",
+        },
+        match s.mode {
+            Mode::Continuous => "continuous",
+            Mode::Sampled => "sampled",
+        },
+        s.horizon,
+        a.budget,
+        a.runs.len(),
+        a.seed
+    );
+    println!(
+        "  box: initial positions +- {} m and targets +- {} m around the file's; initial separation >= {} m (R); speeds <= {}; |d_ij| <= Delta = {}",
+        s.position_box,
+        s.target_box,
+        s.min_separation,
+        s.speed
+            .map_or("eta_i".to_string(), |v| format!("{v} (min eta_i)")),
+        s.sensing_error_bound
+    );
+    println!(
+        "  {:<12} {:<16} {:>20} {:>6} {:>6} {:>14} {:>16} {:>8}  result",
+        "guided by", "noise", "seed", "budget", "sims", "least rho", "its dmin - r [m]", "time [s]"
+    );
+    for r in &a.runs {
+        println!(
+            "  {:<12} {:<16} {:>20} {:>6} {:>6} {:>14} {:>16} {:>8.2}  {}",
+            serde_json::to_value(r.property)
+                .ok()
+                .and_then(|v| v.as_str().map(String::from))
+                .unwrap_or_default(),
+            serde_json::to_value(r.noise)
+                .ok()
+                .and_then(|v| v.as_str().map(String::from))
+                .unwrap_or_default(),
+            r.seed,
+            r.budget,
+            r.simulations,
+            r.least_robustness
+                .map_or("-".into(), |v| format!("{v:.6e}")),
+            r.least_robustness_separation
+                .map_or("-".into(), |v| format!("{v:.6}")),
+            r.wall_seconds,
+            match &r.violation {
+                Some(v) => format!("VIOLATED ({:?})", v.kind),
+                None => "no confirmed violation".into(),
+            }
+        );
+    }
+    println!(
+        "totals: {} simulations in {:.2} s, {} contradiction{}",
+        a.simulations,
+        a.wall_seconds,
+        a.contradictions,
+        if a.contradictions == 1 { "" } else { "s" }
+    );
+    if a.contradictions == 0 {
+        println!(
+            "no confirmed violation: the certificate stands against {} simulations",
+            a.simulations
+        );
+    }
+    for r in &a.runs {
+        if let Some(line) = contradiction_line(r) {
+            println!("{line}");
+        }
+    }
+}
+
 fn verdict(s: &Summary) -> i32 {
     if s.separation_holds && s.input_bound_holds {
         0
@@ -787,17 +904,55 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
             scenario,
             json,
             variant,
+            attack,
+            seed,
+            corpus,
         } => {
             let (case, _) = falsify::read_case(&scenario)?;
             case.scenario.validate().map_err(bad_input)?;
             let sys = case.system().ok_or_else(|| bad_input("invalid case"))?;
             let rep = crate::certify::certify(&sys, variant.variant());
+            let Some(budget) = attack else {
+                if json {
+                    println!("{}", serde_json::to_string(&rep).expect("serializable"));
+                } else {
+                    print_certificate(&rep);
+                }
+                return Ok(if rep.all_hold { 0 } else { 1 });
+            };
+            if budget == 0 {
+                return Err(bad_input("--attack must be >= 1 simulation, got 0"));
+            }
+            let report = if rep.all_hold {
+                Some(
+                    crate::attack::attack(&case.scenario, budget, seed, Some(&corpus))
+                        .map_err(bad_input)?,
+                )
+            } else {
+                None
+            };
+            let contradictions = report.as_ref().map_or(0, |r| r.contradictions);
             if json {
-                println!("{}", serde_json::to_string(&rep).expect("serializable"));
+                let mut v = serde_json::to_value(&rep).expect("serializable");
+                v["attack"] = serde_json::to_value(&report).expect("serializable");
+                println!("{v}");
             } else {
                 print_certificate(&rep);
+                match &report {
+                    Some(r) => print_attack(r),
+                    None => println!(
+                        "\nattack skipped: the design is not certified, so nothing is claimed to attack"
+                    ),
+                }
             }
-            Ok(if rep.all_hold { 0 } else { 1 })
+            if json && contradictions > 0 {
+                for r in report.iter().flat_map(|r| &r.runs) {
+                    if let Some(line) = contradiction_line(r) {
+                        eprintln!("{line}");
+                    }
+                }
+            }
+            Ok(if rep.all_hold && contradictions == 0 { 0 } else { 1 })
         }
         Command::Design { spec, variant, out } => {
             let text = std::fs::read_to_string(&spec)
