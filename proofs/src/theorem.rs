@@ -610,8 +610,10 @@ impl Design {
                 "R_Delta + Delta = {} + {} <= R = {}: wherever dV^a/dq_i differs at q_j and q^_j, the sensed distance is <= R and theta_ij is on",
                 self.r_delta, self.delta, self.big_r
             ),
-            pt(self.big_r) - (rd + delta),
-            Verdict::le(rd + delta, pt(self.big_r)),
+            // (R - R_Delta) first: exact when R_Delta is near R (Sterbenz), so the margin's
+            // enclosure is as tight as one rounding.
+            (pt(self.big_r) - rd) - delta,
+            Verdict::of_margin((pt(self.big_r) - rd) - delta, false),
         ));
 
         let kinetic = self.kinetic();

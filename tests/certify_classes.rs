@@ -1,0 +1,217 @@
+//! `cavoid certify` never says "holds" where Theorem 5.1 does not apply: one test per class of
+//! false certificate found in review (issue 14), through the CLI as a user runs it. Each of these
+//! failed on the certifier before the hypothesis ledger (run them against another binary with
+//! `CAVOID_BIN=/path/to/cavoid cargo test --test certify_classes`).
+
+use std::path::Path;
+use std::process::Command;
+
+fn cavoid() -> Command {
+    Command::new(std::env::var("CAVOID_BIN").unwrap_or_else(|_| env!("CARGO_BIN_EXE_cavoid").into()))
+}
+
+fn designed() -> serde_json::Value {
+    serde_json::from_str(
+        &std::fs::read_to_string("scenarios/designed_example_a_paper.json").unwrap(),
+    )
+    .unwrap()
+}
+
+fn write(dir: &Path, name: &str, v: &serde_json::Value) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, serde_json::to_string(v).unwrap()).unwrap();
+    p.to_string_lossy().into_owned()
+}
+
+/// Exit code and JSON report of `cavoid certify FILE --json --variant paper`.
+fn certify(v: &serde_json::Value) -> (Option<i32>, serde_json::Value) {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write(dir.path(), "s.json", v);
+    let out = cavoid()
+        .args(["certify", &p, "--json", "--variant", "paper"])
+        .output()
+        .unwrap();
+    let code = out.status.code();
+    assert_ne!(code, Some(101), "panic: {}", String::from_utf8_lossy(&out.stderr));
+    let rep = serde_json::from_slice(&out.stdout).unwrap_or(serde_json::Value::Null);
+    (code, rep)
+}
+
+fn verdicts(rep: &serde_json::Value, id: &str) -> Vec<String> {
+    rep["conditions"]
+        .as_array()
+        .map(|cs| {
+            cs.iter()
+                .filter(|c| c["id"] == id)
+                .map(|c| c["verdict"].as_str().unwrap().to_string())
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+fn not_certified(v: &serde_json::Value, what: &str) -> serde_json::Value {
+    let (code, rep) = certify(v);
+    assert_eq!(code, Some(1), "{what}: certify must exit 1");
+    assert_eq!(rep["all_hold"], false, "{what}");
+    rep
+}
+
+#[test]
+fn the_designed_base_case_is_certified() {
+    let (code, rep) = certify(&designed());
+    assert_eq!(code, Some(0), "{:?}", rep["not_holding"]);
+    assert_eq!(rep["all_hold"], true);
+}
+
+/// Class 1: the proof needs gamma_i / mu_bar_i >= (N - 1) Delta L; gamma = 0 used to pass.
+#[test]
+fn class_1_gamma_zero_is_not_certified() {
+    let mut v = designed();
+    for a in v["agents"].as_array_mut().unwrap() {
+        a["gamma"] = serde_json::json!(0.0);
+    }
+    let rep = not_certified(&v, "gamma = 0");
+    assert!(verdicts(&rep, "theta_dominance").iter().all(|s| s == "fails"));
+}
+
+/// Class 1: a stated mu_bar above law (4)'s value is not law (4).
+#[test]
+fn class_1_stated_mu_bar_above_law_4_is_not_certified() {
+    let mut v = designed();
+    let m = v["agents"][0]["mu_bar"].as_f64().unwrap();
+    v["agents"][0]["mu_bar"] = serde_json::json!(m * (1.0 + 1e-9));
+    let rep = not_certified(&v, "mu_bar above (4)");
+    assert_eq!(verdicts(&rep, "mu_bar_law_4")[0], "fails");
+}
+
+/// Class 1: the printed Example A states gamma_1 = 4.71 < eps mu_bar_1 = 4.7136.
+#[test]
+fn class_1_printed_example_a_gamma_fails_theta_dominance() {
+    let out = cavoid()
+        .args(["certify", "example-a", "--json", "--variant", "paper"])
+        .output()
+        .unwrap();
+    let rep: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let t = verdicts(&rep, "theta_dominance");
+    assert_eq!(t.len(), 4);
+    assert_eq!(t[0], "fails", "gamma_1 = 4.71 / 29.46 < 3 * 0.15 * L");
+}
+
+/// Class 4: the scenario's own sensing model must keep |d| <= Delta.
+#[test]
+fn class_4_sensing_errors_of_33_delta_are_not_certified() {
+    let mut v = designed();
+    v["sensing"] = serde_json::json!({"model": "uniform_ball", "radius": 4.95, "allow_exceeding_bound": true});
+    let rep = not_certified(&v, "33 Delta");
+    assert_eq!(verdicts(&rep, "sensing_bound"), ["fails"]);
+}
+
+/// Class 4: a measurement delay has no a-priori bound: undecided, never holds.
+#[test]
+fn class_4_a_500_sample_delay_is_not_certified() {
+    let mut v = designed();
+    v["sensing"] = serde_json::json!({"model": "delay", "samples": 500});
+    let rep = not_certified(&v, "delay");
+    assert_eq!(verdicts(&rep, "sensing_bound"), ["undecided"]);
+}
+
+/// Class 4: the theorem is continuous-time; a sampled loop is not covered.
+#[test]
+fn class_4_a_sampled_loop_is_not_certified() {
+    let mut v = designed();
+    v["simulation"]["mode"] = serde_json::json!("sampled");
+    let rep = not_certified(&v, "sampled");
+    assert_eq!(verdicts(&rep, "continuous_loop"), ["fails"]);
+    assert_eq!(rep["design_holds"], true, "the design itself is still certified");
+    assert_eq!(rep["scenario_holds"], false);
+}
+
+/// Class 5: every validated scenario gets a verdict per condition, never a panic.
+#[test]
+fn class_5_undefined_formulas_give_verdicts_not_panics() {
+    let planted: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string("scenarios/planted/eps_zero_with_noise.json").unwrap(),
+    )
+    .unwrap();
+    let eps_zero = planted["scenario"].clone();
+    let mut h_below = designed();
+    h_below["h"] = serde_json::json!(1.5); // h < r - Delta = 1.85
+    let mut n3 = designed();
+    n3["dimension"] = serde_json::json!(3);
+    for a in n3["agents"].as_array_mut().unwrap() {
+        for k in ["initial_position", "initial_velocity"] {
+            a[k].as_array_mut().unwrap().push(serde_json::json!(0.0));
+        }
+        a["objective"]["target"].as_array_mut().unwrap().push(serde_json::json!(0.0));
+    }
+    let mut huge_r = designed();
+    huge_r["detection_radius"] = serde_json::json!(1e15);
+    let mut tiny_delta = designed();
+    tiny_delta["sensing_error_bound"] = serde_json::json!(1e-300);
+    for (what, v) in [
+        ("eps = 0 with Delta > 0", eps_zero),
+        ("h < r - Delta", h_below),
+        ("Example A design lifted to n = 3", n3),
+        ("R = 1e15", huge_r),
+        ("Delta = 1e-300", tiny_delta),
+    ] {
+        let (code, rep) = certify(&v);
+        assert!(code == Some(0) || code == Some(1), "{what}: exit {code:?}");
+        let cs = rep["conditions"].as_array().unwrap_or_else(|| panic!("{what}: no report"));
+        assert!(cs.len() > 20, "{what}");
+        if what != "R = 1e15" {
+            assert_eq!(rep["all_hold"], false, "{what}");
+        }
+    }
+}
+
+/// Class 6: an infinite or undefined bound is never `null` in the JSON.
+#[test]
+fn class_6_no_null_bounds_in_json() {
+    let planted: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string("scenarios/planted/eps_zero_with_noise.json").unwrap(),
+    )
+    .unwrap();
+    let (_, rep) = certify(&planted["scenario"]);
+    for c in rep["conditions"].as_array().unwrap() {
+        for m in c["margin"].as_array().unwrap() {
+            assert!(!m.is_null(), "{}: null margin", c["id"]);
+        }
+    }
+    let text = rep.to_string();
+    assert!(!text.contains("null"), "null somewhere in {text}");
+}
+
+/// Class 6: the paper's intermediate derivation steps are reported, not part of the verdict: a
+/// design for n = 3 can be certified although the printed maximizer step is false for n = 3.
+#[test]
+fn class_6_derivation_steps_do_not_decide_an_n_3_certificate() {
+    let mut spec: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string("scenarios/design_spec_example_a.json").unwrap(),
+    )
+    .unwrap();
+    spec["dimension"] = serde_json::json!(3);
+    for a in spec["agents"].as_array_mut().unwrap() {
+        a["target"].as_array_mut().unwrap().push(serde_json::json!(0.0));
+        a["initial_position"].as_array_mut().unwrap().push(serde_json::json!(0.0));
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let sp = write(dir.path(), "spec.json", &spec);
+    let out_path = dir.path().join("designed3.json");
+    let out = cavoid()
+        .args(["design", &sp, "--variant", "paper", "--out"])
+        .arg(&out_path)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out_path).unwrap()).unwrap();
+    let (code, rep) = certify(&v);
+    assert_eq!(code, Some(0), "{:?}", rep["not_holding"]);
+    let steps = rep["derivation_steps"].as_array().unwrap();
+    let m = steps
+        .iter()
+        .find(|c| c["id"] == "lemma_4_1_step_maximizer")
+        .unwrap();
+    assert_eq!(m["verdict"], "fails", "the printed step is false for n = 3");
+}
