@@ -178,8 +178,13 @@ fn class_6_no_null_bounds_in_json() {
             assert!(!m.is_null(), "{}: null margin", c["id"]);
         }
     }
-    let text = rep.to_string();
-    assert!(!text.contains("null"), "null somewhere in {text}");
+    // Numbers that may be infinite or undefined are strings ("inf", "-inf", "undefined"),
+    // never null; `null` is left only for absent optional values (e.g. a printed h-bound
+    // that does not exist).
+    for key in ["conditions", "lipschitz", "smallest_r", "beta", "admissible_h"] {
+        let text = rep[key].to_string();
+        assert!(!text.contains("null"), "null in {key}: {text}");
+    }
 }
 
 /// Class 6: the paper's intermediate derivation steps are reported, not part of the verdict: a
