@@ -86,3 +86,46 @@ fn interval_enclosures_contain_the_core_f64_values() {
     }
     assert!(checked > 3900);
 }
+
+/// One home for Theorem 5.1's arithmetic: every f64 twin in `cavoid::theory` lies within
+/// rounding of the certified enclosure of `cavoid_proofs::quantities` at random inputs.
+#[test]
+fn theory_f64_twins_lie_in_the_certified_quantities() {
+    use cavoid::theory as t;
+    use cavoid_proofs::quantities as q;
+    for k in 0..2000u64 {
+        let mut p = [0.0; 8];
+        let mut rng = PairRng::new(7, k, 0, 1);
+        uniform_in_ball(&mut rng, 1.0, &mut p);
+        let u = |i: usize| p[i].abs() + 1e-3;
+        let n = 1 + (k % 6) as usize;
+        let na = 2 + (k % 9) as usize;
+        let (eps, delta, mu, beta) = (u(0).min(0.99), u(1), 1.0 + 100.0 * u(2), u(3));
+        let (mass, added, eta, mu_bar) = (u(4) * 10.0, u(5), u(6) * 5.0, 1.0 + 50.0 * u(7));
+        let l = u(2) * 3.0;
+        let pairs: [(f64, Interval); 10] = [
+            (t::c_n(n), q::c_n(n)),
+            (t::l_bar_max(eps, na, delta), q::l_bar_max(eps, na, delta)),
+            (t::mu_bar_law_4(mu, na, eps, beta), q::mu_bar_law_4(mu, na, eps, beta)),
+            (t::gamma_law_4(eps, mu_bar), q::gamma_law_4(eps, mu_bar)),
+            (t::r_min_paper(n, l, delta), q::r_min_paper(n, pt(l), delta)),
+            (t::r_min_tight(l, delta), q::r_min_tight(pt(l), delta)),
+            (t::lambda_max(mass, added, n), q::lambda_max(mass, added, n)),
+            (
+                t::kinetic_term(t::lambda_max(mass, added, n), eta, mu_bar),
+                q::kinetic_term(q::lambda_max(mass, added, n), eta, mu_bar),
+            ),
+            (
+                t::alpha_budget(20.0 - delta, 10.0, 3.0, eta),
+                q::alpha_budget(pt(20.0 - delta), 10.0, 3.0, pt(eta)),
+            ),
+            (
+                t::theta_dominance_margin(eps * mu_bar, mu_bar, na, delta, l),
+                q::theta_dominance_margin(eps * mu_bar, mu_bar, na, delta, pt(l)),
+            ),
+        ];
+        for (i, (x, e)) in pairs.iter().enumerate() {
+            assert!(contains_f64(*e, *x), "quantity {i} at k = {k}: {x} not in {e:?}");
+        }
+    }
+}

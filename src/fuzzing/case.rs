@@ -166,8 +166,9 @@ pub fn theorem_design(
     objectives: &[(f64, f64)],
     h_pos: f64,
 ) -> Option<(f64, f64, f64, f64, Vec<f64>, Vec<f64>)> {
-    let nf = n as f64;
-    let cn = 3.0 + 2.0 * (nf - 1.0).sqrt();
+    use crate::theory;
+    // The decoder's own R - Delta (round to nearest), kept so that every committed input decodes
+    // to the same case bit for bit; the controller holds `theory::r_delta` (rounded down).
     let rd = big_r - delta;
     // beta for alpha = 1, 1e-6 above the f64 estimate (whose relative accuracy is 1e-12).
     let beta1: Vec<f64> = objectives
@@ -180,8 +181,8 @@ pub fn theorem_design(
         })
         .collect();
     let (eps, r_star, r, h) = if delta > 0.0 {
-        let lbar = eps / ((na as f64 - 1.0) * delta) * (1.0 - 1e-6);
-        let r = cn / (4.0 * lbar) + delta;
+        let lbar = theory::l_bar_max(eps, na, delta) * (1.0 - 1e-6);
+        let r = theory::r_min_paper(n, lbar, delta);
         let r_star = (r_star_frac * r).max(1e-3 * r);
         let (lo, hi) = crate::theory::printed_h_bounds(lbar, rd, n)?;
         // Keep away from the ends of the printed interval and require r < h_lower.
@@ -209,8 +210,8 @@ pub fn theorem_design(
     let kinetic = |alpha: f64| -> f64 {
         (0..na)
             .map(|i| {
-                let mu_bar = mus[i] / ((na as f64 - 1.0) + eps + beta1[i] * alpha);
-                lambda_max[i] * etas[i] * etas[i] / (2.0 * mu_bar)
+                let mu_bar = theory::mu_bar_law_4(mus[i], na, eps, beta1[i] * alpha);
+                theory::kinetic_term(lambda_max[i], etas[i], mu_bar)
             })
             .sum()
     };
