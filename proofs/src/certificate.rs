@@ -111,6 +111,16 @@ pub enum Scope {
     Scenario,
 }
 
+/// Which proof route of Theorem 5.1 an entry belongs to (none: shared by both).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Route {
+    /// The printed Lipschitz constant (7) and the printed conditions (i)-(ii).
+    Paper,
+    /// The certified tight Lipschitz constant and its closed-form conditions.
+    Tight,
+}
+
 /// Work done by a branch-and-bound run.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
 pub struct Work {
@@ -209,6 +219,9 @@ pub struct Certificate {
     pub paper_ref: String,
     pub role: Role,
     pub scope: Scope,
+    /// The proof route the entry belongs to; absent for entries both routes use.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub route: Option<Route>,
     /// Human-readable claim, with the parameters it is about.
     pub claim: String,
     pub verdict: Verdict,
@@ -239,6 +252,7 @@ impl Certificate {
             paper_ref: String::new(),
             role: Role::Hypothesis,
             scope: Scope::Design,
+            route: None,
             claim,
             verdict,
             margin: pair(margin),
@@ -260,6 +274,11 @@ impl Certificate {
     /// Mark as a reported derivation step (not part of `all_hold`).
     pub fn step(mut self) -> Self {
         self.role = Role::DerivationStep;
+        self
+    }
+    /// Mark as belonging to one proof route.
+    pub fn route(mut self, r: Route) -> Self {
+        self.route = Some(r);
         self
     }
     /// Mark as a hypothesis about the scenario file (not the design).

@@ -26,5 +26,5 @@ pub mod quantities;
 pub mod theorem;
 
 pub use certificate::{Certificate, Verdict};
-pub use certificate::{Role, Scope};
+pub use certificate::{Role, Route, Scope};
 pub use theorem::{AgentDesign, CertifyReport, Design, Model, SensingBound, Theorem, Variant};

@@ -27,7 +27,7 @@
 
 use crate::bnb::{iv, pt, Budget};
 use crate::certificate::{
-    and_all, pair, ser_pair, ser_pairs, Certificate, Role, Scope, Verdict, Work,
+    and_all, pair, ser_pair, ser_pairs, Certificate, Role, Route, Scope, Verdict, Work,
 };
 use crate::hbounds::{h_bounds, HBounds, IntervalSet, PrintedStatus};
 use crate::lemma41::{total_work, LemmaParams, LipschitzReport};
@@ -141,7 +141,7 @@ pub enum Variant {
     Paper,
     /// The certified tight constant of Lemma 4.1's claim and its closed-form conditions.
     Tight,
-    /// Both routes; `all_hold` needs the hypotheses of both.
+    /// Both routes; `all_hold` needs the shared hypotheses and those of at least one route.
     Both,
 }
 
@@ -206,8 +206,11 @@ pub struct CertifyReport {
     pub design_holds: bool,
     /// Every scenario-scope hypothesis holds (initial state, sensing bound, continuous loop).
     pub scenario_holds: bool,
-    /// Every hypothesis holds: the theorem applies to this design and this file.
+    /// Every hypothesis holds (with `Both`: the shared ones and one route's): the theorem
+    /// applies to this design and this file.
     pub all_hold: bool,
+    /// The proof route that certifies (None when no route does, or for Corollary 5.1).
+    pub route: Option<Route>,
     /// Ids of the hypotheses that do not hold (fails or undecided).
     pub not_holding: Vec<String>,
     pub work: Work,
@@ -583,8 +586,14 @@ impl Design {
         let (lipschitz, lemma_certs) = lp.certify(budget);
         for mut c in lemma_certs {
             let used = match c.id.as_str() {
-                "lemma_4_1" => paper_route,
-                "lemma_4_1_tight" => tight_route,
+                "lemma_4_1" => {
+                    c.route = Some(Route::Paper);
+                    paper_route
+                }
+                "lemma_4_1_tight" => {
+                    c.route = Some(Route::Tight);
+                    tight_route
+                }
                 _ => true,
             };
             if !used {
@@ -654,6 +663,7 @@ impl Design {
                 });
                 let b = h_bounds(self.n, self.r, rd, lb);
                 admissible = b.admissible.clone();
+                let first_paper = conditions.len();
                 if paper_route {
                     let parts = [r_paper - rs, r - r_paper, rd - r];
                     let v = and_all(&[
@@ -731,6 +741,10 @@ impl Design {
                         &mut conditions,
                     );
                 }
+                for c in &mut conditions[first_paper..] {
+                    c.route = Some(Route::Paper);
+                }
+                let first_tight = conditions.len();
                 if tight_route {
                     let rmin = r_tight.max(rs);
                     conditions.push(cert(
@@ -781,6 +795,9 @@ impl Design {
                         "L*_hi, the certified tight constant",
                         &mut conditions,
                     );
+                }
+                for c in &mut conditions[first_tight..] {
+                    c.route = Some(Route::Tight);
                 }
                 conditions.push(
                     Certificate::closed_form(
@@ -843,20 +860,40 @@ impl Design {
             .iter()
             .cloned()
             .partition(|c| c.role == Role::Hypothesis);
+        // With both routes the theorem applies when the shared hypotheses hold and those of at
+        // least one route do (each route is a complete proof).
+        let route_holds = |r: Route| {
+            ledger
+                .iter()
+                .filter(|c| c.route == Some(r))
+                .all(|c| c.verdict == Verdict::Holds)
+        };
+        let routes: Vec<Route> = match (theorem, variant) {
+            (Theorem::Corollary51, _) => vec![],
+            (_, Variant::Paper) => vec![Route::Paper],
+            (_, Variant::Tight) => vec![Route::Tight],
+            (_, Variant::Both) => vec![Route::Paper, Route::Tight],
+        };
+        let best_route = routes.iter().copied().find(|r| route_holds(*r));
+        let counts = |c: &Certificate| match (c.route, best_route) {
+            (None, _) => true,
+            (Some(r), Some(b)) => r == b,
+            (Some(_), None) => true,
+        };
         let holds = |scope: Scope| {
             ledger
                 .iter()
-                .filter(|c| c.scope == scope)
+                .filter(|c| c.scope == scope && counts(c))
                 .all(|c| c.verdict == Verdict::Holds)
         };
         let design_holds = holds(Scope::Design);
         let scenario_holds = holds(Scope::Scenario);
-        let mut not_holding: Vec<String> = ledger
-            .iter()
-            .filter(|c| c.verdict != Verdict::Holds)
-            .map(|c| c.id.clone())
-            .collect();
-        not_holding.dedup();
+        let mut not_holding: Vec<String> = Vec::new();
+        for c in ledger.iter().filter(|c| c.verdict != Verdict::Holds && counts(c)) {
+            if !not_holding.contains(&c.id) {
+                not_holding.push(c.id.clone());
+            }
+        }
         let work = total_work(&conditions);
         let mut conditions = ledger.clone();
         conditions.extend(derivation_steps.iter().cloned());
@@ -876,6 +913,7 @@ impl Design {
             design_holds,
             scenario_holds,
             all_hold: design_holds && scenario_holds,
+            route: best_route,
             not_holding,
             work,
         }
