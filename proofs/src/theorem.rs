@@ -69,7 +69,10 @@ impl Model {
     }
     /// Property 2.2: (lambda_min, lambda_max) enclosures.
     pub fn lambda_bounds(&self, n: usize) -> (Interval, Interval) {
-        (pt(self.mass()), q::lambda_max(self.mass(), self.added(), n))
+        // The eigenvalues of m I + a w w^T are m (n - 1 times) and m + a |w|^2, |w|^2 in [0, n]:
+        // between m and m + a n whatever the sign of a.
+        let (m, e) = (pt(self.mass()), q::lambda_max(self.mass(), self.added(), n));
+        (m.min(e), m.max(e))
     }
     fn name(&self) -> &'static str {
         match self {
@@ -180,7 +183,9 @@ them), the control law (2)-(6) evaluated in exact arithmetic, and -- only when e
 hypothesis holds -- this scenario file: its initial state, its sensing model (|d_ij| <= Delta) and a \
 continuous-time loop. all_hold = true means Theorem 5.1 (Corollary 5.1 when Delta = 0) applies, so no \
 pair of the continuous-time closed loop ever comes closer than r. It says nothing about the simulator's \
-floating-point integration, a sampled-data loop, or sensing errors beyond Delta.";
+floating-point integration (whose f64 samples of a model, e.g. a uniform draw or an adversary's \
+unit vector scaled to Delta, may exceed the model's radius by a few ulps), a sampled-data loop, or \
+sensing errors beyond Delta.";
 
 /// Everything `cavoid certify` reports.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -287,14 +292,15 @@ impl Design {
     /// a-priori bound).
     pub fn sensing_bound(&self) -> Option<Interval> {
         match &self.sensing {
-            SensingBound::Radius(r) => Some(pt(*r)),
+            // |.| so that a negative radius or step cannot pass for a small bound.
+            SensingBound::Radius(r) => Some(pt(*r).abs()),
             SensingBound::Vectors(vs) => Some(
                 vs.iter()
                     .map(|v| sum(v.iter().map(|x| pt(*x).sqr())).sqrt())
                     .fold(pt(0.0), |a, b| a.max(b)),
             ),
             SensingBound::Quantization(s) => {
-                Some(pt(*s) * pt(self.n as f64).sqrt() / pt(2.0))
+                Some(pt(*s).abs() * pt(self.n as f64).sqrt() / pt(2.0))
             }
             SensingBound::Unbounded(_) => None,
         }
@@ -455,12 +461,12 @@ impl Design {
                     "mu_bar_law_4",
                     "(4): mu_bar_i = mu_i / (N - 1 + eps + beta_i)",
                     format!(
-                        "agent {k}: mu_bar = {} <= mu/(N - 1 + eps + beta) = {} (law (4)'s value, rarely an f64; a smaller mu_bar spends less input and is checked by (iii) and theta dominance)",
+                        "agent {k}: 0 < mu_bar = {} <= mu/(N - 1 + eps + beta) = {} (law (4)'s value, rarely an f64; a smaller mu_bar spends less input and is checked by (iii) and theta dominance)",
                         a.mu_bar,
                         fmt(law)
                     ),
-                    law - pt(a.mu_bar),
-                    Verdict::le(pt(a.mu_bar), law),
+                    (law - pt(a.mu_bar)).min(pt(a.mu_bar)),
+                    Verdict::lt(pt(0.0), pt(a.mu_bar)).and(Verdict::le(pt(a.mu_bar), law)),
                 )
                 .for_agent(i),
             );
@@ -470,12 +476,12 @@ impl Design {
                     "gamma_law_4",
                     "(4): gamma_i = eps mu_bar_i",
                     format!(
-                        "agent {k}: gamma = {} <= eps mu_bar = {} (law (4)'s value; whether gamma is large enough is theta_dominance)",
+                        "agent {k}: 0 <= gamma = {} <= eps mu_bar = {} (law (4)'s value; whether gamma is large enough is theta_dominance)",
                         a.gamma,
                         fmt(g)
                     ),
-                    g - pt(a.gamma),
-                    Verdict::le(pt(a.gamma), g),
+                    (g - pt(a.gamma)).min(pt(a.gamma)),
+                    Verdict::le(pt(0.0), pt(a.gamma)).and(Verdict::le(pt(a.gamma), g)),
                 )
                 .for_agent(i),
             );
