@@ -70,21 +70,23 @@ pub fn numeric_checks(sys: &System) -> Vec<Check> {
         None,
     ));
     for (i, a) in sys.agents.iter().enumerate() {
+        let k = i + 1;
         let s = vecops::norm(&a.qd0);
         out.push(check(
             "initial_speed",
-            format!("|q_dot_{i}(0)| = {s:.6} <= eta_{i} = {}", a.eta),
+            format!("|q_dot_{k}(0)| = {s:.6} <= eta_{k} = {}", a.eta),
             a.eta - s,
             Some(i),
         ));
     }
     // Property 4.2 and the input bound.
     for (i, a) in sys.agents.iter().enumerate() {
+        let k = i + 1;
         let b = a.objective.beta_estimate().value;
         out.push(check(
             "objective_gradient_bound",
             format!(
-                "sup |grad V^o_{i}| ~ {b:.9} <= beta_{i} = {} (f64 estimate)",
+                "sup |grad V^o_{k}| ~ {b:.9} <= beta_{k} = {} (f64 estimate)",
                 a.gains.beta
             ),
             a.gains.beta - b,
@@ -94,7 +96,7 @@ pub fn numeric_checks(sys: &System) -> Vec<Check> {
         out.push(check(
             "input_bound",
             format!(
-                "mu_bar_{i} (N-1+beta~) + gamma_{i} = {need:.6} <= mu_{i} = {}",
+                "mu_bar_{k} (N-1+beta~) + gamma_{k} = {need:.6} <= mu_{k} = {}",
                 a.gains.mu
             ),
             a.gains.mu - need,
@@ -129,10 +131,11 @@ pub fn numeric_checks(sys: &System) -> Vec<Check> {
             .unwrap_or_else(|| "undefined (both discriminants negative)".into());
         out.push(check("theorem_5_1_ii", format!("r < h_lower <= h = {h} <= h_upper < R_Delta, printed (h_lower, h_upper) = {hb}, L_bar = {l_bar:.6}"), m, None));
         for (i, a) in sys.agents.iter().enumerate() {
+            let k = i + 1;
             let l1 = theory::c_n(n) / (4.0 * (r - delta));
             out.push(check(
                 "theta_dominance",
-                format!("gamma_{i}/mu_bar_{i} >= (N-1) Delta L_bar (L_bar = {l_bar:.6}; L1 = {l1:.6})"),
+                format!("gamma_{k}/mu_bar_{k} >= (N-1) Delta L_bar (L_bar = {l_bar:.6}; L1 = {l1:.6})"),
                 theory::theta_dominance_margin(a.gains.gamma, a.gains.mu_bar, na, delta, l_bar),
                 Some(i),
             ));
