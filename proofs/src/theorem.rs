@@ -178,14 +178,15 @@ pub struct SmallestR {
 
 /// What a certificate is about, printed with every report.
 pub const ABOUT: &str = "A certificate is about the design parameters as the controller holds them (the f64 \
-values of the scenario file, derived values such as R_Delta = fl(R - Delta) as the controller computes \
-them), the control law (2)-(6) evaluated in exact arithmetic, and -- only when every scenario-scope \
-hypothesis holds -- this scenario file: its initial state, its sensing model (|d_ij| <= Delta) and a \
-continuous-time loop. all_hold = true means Theorem 5.1 (Corollary 5.1 when Delta = 0) applies, so no \
-pair of the continuous-time closed loop ever comes closer than r. It says nothing about the simulator's \
-floating-point integration (whose f64 samples of a model, e.g. a uniform draw or an adversary's \
-unit vector scaled to Delta, may exceed the model's radius by a few ulps), a sampled-data loop, or \
-sensing errors beyond Delta.";
+values of the scenario file; derived values such as R_Delta, the largest f64 not above R - Delta, as the \
+controller computes them), the control law (2)-(6) evaluated in exact arithmetic, and -- only when every \
+scenario-scope hypothesis holds -- this scenario file: its initial state, its sensing model (|d_ij| <= \
+Delta) and a continuous-time loop. all_hold = true means Theorem 5.1 (Corollary 5.1 when Delta = 0) \
+applies, so no pair of the continuous-time closed loop ever comes closer than r. It says nothing about \
+the simulator's floating-point integration, its Filippov treatment of theta near zero speed (below \
+1e-6 max(1, eta) m/s the theta force is capped by the other forces), its f64 samples of a sensing model \
+(a uniform draw or an adversary's unit vector scaled to Delta may exceed Delta by a few ulps), a \
+sampled-data loop, or sensing errors beyond Delta.";
 
 /// Everything `cavoid certify` reports.
 #[derive(Debug, Clone, PartialEq, Serialize)]
