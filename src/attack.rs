@@ -215,10 +215,8 @@ fn space_options(scenario: &Scenario, noise: NoiseChoice) -> Result<SpaceOptions
 /// theorem's hypotheses.
 pub fn search_space(scenario: &Scenario, noise: NoiseChoice) -> Result<SearchSpace, AttackError> {
     let opts = space_options(scenario, noise)?;
-    SearchSpace::new(theorem_case(scenario), &opts).map_err(|source| AttackError::Space {
-        noise,
-        source,
-    })
+    SearchSpace::new(theorem_case(scenario), &opts)
+        .map_err(|source| AttackError::Space { noise, source })
 }
 
 /// Whether a case certifies by the paper route or the tight one.
@@ -262,12 +260,12 @@ pub fn attack(
         let (violation, case_certified, saved) = match &o.found {
             Some(f) => {
                 let saved = match corpus_dir {
-                    Some(dir) => Some(falsify::save(dir, f).map_err(|source| {
-                        AttackError::Save {
+                    Some(dir) => {
+                        Some(falsify::save(dir, f).map_err(|source| AttackError::Save {
                             dir: dir.to_path_buf(),
                             source,
-                        }
-                    })?),
+                        })?)
+                    }
                     None => None,
                 };
                 (
@@ -319,4 +317,141 @@ pub fn attack(
         runs,
         wall_seconds: start.elapsed().as_secs_f64(),
     })
+}
+
+/// Random physical specifications for the certify x falsify sweep (`tests/certify_attack.rs`,
+/// `examples/certify_attack.rs`): spec `index` of the stream `seed`, deterministic.
+///
+/// N in 2..=4 agents, n in 2..=3; R in [10, 30] m, r* in [0.04, 0.15] R; Delta = 0 for one spec
+/// in four, else in [0.005, 0.08] r*; per agent a point mass (3 in 5) or the added-mass field
+/// model, mass in [0.5, 3] kg, damping in [0, 0.3] (exactly 0 for one agent in five), added
+/// mass in [0, 1.5], wavenumber in [0.05, 0.5]; mu in [20, 200] N, eta in [0.3, 3] m/s; (17)
+/// with sigma in [1, 8] m and delta in [1, 8] (an integer for one agent in three). Initial
+/// positions on a circle (in the first two coordinates; the third in [-R/4, R/4]) whose
+/// neighbours are [1.02, 1.6] R apart, with a jitter of R/10, redrawn until every pair is at
+/// least 1.000001 R apart; targets across the circle (-[0.3, 0.7] q_i(0) + a jitter of R/4), so
+/// that paths cross; initial velocity eta_along_target (or a vector of norm [0, 1] eta for one
+/// agent in three). Continuous loop over `horizon` seconds, sensing period 0.05 s, uniform-ball
+/// sensing errors (none when Delta = 0).
+pub fn random_spec(seed: u64, index: u64, horizon: f64) -> crate::design::DesignSpec {
+    use crate::design::{AgentDesignSpec, DesignSpec};
+    use crate::scenario::{
+        DynamicsSpec, InitialVelocity, SensingSpec, SimulationSpec, VelocityRule,
+    };
+    use rand::RngCore;
+    let mut rng = crate::sensing::PairRng::new(seed, index, 0xa77a, 0xc4);
+    let mut u = move || ((rng.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64;
+    fn range(lo: f64, hi: f64, u: &mut dyn FnMut() -> f64) -> f64 {
+        lo + (hi - lo) * u()
+    }
+    let na = 2 + (u() * 3.0) as usize % 3;
+    let n = 2 + (u() * 2.0) as usize % 2;
+    let big_r = range(10.0, 30.0, &mut u);
+    let r_star = big_r * range(0.04, 0.15, &mut u);
+    let delta = if u() < 0.25 {
+        0.0
+    } else {
+        r_star * range(0.005, 0.08, &mut u)
+    };
+    // Initial positions: a jittered circle, redrawn until every pair is >= R apart.
+    let positions = loop {
+        let rho =
+            big_r / (2.0 * (std::f64::consts::PI / na as f64).sin()) * range(1.02, 1.6, &mut u);
+        let phase = range(0.0, std::f64::consts::TAU, &mut u);
+        let q: Vec<Vec<f64>> = (0..na)
+            .map(|i| {
+                let a = phase + std::f64::consts::TAU * i as f64 / na as f64;
+                let mut p = vec![
+                    rho * a.cos() + range(-0.1, 0.1, &mut u) * big_r,
+                    rho * a.sin() + range(-0.1, 0.1, &mut u) * big_r,
+                ];
+                if n == 3 {
+                    p.push(range(-0.25, 0.25, &mut u) * big_r);
+                }
+                p
+            })
+            .collect();
+        let ok = (0..na).all(|i| {
+            (i + 1..na).all(|j| crate::vecops::dist(&q[i], &q[j]) >= big_r * (1.0 + 1e-6))
+        });
+        if ok {
+            break q;
+        }
+    };
+    let agents = positions
+        .into_iter()
+        .map(|q0| {
+            let mass = range(0.5, 3.0, &mut u);
+            let damping = if u() < 0.2 {
+                0.0
+            } else {
+                range(0.0, 0.3, &mut u)
+            };
+            let dynamics = if u() < 0.6 {
+                DynamicsSpec::PointMass { mass, damping }
+            } else {
+                DynamicsSpec::AddedMassField {
+                    mass,
+                    added_mass: range(0.0, 1.5, &mut u),
+                    wavenumber: range(0.05, 0.5, &mut u),
+                    damping,
+                }
+            };
+            let eta = range(0.3, 3.0, &mut u);
+            let shrink = range(0.3, 0.7, &mut u);
+            let target: Vec<f64> = q0
+                .iter()
+                .map(|&x| -shrink * x + range(-0.25, 0.25, &mut u) * big_r)
+                .collect();
+            let initial_velocity = if u() < 1.0 / 3.0 {
+                let v: Vec<f64> = (0..n).map(|_| range(-1.0, 1.0, &mut u)).collect();
+                let norm = crate::vecops::norm(&v).max(1e-300);
+                let s = eta * range(0.0, 1.0, &mut u) / norm;
+                InitialVelocity::Vector(v.iter().map(|x| x * s).collect())
+            } else {
+                InitialVelocity::Rule(VelocityRule::EtaAlongTarget)
+            };
+            let sigma = range(1.0, 8.0, &mut u);
+            let od = if u() < 1.0 / 3.0 {
+                (range(1.0, 8.0, &mut u)).round()
+            } else {
+                range(1.0, 8.0, &mut u)
+            };
+            AgentDesignSpec {
+                dynamics,
+                mu: range(20.0, 200.0, &mut u),
+                eta,
+                sigma,
+                delta: od,
+                target,
+                initial_position: q0,
+                initial_velocity,
+            }
+        })
+        .collect();
+    DesignSpec {
+        name: format!("random_design_{seed}_{index}"),
+        dimension: n,
+        detection_radius: big_r,
+        sensing_error_bound: delta,
+        safe_distance: r_star,
+        epsilon: None,
+        agents,
+        sensing: if delta > 0.0 {
+            SensingSpec::UniformBall {
+                radius: None,
+                allow_exceeding_bound: false,
+            }
+        } else {
+            SensingSpec::None
+        },
+        simulation: SimulationSpec {
+            mode: Mode::Continuous,
+            horizon,
+            step: 0.05,
+            seed: index,
+            tolerance: 1e-9,
+            neighbor_search: Default::default(),
+        },
+    }
 }

@@ -102,4 +102,3 @@ pub fn design_of(sys: &System) -> Design {
 pub fn certify(sys: &System, variant: Variant) -> CertifyReport {
     design_of(sys).certify(variant, Budget::default())
 }
-

@@ -107,7 +107,13 @@ pub fn numeric_checks(sys: &System) -> Vec<Check> {
     let kinetic: f64 = sys
         .agents
         .iter()
-        .map(|a| theory::kinetic_term(a.dynamics.inertia_bounds().lambda_max, a.eta, a.gains.mu_bar))
+        .map(|a| {
+            theory::kinetic_term(
+                a.dynamics.inertia_bounds().lambda_max,
+                a.eta,
+                a.gains.mu_bar,
+            )
+        })
         .sum();
     let alphas: f64 = sys.agents.iter().map(|a| a.objective.alpha).sum();
     if delta == 0.0 {
@@ -135,7 +141,9 @@ pub fn numeric_checks(sys: &System) -> Vec<Check> {
             let l1 = theory::c_n(n) / (4.0 * (r - delta));
             out.push(check(
                 "theta_dominance",
-                format!("gamma_{k}/mu_bar_{k} >= (N-1) Delta L_bar (L_bar = {l_bar:.6}; L1 = {l1:.6})"),
+                format!(
+                    "gamma_{k}/mu_bar_{k} >= (N-1) Delta L_bar (L_bar = {l_bar:.6}; L1 = {l1:.6})"
+                ),
                 theory::theta_dominance_margin(a.gains.gamma, a.gains.mu_bar, na, delta, l_bar),
                 Some(i),
             ));

@@ -82,7 +82,6 @@ fn build(
     alpha: f64,
     betas: &[f64],
 ) -> Scenario {
-
     Scenario {
         name: spec.name.clone(),
         description: "synthesized by `cavoid design`".into(),

@@ -45,12 +45,12 @@
 pub mod attack;
 #[cfg(feature = "cli")]
 pub mod certify;
+pub mod check;
 #[cfg(feature = "cli")]
 pub mod cli;
+pub mod controller;
 #[cfg(feature = "cli")]
 pub mod design;
-pub mod check;
-pub mod controller;
 pub mod dynamics;
 pub mod error;
 #[cfg(feature = "falsify")]

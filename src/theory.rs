@@ -123,12 +123,28 @@ mod tests {
     fn r_delta_never_rounds_above_r_minus_delta() {
         // Example A: fl(20 - 0.15) = 19.850000000000001 lies above the real 20 - 0.15 (by
         // 1.4e-15), so the controller holds the f64 below it. The residuals are exact (Sterbenz).
-        assert!((-0.15) - ((20.0 - 0.15) - 20.0) < 0.0, "round to nearest goes up here");
+        assert!(
+            (-0.15) - ((20.0 - 0.15) - 20.0) < 0.0,
+            "round to nearest goes up here"
+        );
         assert_eq!(r_delta(20.0, 0.15), next_down(20.0 - 0.15));
-        for (r, d) in [(20.0, 0.15), (1.0, 0.1), (10.0, 0.3), (3.0, 1e-17), (7.0, 0.0), (1.5, 0.75)] {
+        for (r, d) in [
+            (20.0, 0.15),
+            (1.0, 0.1),
+            (10.0, 0.3),
+            (3.0, 1e-17),
+            (7.0, 0.0),
+            (1.5, 0.75),
+        ] {
             let s = r_delta(r, d);
-            assert!((-d) - (s - r) >= 0.0, "R_Delta = {s} above R - Delta for R = {r}, Delta = {d}");
-            assert!((-d) - (next_up(s) - r) < 0.0, "R_Delta = {s} not the largest for R = {r}, Delta = {d}");
+            assert!(
+                (-d) - (s - r) >= 0.0,
+                "R_Delta = {s} above R - Delta for R = {r}, Delta = {d}"
+            );
+            assert!(
+                (-d) - (next_up(s) - r) < 0.0,
+                "R_Delta = {s} not the largest for R = {r}, Delta = {d}"
+            );
         }
         assert_eq!(r_delta(10.0, 0.0), 10.0);
     }

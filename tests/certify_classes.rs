@@ -7,7 +7,9 @@ use std::path::Path;
 use std::process::Command;
 
 fn cavoid() -> Command {
-    Command::new(std::env::var("CAVOID_BIN").unwrap_or_else(|_| env!("CARGO_BIN_EXE_cavoid").into()))
+    Command::new(
+        std::env::var("CAVOID_BIN").unwrap_or_else(|_| env!("CARGO_BIN_EXE_cavoid").into()),
+    )
 }
 
 fn designed() -> serde_json::Value {
@@ -32,7 +34,12 @@ fn certify(v: &serde_json::Value) -> (Option<i32>, serde_json::Value) {
         .output()
         .unwrap();
     let code = out.status.code();
-    assert_ne!(code, Some(101), "panic: {}", String::from_utf8_lossy(&out.stderr));
+    assert_ne!(
+        code,
+        Some(101),
+        "panic: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let rep = serde_json::from_slice(&out.stdout).unwrap_or(serde_json::Value::Null);
     (code, rep)
 }
@@ -71,7 +78,9 @@ fn class_1_gamma_zero_is_not_certified() {
         a["gamma"] = serde_json::json!(0.0);
     }
     let rep = not_certified(&v, "gamma = 0");
-    assert!(verdicts(&rep, "theta_dominance").iter().all(|s| s == "fails"));
+    assert!(verdicts(&rep, "theta_dominance")
+        .iter()
+        .all(|s| s == "fails"));
 }
 
 /// Class 1: a stated mu_bar above law (4)'s value is not law (4).
@@ -101,7 +110,8 @@ fn class_1_printed_example_a_gamma_fails_theta_dominance() {
 #[test]
 fn class_4_sensing_errors_of_33_delta_are_not_certified() {
     let mut v = designed();
-    v["sensing"] = serde_json::json!({"model": "uniform_ball", "radius": 4.95, "allow_exceeding_bound": true});
+    v["sensing"] =
+        serde_json::json!({"model": "uniform_ball", "radius": 4.95, "allow_exceeding_bound": true});
     let rep = not_certified(&v, "33 Delta");
     assert_eq!(verdicts(&rep, "sensing_bound"), ["fails"]);
 }
@@ -122,7 +132,10 @@ fn class_4_a_sampled_loop_is_not_certified() {
     v["simulation"]["mode"] = serde_json::json!("sampled");
     let rep = not_certified(&v, "sampled");
     assert_eq!(verdicts(&rep, "continuous_loop"), ["fails"]);
-    assert_eq!(rep["design_holds"], true, "the design itself is still certified");
+    assert_eq!(
+        rep["design_holds"], true,
+        "the design itself is still certified"
+    );
     assert_eq!(rep["scenario_holds"], false);
 }
 
@@ -142,7 +155,10 @@ fn class_5_undefined_formulas_give_verdicts_not_panics() {
         for k in ["initial_position", "initial_velocity"] {
             a[k].as_array_mut().unwrap().push(serde_json::json!(0.0));
         }
-        a["objective"]["target"].as_array_mut().unwrap().push(serde_json::json!(0.0));
+        a["objective"]["target"]
+            .as_array_mut()
+            .unwrap()
+            .push(serde_json::json!(0.0));
     }
     let mut huge_r = designed();
     huge_r["detection_radius"] = serde_json::json!(1e15);
@@ -157,7 +173,9 @@ fn class_5_undefined_formulas_give_verdicts_not_panics() {
     ] {
         let (code, rep) = certify(&v);
         assert!(code == Some(0) || code == Some(1), "{what}: exit {code:?}");
-        let cs = rep["conditions"].as_array().unwrap_or_else(|| panic!("{what}: no report"));
+        let cs = rep["conditions"]
+            .as_array()
+            .unwrap_or_else(|| panic!("{what}: no report"));
         assert!(cs.len() > 20, "{what}");
         if what != "R = 1e15" {
             assert_eq!(rep["all_hold"], false, "{what}");
@@ -181,7 +199,13 @@ fn class_6_no_null_bounds_in_json() {
     // Numbers that may be infinite or undefined are strings ("inf", "-inf", "undefined"),
     // never null; `null` is left only for absent optional values (e.g. a printed h-bound
     // that does not exist).
-    for key in ["conditions", "lipschitz", "smallest_r", "beta", "admissible_h"] {
+    for key in [
+        "conditions",
+        "lipschitz",
+        "smallest_r",
+        "beta",
+        "admissible_h",
+    ] {
         let text = rep[key].to_string();
         assert!(!text.contains("null"), "null in {key}: {text}");
     }
@@ -197,8 +221,14 @@ fn class_6_derivation_steps_do_not_decide_an_n_3_certificate() {
     .unwrap();
     spec["dimension"] = serde_json::json!(3);
     for a in spec["agents"].as_array_mut().unwrap() {
-        a["target"].as_array_mut().unwrap().push(serde_json::json!(0.0));
-        a["initial_position"].as_array_mut().unwrap().push(serde_json::json!(0.0));
+        a["target"]
+            .as_array_mut()
+            .unwrap()
+            .push(serde_json::json!(0.0));
+        a["initial_position"]
+            .as_array_mut()
+            .unwrap()
+            .push(serde_json::json!(0.0));
     }
     let dir = tempfile::tempdir().unwrap();
     let sp = write(dir.path(), "spec.json", &spec);
@@ -208,7 +238,12 @@ fn class_6_derivation_steps_do_not_decide_an_n_3_certificate() {
         .arg(&out_path)
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out_path).unwrap()).unwrap();
     let (code, rep) = certify(&v);

@@ -106,7 +106,10 @@ fn theory_f64_twins_lie_in_the_certified_quantities() {
         let pairs: [(f64, Interval); 10] = [
             (t::c_n(n), q::c_n(n)),
             (t::l_bar_max(eps, na, delta), q::l_bar_max(eps, na, delta)),
-            (t::mu_bar_law_4(mu, na, eps, beta), q::mu_bar_law_4(mu, na, eps, beta)),
+            (
+                t::mu_bar_law_4(mu, na, eps, beta),
+                q::mu_bar_law_4(mu, na, eps, beta),
+            ),
             (t::gamma_law_4(eps, mu_bar), q::gamma_law_4(eps, mu_bar)),
             (t::r_min_paper(n, l, delta), q::r_min_paper(n, pt(l), delta)),
             (t::r_min_tight(l, delta), q::r_min_tight(pt(l), delta)),
@@ -125,7 +128,10 @@ fn theory_f64_twins_lie_in_the_certified_quantities() {
             ),
         ];
         for (i, (x, e)) in pairs.iter().enumerate() {
-            assert!(contains_f64(*e, *x), "quantity {i} at k = {k}: {x} not in {e:?}");
+            assert!(
+                contains_f64(*e, *x),
+                "quantity {i} at k = {k}: {x} not in {e:?}"
+            );
         }
     }
 }

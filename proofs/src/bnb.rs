@@ -50,10 +50,7 @@ pub struct Proof {
 
 fn point_box(b: &IBox) -> (Vec<f64>, IBox) {
     let p: Vec<f64> = b.iter().map(|x| x.mid()).collect();
-    let pb = p
-        .iter()
-        .map(|&x| pt(x))
-        .collect();
+    let pb = p.iter().map(|&x| pt(x)).collect();
     (p, pb)
 }
 
@@ -238,10 +235,7 @@ pub fn enclose_sup(
     let mut lo = f64::NEG_INFINITY;
     let mut witness = Vec::new();
     let try_point = |p: Vec<f64>, boxes: &mut u64, lo: &mut f64, witness: &mut Vec<f64>| {
-        let pb: IBox = p
-            .iter()
-            .map(|&x| pt(x))
-            .collect();
+        let pb: IBox = p.iter().map(|&x| pt(x)).collect();
         *boxes += 1;
         if let Some(y) = f(&pb) {
             if !y.is_empty() && y.inf() > *lo {

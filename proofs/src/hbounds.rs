@@ -201,7 +201,11 @@ pub fn printed_bounds(
     n: usize,
     r_delta: Interval,
     l_bar: Interval,
-) -> (PrintedStatus, Option<(Interval, Interval)>, [Option<bool>; 2]) {
+) -> (
+    PrintedStatus,
+    Option<(Interval, Interval)>,
+    [Option<bool>; 2],
+) {
     if l_bar.is_empty() || !(l_bar.inf() > 0.0) || !l_bar.sup().is_finite() {
         return (PrintedStatus::Undecided, None, [None, None]);
     }

@@ -253,7 +253,9 @@ impl LemmaParams {
                     dom,
                     c - sup_piece,
                 )
-                .paper(&format!("Lemma 4.1, {name} on its piece (intermediate claim)"))
+                .paper(&format!(
+                    "Lemma 4.1, {name} on its piece (intermediate claim)"
+                ))
                 .step(),
             );
         }
@@ -389,7 +391,10 @@ impl LemmaParams {
         let mut certs = vec![domain_cert];
         for (id, r) in [
             ("lemma_4_1", "Lemma 4.1, (7)-(10)"),
-            ("lemma_4_1_tight", "Lemma 4.1 (its claim with the certified tight constant in place of (7))"),
+            (
+                "lemma_4_1_tight",
+                "Lemma 4.1 (its claim with the certified tight constant in place of (7))",
+            ),
         ] {
             certs.push(
                 Certificate::with_verdict(id, why.into(), Interval::ENTIRE, Verdict::Undecided)
@@ -397,8 +402,13 @@ impl LemmaParams {
             );
         }
         certs.push(
-            Certificate::with_verdict("gradient_norm", why.into(), Interval::ENTIRE, Verdict::Undecided)
-                .paper("(6): |dV^a/dq_i| <= 1, used by the input bound (2)"),
+            Certificate::with_verdict(
+                "gradient_norm",
+                why.into(),
+                Interval::ENTIRE,
+                Verdict::Undecided,
+            )
+            .paper("(6): |dV^a/dq_i| <= 1, used by the input bound (2)"),
         );
         let e = [f64::NEG_INFINITY, f64::INFINITY];
         let report = LipschitzReport {

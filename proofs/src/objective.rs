@@ -154,7 +154,11 @@ impl ObjectiveParams {
         )
         .paper("Property 4.2 (beta_i in (4))");
         c.domain = format!("q in R^n (x = |q - q^d|/sigma in [0, {X_TAIL}] by branch and bound, tail bound {:.3e} beyond)", enc.tail_bound);
-        c.witness = if verdict == Verdict::Fails { Some(vec![enc.argmax_x * self.sigma]) } else { None };
+        c.witness = if verdict == Verdict::Fails {
+            Some(vec![enc.argmax_x * self.sigma])
+        } else {
+            None
+        };
         c.work = enc.work;
         c
     }

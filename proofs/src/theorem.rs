@@ -572,15 +572,13 @@ impl Design {
         ));
         self.model_entries(&mut conditions);
         let beta_entries = self.gain_entries(&mut conditions);
-        conditions.push(
-            cert(
-                "epsilon_range",
-                "(4) and Theorem 5.1: eps in [0, 1)",
-                format!("0 <= eps = {} < 1", self.epsilon),
-                pt(self.epsilon).min(pt(1.0) - pt(self.epsilon)),
-                Verdict::le(pt(0.0), pt(self.epsilon)).and(Verdict::lt(pt(self.epsilon), pt(1.0))),
-            ),
-        );
+        conditions.push(cert(
+            "epsilon_range",
+            "(4) and Theorem 5.1: eps in [0, 1)",
+            format!("0 <= eps = {} < 1", self.epsilon),
+            pt(self.epsilon).min(pt(1.0) - pt(self.epsilon)),
+            Verdict::le(pt(0.0), pt(self.epsilon)).and(Verdict::lt(pt(self.epsilon), pt(1.0))),
+        ));
 
         // Lemma 4.1 for this design (R_Delta as the controller holds it).
         let lp = LemmaParams {
@@ -657,7 +655,11 @@ impl Design {
                         "0 < L_bar = {} <= eps/((N-1) Delta) = {}{}",
                         fmt(lb),
                         fmt(lmax),
-                        if self.l_bar.is_none() { " (L_bar not stated: the largest allowed value)" } else { "" }
+                        if self.l_bar.is_none() {
+                            " (L_bar not stated: the largest allowed value)"
+                        } else {
+                            ""
+                        }
                     ),
                     m,
                     v,
@@ -896,7 +898,10 @@ impl Design {
         let design_holds = holds(Scope::Design);
         let scenario_holds = holds(Scope::Scenario);
         let mut not_holding: Vec<String> = Vec::new();
-        for c in ledger.iter().filter(|c| c.verdict != Verdict::Holds && counts(c)) {
+        for c in ledger
+            .iter()
+            .filter(|c| c.verdict != Verdict::Holds && counts(c))
+        {
             if !not_holding.contains(&c.id) {
                 not_holding.push(c.id.clone());
             }

@@ -74,16 +74,26 @@ fn canaries() -> Vec<(&'static str, fn() -> Design, Variant, Mutation)> {
             d.agents[1].q0 = vec![d.agents[0].q0[0] + d.big_r / 2.0, d.agents[0].q0[1]]
         }),
         ("initial_speed", p, Paper, |d| d.agents[0].qd0[0] *= 1.01),
-        ("sensing_bound", p, Paper, |d| d.sensing = SensingBound::Radius(33.0 * d.delta)),
+        ("sensing_bound", p, Paper, |d| {
+            d.sensing = SensingBound::Radius(33.0 * d.delta)
+        }),
         ("continuous_loop", p, Paper, |d| d.continuous_loop = false),
         ("control_law", p, Paper, |d| d.law_is_paper = false),
         ("property_2_2", p, Paper, |d| {
-            d.agents[0].model = Model::PointMass { mass: 0.0, damping: 0.1 }
+            d.agents[0].model = Model::PointMass {
+                mass: 0.0,
+                damping: 0.1,
+            }
         }),
         ("dissipation", p, Paper, |d| {
-            d.agents[0].model = Model::PointMass { mass: 1.5, damping: -0.01 }
+            d.agents[0].model = Model::PointMass {
+                mass: 1.5,
+                damping: -0.01,
+            }
         }),
-        ("objective_gradient_bound", p, Paper, |d| d.agents[0].beta *= 0.5),
+        ("objective_gradient_bound", p, Paper, |d| {
+            d.agents[0].beta *= 0.5
+        }),
         ("mu_bar_law_4", p, Paper, |d| d.agents[0].mu_bar *= 1.001),
         ("gamma_law_4", p, Paper, |d| d.agents[0].gamma *= 1.001),
         ("input_bound", p, Paper, |d| d.agents[0].mu *= 0.99),
@@ -92,16 +102,22 @@ fn canaries() -> Vec<(&'static str, fn() -> Design, Variant, Mutation)> {
         ("theta_covers_avoidance", p, Paper, |d| {
             d.r_delta = f64::from_bits((d.big_r - d.delta).to_bits() + 1)
         }),
-        ("l_bar_range", p, Paper, |d| d.l_bar = d.l_bar.map(|l| l * 2.0)),
+        ("l_bar_range", p, Paper, |d| {
+            d.l_bar = d.l_bar.map(|l| l * 2.0)
+        }),
         ("theorem_5_1_i", p, Paper, |d| d.r_star = d.r * 1.01),
         ("theorem_5_1_ii", p, Paper, |d| d.h = d.r_delta - 1e-3),
         ("lipschitz_bound", p, Paper, |d| d.h = d.r_delta - 1e-3),
         ("theta_dominance", p, Paper, |d| d.agents[0].gamma *= 0.5),
-        ("theorem_5_1_iii", p, Paper, |d| d.agents[0].objective.alpha *= 1.5),
+        ("theorem_5_1_iii", p, Paper, |d| {
+            d.agents[0].objective.alpha *= 1.5
+        }),
         ("theorem_5_1_i_tight", t, Tight, |d| d.r = d.r * 0.999),
         ("theorem_5_1_ii_tight", t, Tight, |d| d.h = d.r_delta - 0.1),
         ("lipschitz_bound_tight", t, Tight, |d| d.h = d.r_delta - 0.1),
-        ("theta_dominance_tight", t, Tight, |d| d.agents[2].gamma *= 0.9),
+        ("theta_dominance_tight", t, Tight, |d| {
+            d.agents[2].gamma *= 0.9
+        }),
         ("corollary_5_1_epsilon", c, Paper, |d| d.epsilon = 0.1),
         ("corollary_5_1_r", c, Paper, |d| d.r_star = 2.5),
         ("corollary_5_1_h", c, Paper, |d| d.h = d.big_r),

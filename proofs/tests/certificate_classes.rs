@@ -27,10 +27,17 @@ fn class_2_h_above_the_inf_of_the_printed_h_upper_enclosure_is_not_certified() {
     let at = |h: f64| {
         let mut d = paper_design();
         d.h = h;
-        verdict(&d.certify(Variant::Paper, Budget::default()), "theorem_5_1_ii")
+        verdict(
+            &d.certify(Variant::Paper, Budget::default()),
+            "theorem_5_1_ii",
+        )
     };
     assert_eq!(at(hi.inf()), Verdict::Holds);
-    assert_ne!(at(hi.sup()), Verdict::Holds, "sup h_upper is not certainly <= h_upper");
+    assert_ne!(
+        at(hi.sup()),
+        Verdict::Holds,
+        "sup h_upper is not certainly <= h_upper"
+    );
     assert_ne!(at(f64::from_bits(hi.sup().to_bits() + 2)), Verdict::Holds);
     // The same at the lower end: h_lower <= h needs sup h_lower <= h.
     if lo.inf() < lo.sup() && lo.inf() > base.r {
@@ -53,7 +60,11 @@ fn class_3_lambda_bar_is_enclosed_not_rounded() {
         damping: 0.1,
     }
     .lambda_bounds(n);
-    assert!(lmax.sup() > f64_sum, "sup {} must exceed the rounded-down sum {f64_sum}", lmax.sup());
+    assert!(
+        lmax.sup() > f64_sum,
+        "sup {} must exceed the rounded-down sum {f64_sum}",
+        lmax.sup()
+    );
     assert!(lmax.inf() <= f64_sum);
 }
 
@@ -76,7 +87,10 @@ fn class_6_union_of_unsorted_intervals_keeps_the_gaps() {
     let a = vec![[5.0, 6.0]];
     let b = vec![[1.0, 2.0], [3.0, 4.0]];
     assert_eq!(union(&[&a, &b]), vec![[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]]);
-    assert_eq!(union(&[&vec![[1.0, 3.0]], &vec![[2.0, 5.0]]]), vec![[1.0, 5.0]]);
+    assert_eq!(
+        union(&[&vec![[1.0, 3.0]], &vec![[2.0, 5.0]]]),
+        vec![[1.0, 5.0]]
+    );
 }
 
 /// Class 6: when a discriminant's sign is not decided, (ii) is undecided, not fails.
@@ -118,7 +132,11 @@ fn class_6_step_maximizer_is_capped_at_rho_for_n_at_least_6() {
             (n as f64 - 1.0).sqrt()
         };
         let m = printed - truth;
-        assert!(c.margin[0] <= m && m <= c.margin[1] + 1e-15, "n = {n}: {:?} vs {m}", c.margin);
+        assert!(
+            c.margin[0] <= m && m <= c.margin[1] + 1e-15,
+            "n = {n}: {:?} vs {m}",
+            c.margin
+        );
         if n >= 6 {
             assert!(c.claim.contains("t = rho"), "{}", c.claim);
         }

@@ -530,7 +530,11 @@ fn print_certificate(rep: &cavoid_proofs::CertifyReport) {
             cavoid_proofs::Theorem::Corollary51 => "Corollary 5.1 (Delta = 0)",
         },
         rep.variant,
-        if rep.variant == cavoid_proofs::Variant::Both { "s" } else { "" }
+        if rep.variant == cavoid_proofs::Variant::Both {
+            "s"
+        } else {
+            ""
+        }
     );
     let row = |c: &cavoid_proofs::Certificate| {
         let v = match c.verdict {
@@ -952,7 +956,11 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
                     }
                 }
             }
-            Ok(if rep.all_hold && contradictions == 0 { 0 } else { 1 })
+            Ok(if rep.all_hold && contradictions == 0 {
+                0
+            } else {
+                1
+            })
         }
         Command::Design { spec, variant, out } => {
             let text = std::fs::read_to_string(&spec)
