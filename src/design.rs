@@ -60,6 +60,11 @@ pub struct Synthesis {
     pub alpha_budget: f64,
     pub scenario: Scenario,
     pub all_hold: bool,
+    /// The design-scope hypotheses hold (the file-scope ones: initial state, sensing, loop,
+    /// come from the specification).
+    pub design_holds: bool,
+    /// Ids of the hypotheses that do not hold.
+    pub not_holding: Vec<String>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -268,5 +273,7 @@ pub fn synthesize(spec: &DesignSpec, variant: Variant) -> Result<Synthesis, Desi
         alpha_budget,
         scenario,
         all_hold: report.all_hold,
+        design_holds: report.design_holds,
+        not_holding: report.not_holding.clone(),
     })
 }

@@ -981,7 +981,13 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
             eprintln!(
                 "design ({:?}): epsilon = {}, r = {}, h = {}, alpha_i = {} (sum {:.6} of budget {:.6}); certify: {}",
                 syn.variant, syn.epsilon, syn.r, syn.h, syn.alpha, syn.alpha_sum, syn.alpha_budget,
-                if syn.all_hold { "all conditions hold" } else { "NOT all conditions hold" }
+                if syn.all_hold {
+                    "CERTIFIED (Theorem 5.1 / Corollary 5.1 applies to the written file)".to_string()
+                } else if syn.design_holds {
+                    format!("the design is certified, but NOT the file: not holding {} (from the specification)", syn.not_holding.join(", "))
+                } else {
+                    format!("NOT CERTIFIED: not holding {}", syn.not_holding.join(", "))
+                }
             );
             match out {
                 Some(p) => output::write_atomic(&p, json.as_bytes())
