@@ -67,15 +67,19 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Certify the design conditions with interval arithmetic (Lemma 4.1, Theorem 5.1 /
-    /// Corollary 5.1, beta, the input bound, the initial state). Exit 0 if every condition holds,
-    /// 1 if any fails or is undecided. With --attack, a certified design is then attacked with
-    /// the falsifier inside the theorem's hypotheses; exit 1 on a confirmed violation (a
-    /// contradiction, saved to --corpus).
+    /// Certify the hypothesis ledger of Theorem 5.1 (Corollary 5.1 when Delta = 0) with interval
+    /// arithmetic: every relation the proof uses (gains of law (4), theta dominance, Lemma 4.1,
+    /// (i)-(iii), Properties 2.1/2.2/4.1/4.2, the input bound) and the file's hypotheses (initial
+    /// state, sensing bound |d| <= Delta, continuous loop). The paper's intermediate derivation
+    /// steps are reported separately. Exit 0 exactly when every hypothesis holds, i.e. the theorem
+    /// applies to this design and this file; 1 if any fails or is undecided; 2 on bad input. With
+    /// --attack, a certified design is then attacked with the falsifier inside the theorem's
+    /// hypotheses; exit 1 on a confirmed violation (a contradiction, saved to --corpus).
     Certify {
+        /// Scenario file (JSON), `example-a` / `example-b`, or a planted case / corpus entry.
         scenario: String,
-        /// One JSON object with a `conditions` array instead of the table (with --attack, the
-        /// attack report under "attack").
+        /// One JSON object (`ledger`, `derivation_steps`, `all_hold`, `not_holding`, ...) instead
+        /// of the table (with --attack, the attack report under "attack").
         #[arg(long)]
         json: bool,
         /// Lipschitz constant for Theorem 5.1: the paper's (7), the certified tight one, or both.
