@@ -135,3 +135,34 @@ fn theory_f64_twins_lie_in_the_certified_quantities() {
         }
     }
 }
+
+/// The f64 printed h-bounds of condition (ii) (`cavoid::theory::printed_h_bounds`, used by the
+/// fuzz suite's theorem designs and `cavoid check`) lie within rounding of the certified
+/// enclosures of `cavoid_proofs::hbounds::printed_bounds`, and both agree on whether they exist.
+#[test]
+fn printed_h_bounds_f64_lie_in_their_certified_enclosures() {
+    use cavoid_proofs::hbounds::{printed_bounds, PrintedStatus};
+    let mut defined = 0;
+    for k in 0..2000u64 {
+        let mut p = [0.0; 4];
+        let mut rng = PairRng::new(11, k, 0, 1);
+        uniform_in_ball(&mut rng, 1.0, &mut p);
+        let n = 1 + (k % 6) as usize;
+        let rd = 5.0 + 30.0 * p[0].abs();
+        let l_bar = (0.01 + 3.0 * p[1].abs()) / rd * 10.0;
+        let f = cavoid::theory::printed_h_bounds(l_bar, rd, n);
+        let (status, lu, _) = printed_bounds(n, pt(rd), pt(l_bar));
+        match (status, f, lu) {
+            (PrintedStatus::Defined, Some((lo, hi)), Some((el, eh))) => {
+                assert!(contains_f64(el, lo), "k = {k}: h_lower {lo} not in {el:?}");
+                assert!(contains_f64(eh, hi), "k = {k}: h_upper {hi} not in {eh:?}");
+                defined += 1;
+            }
+            (PrintedStatus::Undefined, None, None) => {}
+            // Rounding may decide a discriminant the enclosure leaves undecided.
+            (PrintedStatus::Undecided, ..) => {}
+            other => panic!("k = {k}: f64 and certified disagree: {other:?}"),
+        }
+    }
+    assert!(defined > 100, "{defined}");
+}
