@@ -1,11 +1,17 @@
 #![no_main]
 //! See cavoid::fuzzing::targets::closed_loop. `CAVOID_FUZZ_REPORT=all` also reports stress-mode
 //! (planted-defect) violations; by default only theorem-mode ones, which would be news.
-use cavoid::fuzzing::{targets, Target};
+use cavoid::fuzzing::{seeds, targets};
 use libfuzzer_sys::fuzz_target;
 
-fuzz_target!(|data: &[u8]| {
-    if let Err(m) = targets::closed_loop(Target::AdversarialInit, data) {
-        panic!("{m}");
+fuzz_target!(
+    // Start from the committed seeds: see cavoid::fuzzing::seeds.
+    init: {
+        seeds::sync(env!("CARGO_MANIFEST_DIR"), "adversarial_init", "adversarial_init");
+    },
+    |data: &[u8]| {
+        if let Err(m) = targets::closed_loop(cavoid::fuzzing::Target::AdversarialInit, data) {
+            panic!("{m}");
+        }
     }
-});
+);

@@ -17,6 +17,7 @@
 pub mod case;
 pub mod corpus;
 pub mod oracle;
+pub mod seeds;
 pub mod targets;
 
 pub use case::{decode, theorem_design, Case, Stress, Target};
