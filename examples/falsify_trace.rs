@@ -70,6 +70,7 @@ fn main() {
                 recorder: Some(&mut tr),
                 record_every: 1,
                 progress: None,
+                verdict_only: false,
             },
         );
         let s = match run {

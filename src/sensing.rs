@@ -264,6 +264,41 @@ impl Sensor {
     }
 
     /// Called at every sample instant t_k = k T_s with the true positions.
+    /// True when an error depends on earlier samples (a delay): the simulator must then hand
+    /// [`Sensor::begin_sample`] the state at every sample instant.
+    pub fn has_memory(&self) -> bool {
+        self.history_len > 0
+    }
+
+    /// The last sample k' >= k whose errors are those of sample k for every pair, whatever the
+    /// state: k itself for state-dependent or random models, u64::MAX for constant ones, the last
+    /// sample of the current knot for a sequence.
+    pub fn unchanged_through(&self, k: u64) -> u64 {
+        match &self.model {
+            SensingModel::None | SensingModel::Bias { .. } => u64::MAX,
+            SensingModel::Sequence { knots, .. } => {
+                let knot =
+                    |s: u64| ((s as f64 / self.period_samples).floor() as usize).min(knots - 1);
+                let m = knot(k);
+                if m + 1 >= *knots {
+                    return u64::MAX;
+                }
+                // First sample of the next knot: a guess from the period, then the exact test.
+                let mut next = (((m + 1) as f64) * self.period_samples)
+                    .ceil()
+                    .max(k as f64 + 1.0) as u64;
+                while next > k + 1 && knot(next - 1) != m {
+                    next -= 1;
+                }
+                while knot(next) == m {
+                    next += 1;
+                }
+                next - 1
+            }
+            _ => k,
+        }
+    }
+
     pub fn begin_sample(&mut self, k: u64, q: &[f64]) {
         self.sample = k;
         if self.history_len > 0 {
@@ -347,6 +382,15 @@ impl Sensor {
                 }
             }
             Adversary::LyapunovAscent => {
+                // Every trial direction d (|d| = radius) leaves the sensed distance |z - d| >=
+                // |z| - radius > R > R_Delta: no avoidance and no theta term, so every score is 0
+                // and the search below keeps its first direction. Skip it (same result).
+                if dz - radius * (1.0 + 1e-9) > ctx.big_r * (1.0 + 1e-9) {
+                    for k in 0..n {
+                        out[k] = radius * self.directions[k];
+                    }
+                    return;
+                }
                 let speed = vecops::norm(qdi);
                 let theta_w = ctx.epsilon / (ctx.n_agents as f64 - 1.0) * speed;
                 // score(d) = -grad V^a(z - d) . q_dot_i - theta_w [ |z - d| <= R ]

@@ -43,12 +43,17 @@ fn every_fuzz_target_has_a_source_and_a_seed_corpus() {
             root().join(format!("fuzz/fuzz_targets/{b}.rs")).is_file(),
             "fuzz/fuzz_targets/{b}.rs"
         );
-        let src = std::fs::read_to_string(root().join(format!("fuzz/fuzz_targets/{b}.rs"))).unwrap();
+        let src =
+            std::fs::read_to_string(root().join(format!("fuzz/fuzz_targets/{b}.rs"))).unwrap();
         assert!(
             src.contains("seeds::sync(env!(\"CARGO_MANIFEST_DIR\")"),
             "{b} must start from the committed seeds (seeds::sync in its init)"
         );
-        let corpus = if b == "planted" { "adversarial_init" } else { b.as_str() };
+        let corpus = if b == "planted" {
+            "adversarial_init"
+        } else {
+            b.as_str()
+        };
         assert!(
             std::fs::read_dir(root().join("corpus").join(corpus))
                 .map(|d| d.count() > 0)

@@ -27,6 +27,7 @@ fn traced(sys: &cavoid::scenario::System, every: u64) -> (Summary, MemoryTrace) 
             recorder: Some(&mut tr),
             record_every: every,
             progress: None,
+            verdict_only: false,
         },
     )
     .unwrap();
@@ -42,6 +43,7 @@ fn last_state(s: &Scenario) -> (Summary, Vec<u64>) {
             recorder: Some(&mut tr),
             record_every: u64::MAX,
             progress: None,
+            verdict_only: false,
         },
     )
     .unwrap();

@@ -328,6 +328,7 @@ fn run(sys: &System, csv: Option<&mut output::CsvTrace>) -> Result<Run, Failure>
                 recorder: Some(&mut tee),
                 record_every,
                 progress: Some(&mut progress),
+                verdict_only: false,
             },
         )
         .map_err(|e| Failure {

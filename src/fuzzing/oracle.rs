@@ -4,7 +4,19 @@
 use super::case::Case;
 use crate::error::SimError;
 use crate::scenario::{Mode, System};
-use crate::sim::{simulate, Summary};
+use crate::sim::{simulate_with, RunOptions, Summary};
+
+/// The oracle's simulation: to the horizon, or until the isolation certificate proves that the
+/// verdict is decided ([`crate::sim::isolation_certificate`]).
+pub fn simulate(sys: &System) -> Result<Summary, SimError> {
+    simulate_with(
+        sys,
+        RunOptions {
+            verdict_only: true,
+            ..Default::default()
+        },
+    )
+}
 use serde::{Deserialize, Serialize};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -54,6 +54,13 @@ impl Dp54 {
         }
     }
 
+    /// Supply f(y) for the next step's first stage (the caller has just evaluated it at the
+    /// state the next step starts from).
+    pub fn set_first_derivative(&mut self, dy: &[f64]) {
+        self.k[0].copy_from_slice(dy);
+        self.fsal_valid = true;
+    }
+
     /// Forget the cached derivative (call after the state or the right-hand side changed).
     pub fn invalidate(&mut self) {
         self.fsal_valid = false;

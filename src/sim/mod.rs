@@ -102,6 +102,83 @@ pub struct RunOptions<'a> {
     pub record_every: u64,
     /// Called with the fraction done, about 200 times per run.
     pub progress: Option<&'a mut dyn FnMut(f64)>,
+    /// The run is for its verdict (the fuzz oracle): in the continuous loop it may end as soon
+    /// as [`isolation_certificate`] proves that no pair can come within R before the horizon,
+    /// and it steps across sample instants at which the right-hand side does not change (holds
+    /// of a static sensing model, windows without interaction; see `Engine::try_window`). The
+    /// verdict is that of the full run; the trajectory agrees with it to integration accuracy,
+    /// not bit for bit, and the statistics are those of the simulated part. Off by default:
+    /// `simulate` integrates period by period to the horizon, with or without a recorder.
+    pub verdict_only: bool,
+}
+
+/// The proved invariant behind [`RunOptions::verdict_only`] ("isolated until the horizon").
+///
+/// **Claim.** Let every agent be a point mass (16) with damping c_i >= 0 and an objective (17)
+/// with delta_i >= 1 and mu_bar_i alpha_i delta_i / (2 sigma_i) <= mu_i. Let, at time t0,
+/// E_i = m_i |q_dot_i|^2 / 2 + mu_bar_i V^o_i(q_i), s_i = sqrt(2 E_i / m_i), and for every pair
+/// |q_i - q_j| - (s_i + s_j)(T - t0) > R, with T the horizon. Then on [t0, T]:
+/// (a) every pair stays farther apart than R (so farther than r and r*);
+/// (b) |u_i| <= mu_bar_i alpha_i delta_i / (2 sigma_i) <= mu_i;
+/// (c) V (14) is non-increasing; (d) the state stays bounded.
+/// So no violation the oracle checks (separation, collision, input bound, V increase,
+/// non-finite state) can occur after t0, and the run's verdict is decided at t0.
+///
+/// **Proof.** While no pair is within R, agent i has no neighbour: no avoidance term, no theta
+/// term (2)-(4), so u_i = -mu_bar_i grad V^o_i(q_i) and, for (16),
+/// dE_i/dt = q_dot_i . (u_i - c_i q_dot_i) + mu_bar_i grad V^o_i . q_dot_i = -c_i |q_dot_i|^2 <= 0.
+/// As V^o_i >= 0 (Property 4.1), m_i |q_dot_i|^2 / 2 <= E_i(t0), i.e. |q_dot_i| <= s_i, and
+/// |q_i(t) - q_j(t)| >= |q_i(t0) - q_j(t0)| - (s_i + s_j)(t - t0). Let t* be the first time
+/// after t0 at which some pair is within R. If t* <= T, the bound holds on [t0, t*) and, by
+/// continuity, at t*, where it gives a distance > R: a contradiction. Hence (a). For (b):
+/// |grad V^o| = (alpha delta / sigma) (1 - sech x)^(delta-1) sech x tanh x with
+/// (1 - sech x)^(delta-1) <= 1 for delta >= 1 and sech x tanh x = sinh x / cosh^2 x <= 1/2
+/// (cosh^2 x - 2 sinh x = (sinh x - 1)^2 >= 0). For (c): with no pair within R_Delta < R every V^a
+/// term vanishes and V = sum_i E_i / mu_bar_i. (d) follows from |q_dot_i| <= s_i.
+///
+/// The test is evaluated in f64 with relative margins of 1e-9 (s_i is inflated, the distances
+/// deflated), far above the rounding of these few operations. The statistics of the summary
+/// (closest approach beyond R, V's slowest fall, final distances to the targets) are those of
+/// [0, t0]; the verdict is the same as at the horizon (`tests/simulator.rs` checks both on
+/// fuzz-decoded cases of every mode, and that no pair of the full run comes within R after t0).
+pub fn isolation_certificate(sys: &System, q: &[f64], qd: &[f64], t0: f64) -> bool {
+    let (n, na) = (sys.n, sys.n_agents());
+    let tau = sys.horizon - t0;
+    if !(tau > 0.0) {
+        return true;
+    }
+    let mut speed = [0.0f64; 64];
+    if na > speed.len() {
+        return false;
+    }
+    for (i, a) in sys.agents.iter().enumerate() {
+        let Dynamics::PointMass(p) = a.dynamics else {
+            return false;
+        };
+        let o = &a.objective;
+        if !(p.damping >= 0.0 && p.mass > 0.0 && o.delta >= 1.0) {
+            return false;
+        }
+        if !(a.gains.mu_bar * o.alpha * o.delta / (2.0 * o.sigma) <= a.gains.mu * (1.0 - 1e-9)) {
+            return false;
+        }
+        let (qi, qdi) = (&q[i * n..(i + 1) * n], &qd[i * n..(i + 1) * n]);
+        let e = 0.5 * p.mass * vecops::norm2(qdi) + a.gains.mu_bar * o.value(qi);
+        speed[i] = (2.0 * e / p.mass).sqrt() * (1.0 + 1e-9);
+        if !speed[i].is_finite() {
+            return false;
+        }
+    }
+    let big_r = sys.law.big_r;
+    for i in 0..na {
+        for j in i + 1..na {
+            let d = vecops::dist(&q[i * n..(i + 1) * n], &q[j * n..(j + 1) * n]);
+            if !(d * (1.0 - 1e-9) - (speed[i] + speed[j]) * tau * (1.0 + 1e-9) > big_r) {
+                return false;
+            }
+        }
+    }
+    true
 }
 
 /// Simulate a validated scenario and return its summary.
@@ -170,6 +247,8 @@ struct Engine<'s> {
     // Per-agent integrator scratch (sampled mode, non-(16) agents).
     agent_dp: Option<Dp54>,
     agent_h: Vec<f64>,
+    /// The sample time at which [`isolation_certificate`] ended the run early.
+    stopped_at: Option<f64>,
 }
 
 impl<'s> Engine<'s> {
@@ -284,6 +363,7 @@ impl<'s> Engine<'s> {
                 None
             },
             agent_h: vec![sys.step; na],
+            stopped_at: None,
         }
     }
 
@@ -454,66 +534,15 @@ impl<'s> Engine<'s> {
 
     /// Closest approach of pair (i, j) in the step [t - dt, t] that ends at distance d1.
     fn closest_in_step(&self, i: usize, j: usize, d1: f64, t: f64, dt: f64) -> (f64, f64) {
-        let n = self.n;
-        let mut g0 = 0.0;
-        let mut g1 = 0.0;
-        for k in 0..n {
-            let z0 = self.q_prev[i * n + k] - self.q_prev[j * n + k];
-            let v0 = self.qd_prev[i * n + k] - self.qd_prev[j * n + k];
-            let z1 = self.q[i * n + k] - self.q[j * n + k];
-            let v1 = self.qd[i * n + k] - self.qd[j * n + k];
-            g0 += z0 * v0;
-            g1 += z1 * v1;
-        }
-        if !(g0 < 0.0 && g1 > 0.0) {
-            return (d1, t);
-        }
-        // |H(tau)|^2 for the cubic Hermite interpolant of z on [0, 1] (derivatives scaled by dt).
-        let dist_at = |tau: f64| -> f64 {
-            let t2 = tau * tau;
-            let t3 = t2 * tau;
-            let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
-            let h10 = t3 - 2.0 * t2 + tau;
-            let h01 = -2.0 * t3 + 3.0 * t2;
-            let h11 = t3 - t2;
-            let mut s = 0.0;
-            for k in 0..n {
-                let z0 = self.q_prev[i * n + k] - self.q_prev[j * n + k];
-                let v0 = self.qd_prev[i * n + k] - self.qd_prev[j * n + k];
-                let z1 = self.q[i * n + k] - self.q[j * n + k];
-                let v1 = self.qd[i * n + k] - self.qd[j * n + k];
-                let z = h00 * z0 + h10 * dt * v0 + h01 * z1 + h11 * dt * v1;
-                s += z * z;
-            }
-            s.sqrt()
-        };
-        let phi = 0.5 * (5f64.sqrt() - 1.0);
-        let (mut a, mut b) = (0.0f64, 1.0f64);
-        let mut c = b - phi * (b - a);
-        let mut dd = a + phi * (b - a);
-        let (mut fc, mut fd) = (dist_at(c), dist_at(dd));
-        for _ in 0..40 {
-            if fc < fd {
-                b = dd;
-                dd = c;
-                fd = fc;
-                c = b - phi * (b - a);
-                fc = dist_at(c);
-            } else {
-                a = c;
-                c = dd;
-                fc = fd;
-                dd = a + phi * (b - a);
-                fd = dist_at(dd);
-            }
-        }
-        let tau = 0.5 * (a + b);
-        let dm = dist_at(tau);
-        if dm < d1 {
-            (dm, t - dt + tau * dt)
-        } else {
-            (d1, t)
-        }
+        closest_in_step(
+            self.n,
+            [&self.q_prev, &self.qd_prev, &self.q, &self.qd],
+            i,
+            j,
+            d1,
+            t,
+            dt,
+        )
     }
 
     /// Verlet list (grid mode): all pairs within R + skin at the last rebuild, sorted. It is
@@ -746,12 +775,7 @@ impl<'s> Engine<'s> {
         let tol = sys.tolerance;
         let eta_max = sys.agents.iter().map(|a| a.eta).fold(1.0, f64::max);
         let v_band = 1e-6 * eta_max;
-        let mut errs = HeldErrors {
-            q_k: vec![0.0; dim],
-            qd_k: vec![0.0; dim],
-            d: vec![0.0; na * na * n],
-            valid: vec![false; na * na],
-        };
+        let mut errs = HeldErrors::new(na, n);
         let mut y = vec![0.0; 2 * dim];
         y[..dim].copy_from_slice(&self.q);
         y[dim..].copy_from_slice(&self.qd);
@@ -764,23 +788,49 @@ impl<'s> Engine<'s> {
             force_norm: vec![0.0; na],
             friction: vec![0.0; na],
             zh: vec![0.0; na * n],
-            missing: false,
+            neighbours_seen: false,
         };
         let mut dp = Dp54::new(2 * dim);
         let mut scratch = vec![0.0; 2 * dim];
 
         let mut h = ts.min(1e-3);
         self.pair_pass(0.0, None);
-        for k in 0..=steps {
+        // Windows of several periods without interaction (see `try_window`): not for sensors
+        // with memory (a delay needs the state at every sample instant).
+        let windows = opts.verdict_only && !self.sensor.has_memory();
+        let mut window: u64 = 2;
+        let mut backoff: u64 = 0;
+        let mut wbuf = WindowBuffer::default();
+        let mut k: u64 = 0;
+        let mut next_exit_check: u64 = 0;
+        while k <= steps {
             let t0 = k as f64 * ts;
-            // Sample the sensors and hold the errors over [t_k, t_{k+1}): now for the pairs that can
-            // come within R during the period; any other pair that does gets its error (from the
-            // same state at t_k) when the integrator first meets it, and that step is redone.
+            // Samples over which the held errors stay the same (static sensors: none, bias, a
+            // sequence between knots): the right-hand side does not change at those instants,
+            // so the integrator steps across them (a "hold" of several periods).
+            let mut hold = if opts.verdict_only {
+                self.sensor
+                    .unchanged_through(k)
+                    .min(steps)
+                    .min(k + MAX_WINDOW)
+                    - k
+            } else {
+                1
+            };
+            if opts.recorder.is_some() {
+                let every = opts.record_every.max(1);
+                hold = hold.min(every - k % every);
+            }
+            let hold = hold.max(1);
+            // Sample the sensors and hold the errors over [t_k, t_{k+hold}): now for the pairs that
+            // can come within R during that time; any other pair that does gets its error (from
+            // the same state at t_k) when an accepted step first brings it within R, and that step
+            // is redone.
             errs.q_k.copy_from_slice(&self.q);
             errs.qd_k.copy_from_slice(&self.qd);
             self.sensor.begin_sample(k, &errs.q_k);
             errs.valid.iter_mut().for_each(|v| *v = false);
-            errs.fill(&mut self.sensor, sys, false);
+            errs.fill(&mut self.sensor, sys, false, hold as f64 * ts);
             for i in 0..na {
                 for j in self.nbr_start[i]..self.nbr_start[i + 1] {
                     let j = self.nbr[j] as usize;
@@ -789,11 +839,10 @@ impl<'s> Engine<'s> {
                 }
             }
             // The input at t_k, for the record and the input-bound statistic.
+            // (Every pair within R now is within reach, so it has its error.) This is also the
+            // first stage of the next step (FSAL slot), which is therefore not evaluated again.
             rhs.eval(&y, &mut scratch, &errs);
-            if std::mem::take(&mut rhs.missing) {
-                errs.fill(&mut self.sensor, sys, true);
-                rhs.eval(&y, &mut scratch, &errs);
-            }
+            dp.set_first_derivative(&scratch);
             self.u.copy_from_slice(&rhs.u);
             for i in 0..na {
                 let ratio = vecops::norm(&self.u[i * n..(i + 1) * n]) / sys.agents[i].gains.mu;
@@ -802,9 +851,37 @@ impl<'s> Engine<'s> {
             if self.at_sample(opts, k, t0) {
                 break;
             }
-            let t_end = (k + 1) as f64 * ts;
+            // Every 8 samples or more: stop once no pair can come within R before the horizon.
+            if opts.verdict_only && k >= next_exit_check {
+                next_exit_check = k + 8;
+                if isolation_certificate(sys, &y[..dim], &y[dim..], t0) {
+                    self.stopped_at = Some(t0);
+                    break;
+                }
+            }
+            if windows && hold == 1 && backoff == 0 {
+                let mut periods = window.min(steps - k);
+                if opts.recorder.is_some() {
+                    // Frames are recorded at multiples of record_every: end the window there.
+                    let every = opts.record_every.max(1);
+                    periods = periods.min(every - k % every);
+                }
+                if periods >= 2 {
+                    if self.try_window(
+                        &mut y, &mut dp, &mut rhs, &errs, &mut wbuf, k, periods, &mut h,
+                    )? {
+                        k += periods;
+                        window = (2 * window).min(MAX_WINDOW);
+                        continue;
+                    }
+                    window = 2;
+                    backoff = 8;
+                }
+            } else {
+                backoff = backoff.saturating_sub(1);
+            }
+            let t_end = (k + hold) as f64 * ts;
             let mut t = t0;
-            dp.invalidate();
             let mut shortenings = 0u32;
             while t < t_end {
                 let remaining = t_end - t;
@@ -812,17 +889,19 @@ impl<'s> Engine<'s> {
                 let hh = if last { remaining } else { h };
                 let mut f = |yy: &[f64], dy: &mut [f64]| rhs.eval(yy, dy, &errs);
                 let err = dp.try_step(&mut f, &y, hh, tol);
-                if std::mem::take(&mut rhs.missing) {
-                    errs.fill(&mut self.sensor, sys, true);
-                    dp.invalidate();
-                    continue;
-                }
                 if err > 1.0 {
                     self.integ.rejected_steps += 1;
                     h = hh * Dp54::factor(err);
                     if h < 1e-14 * ts {
                         return Err(SimError::StepUnderflow { time: t, step: h });
                     }
+                    continue;
+                }
+                // A pair without an error that came within R in this step: give it its error and
+                // redo the step.
+                if !errs.all_valid && errs.invalid_pair_within(sys, &y, &dp.y_new, hh) {
+                    errs.fill(&mut self.sensor, sys, true, 0.0);
+                    dp.invalidate();
                     continue;
                 }
                 // Velocity reversal inside the step: shorten it to end near the zero crossing.
@@ -879,8 +958,143 @@ impl<'s> Engine<'s> {
                     self.note_ratio(i, ratio, t);
                 }
             }
+            self.integ.window_periods += hold - 1;
+            k += hold;
         }
         Ok(())
+    }
+
+    /// Integrate over `periods` sampling periods from sample k in one go, if no pair comes within
+    /// R during them; returns false (state untouched) otherwise.
+    ///
+    /// While no pair is within R, no agent has a neighbour: the right-hand side has no
+    /// avoidance and no theta term, depends neither on the held sensing errors nor on t, and is
+    /// smooth. The sample instants inside the window are then no discontinuities, so the
+    /// integrator need not stop at them (nor restart its FSAL derivative there), and the errors
+    /// of those samples are never used. A window is tried only when every pair is farther apart
+    /// than 1.05 R + 2 (window length)(|v_i| + |v_j|); it is integrated into a buffer, and it is
+    /// discarded (the loop redoes the period the ordinary way) as soon as any right-hand-side
+    /// evaluation meets a pair within R, any accepted step's end or closest approach inside
+    /// (the Hermite interpolant of [`closest_in_step`]) is within 1.000001 R, or the step size
+    /// collapses. Only then are the steps committed: the same bookkeeping (pair pass, V,
+    /// input ratio) as for ordinary steps. Not used with a delay sensor; with a recorder
+    /// windows end at recorded samples.
+    #[allow(clippy::too_many_arguments)]
+    fn try_window(
+        &mut self,
+        y: &mut Vec<f64>,
+        dp: &mut Dp54,
+        rhs: &mut ContinuousRhs<'_>,
+        errs: &HeldErrors,
+        buf: &mut WindowBuffer,
+        k: u64,
+        periods: u64,
+        h: &mut f64,
+    ) -> Result<bool, SimError> {
+        let sys = self.sys;
+        let (n, na, ts) = (self.n, self.na, sys.step);
+        let dim = na * n;
+        let t_start = k as f64 * ts;
+        let t_end = (k + periods) as f64 * ts;
+        let span = t_end - t_start;
+        let big_r = sys.law.big_r;
+        // Cheap pre-check from the state at t_k.
+        for i in 0..na {
+            let vi = vecops::norm(&y[dim + i * n..dim + (i + 1) * n]);
+            for j in i + 1..na {
+                let vj = vecops::norm(&y[dim + j * n..dim + (j + 1) * n]);
+                let reach = 1.05 * big_r + 2.0 * span * (vi + vj);
+                if vecops::dist(&y[i * n..(i + 1) * n], &y[j * n..(j + 1) * n]) <= reach {
+                    return Ok(false);
+                }
+            }
+        }
+        buf.y0.clear();
+        buf.y0.extend_from_slice(y);
+        buf.steps.clear();
+        buf.states.clear();
+        let h0 = *h;
+        let clear = big_r * 1.000001;
+        let mut rejected = 0u64;
+        let mut t = t_start;
+        rhs.neighbours_seen = false;
+        let ok = loop {
+            if t >= t_end {
+                break true;
+            }
+            let remaining = t_end - t;
+            let last = *h >= remaining;
+            let hh = if last { remaining } else { *h };
+            let mut f = |yy: &[f64], dy: &mut [f64]| rhs.eval(yy, dy, errs);
+            let err = dp.try_step(&mut f, y, hh, sys.tolerance);
+            if rhs.neighbours_seen {
+                break false;
+            }
+            if err > 1.0 {
+                rejected += 1;
+                *h = hh * Dp54::factor(err);
+                if *h < 1e-6 * ts {
+                    break false;
+                }
+                continue;
+            }
+            let (q0, qd0) = y.split_at(dim);
+            let (q1, qd1) = dp.y_new.split_at(dim);
+            let mut near = false;
+            'pairs: for i in 0..na {
+                for j in i + 1..na {
+                    let d1 = vecops::dist(&q1[i * n..(i + 1) * n], &q1[j * n..(j + 1) * n]);
+                    let (dm, _) = closest_in_step(n, [q0, qd0, q1, qd1], i, j, d1, t + hh, hh);
+                    if !(dm > clear) {
+                        near = true;
+                        break 'pairs;
+                    }
+                }
+            }
+            if near {
+                break false;
+            }
+            buf.steps.push(hh);
+            buf.states.extend_from_slice(&dp.y_new);
+            buf.states.extend_from_slice(&rhs.u);
+            dp.accept(y);
+            t = if last { t_end } else { t + hh };
+            if !last {
+                *h = hh * Dp54::factor(err);
+            }
+        };
+        if !ok {
+            y.copy_from_slice(&buf.y0);
+            *h = h0;
+            dp.invalidate();
+            return Ok(false);
+        }
+        // Commit: the bookkeeping of each accepted step, in order.
+        self.integ.rejected_steps += rejected;
+        let mut t = t_start;
+        let stride = 3 * dim;
+        for (s, &hh) in buf.steps.iter().enumerate() {
+            let rec = &buf.states[s * stride..(s + 1) * stride];
+            self.q_prev.copy_from_slice(&self.q);
+            self.qd_prev.copy_from_slice(&self.qd);
+            self.q.copy_from_slice(&rec[..dim]);
+            self.qd.copy_from_slice(&rec[dim..2 * dim]);
+            self.integ.accepted_steps += 1;
+            t = if s + 1 == buf.steps.len() {
+                t_end
+            } else {
+                t + hh
+            };
+            self.check_finite(t)?;
+            self.pair_pass(t, Some(hh));
+            for i in 0..na {
+                let ratio = vecops::norm(&rec[2 * dim + i * n..2 * dim + (i + 1) * n])
+                    / sys.agents[i].gains.mu;
+                self.note_ratio(i, ratio, t);
+            }
+        }
+        self.integ.window_periods += periods;
+        Ok(true)
     }
 
     fn summary(&mut self, wall: f64) -> Summary {
@@ -932,6 +1146,7 @@ impl<'s> Engine<'s> {
             integrator: self.integ.clone(),
             wall_time_s: wall,
             agent_steps,
+            stopped_at: self.stopped_at,
             agent_steps_per_second: if wall > 0.0 {
                 agent_steps as f64 / wall
             } else {
@@ -939,6 +1154,93 @@ impl<'s> Engine<'s> {
             },
         }
     }
+}
+
+/// Closest approach of pair (i, j) in the step [t - dt, t] that ends at distance d1, from the
+/// positions and velocities at both ends (`[q_prev, qd_prev, q, qd]`): when the radial velocity
+/// changes sign inside the step, the minimum of the cubic Hermite interpolant of the relative
+/// motion (golden-section search).
+fn closest_in_step(
+    n: usize,
+    [q_prev, qd_prev, q, qd]: [&[f64]; 4],
+    i: usize,
+    j: usize,
+    d1: f64,
+    t: f64,
+    dt: f64,
+) -> (f64, f64) {
+    // The relative motion at both ends, read once: [z0, v0, z1, v1] per coordinate.
+    let mut rel = [[0.0f64; 4]; crate::scenario::MAX_DIMENSION];
+    let rel = &mut rel[..n];
+    let mut g0 = 0.0;
+    let mut g1 = 0.0;
+    for (k, r) in rel.iter_mut().enumerate() {
+        let z0 = q_prev[i * n + k] - q_prev[j * n + k];
+        let v0 = qd_prev[i * n + k] - qd_prev[j * n + k];
+        let z1 = q[i * n + k] - q[j * n + k];
+        let v1 = qd[i * n + k] - qd[j * n + k];
+        g0 += z0 * v0;
+        g1 += z1 * v1;
+        *r = [z0, v0, z1, v1];
+    }
+    if !(g0 < 0.0 && g1 > 0.0) {
+        return (d1, t);
+    }
+    let rel: &[[f64; 4]] = rel;
+    // |H(tau)|^2 for the cubic Hermite interpolant of z on [0, 1] (derivatives scaled by dt).
+    let dist_at = |tau: f64| -> f64 {
+        let t2 = tau * tau;
+        let t3 = t2 * tau;
+        let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
+        let h10 = t3 - 2.0 * t2 + tau;
+        let h01 = -2.0 * t3 + 3.0 * t2;
+        let h11 = t3 - t2;
+        let mut s = 0.0;
+        for &[z0, v0, z1, v1] in rel {
+            let z = h00 * z0 + h10 * dt * v0 + h01 * z1 + h11 * dt * v1;
+            s += z * z;
+        }
+        s.sqrt()
+    };
+    let phi = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut a, mut b) = (0.0f64, 1.0f64);
+    let mut c = b - phi * (b - a);
+    let mut dd = a + phi * (b - a);
+    let (mut fc, mut fd) = (dist_at(c), dist_at(dd));
+    for _ in 0..40 {
+        if fc < fd {
+            b = dd;
+            dd = c;
+            fd = fc;
+            c = b - phi * (b - a);
+            fc = dist_at(c);
+        } else {
+            a = c;
+            c = dd;
+            fc = fd;
+            dd = a + phi * (b - a);
+            fd = dist_at(dd);
+        }
+    }
+    let tau = 0.5 * (a + b);
+    let dm = dist_at(tau);
+    if dm < d1 {
+        (dm, t - dt + tau * dt)
+    } else {
+        (d1, t)
+    }
+}
+
+/// Longest window of [`Engine::try_window`], in sampling periods.
+const MAX_WINDOW: u64 = 256;
+
+/// Scratch of [`Engine::try_window`]: the state at the window's start, the accepted step sizes,
+/// and per step the new state and the input of the last evaluation (3 N n values).
+#[derive(Default)]
+struct WindowBuffer {
+    y0: Vec<f64>,
+    steps: Vec<f64>,
+    states: Vec<f64>,
 }
 
 #[inline]
@@ -960,13 +1262,30 @@ struct HeldErrors {
     /// d[(i * N + j) * n ..] = d_ij.
     d: Vec<f64>,
     valid: Vec<bool>,
+    /// The pairs with an error, per agent i (CSR over `near`, each list ascending in j): the only
+    /// pairs the right-hand side looks at.
+    near_start: Vec<usize>,
+    near: Vec<u32>,
+    all_valid: bool,
 }
 
 impl HeldErrors {
+    fn new(na: usize, n: usize) -> Self {
+        HeldErrors {
+            q_k: vec![0.0; na * n],
+            qd_k: vec![0.0; na * n],
+            d: vec![0.0; na * na * n],
+            valid: vec![false; na * na],
+            near_start: vec![0; na + 1],
+            near: Vec::with_capacity(na * na),
+            all_valid: false,
+        }
+    }
+
     /// Compute the missing errors: all of them (`all`), or those of pairs that can come within R
-    /// during the period (distance at t_k below 1.05 R + 2 T_s (|v_i| + |v_j|)); the rest are
+    /// during `span` (distance at t_k below 1.05 R + 2 span (|v_i| + |v_j|)); the rest are
     /// computed on demand, from the same state at t_k, so the result does not depend on when.
-    fn fill(&mut self, sensor: &mut Sensor, sys: &System, all: bool) {
+    fn fill(&mut self, sensor: &mut Sensor, sys: &System, all: bool, span: f64) {
         let (n, na) = (sys.n, sys.n_agents());
         let (q, qd) = (&self.q_k, &self.qd_k);
         let ctx = SenseContext {
@@ -978,28 +1297,75 @@ impl HeldErrors {
             big_r: sys.law.big_r,
             epsilon: sys.law.epsilon,
         };
-        for i in 0..na {
-            let vi = vecops::norm(&qd[i * n..(i + 1) * n]);
-            for j in 0..na {
-                if i == j || self.valid[i * na + j] {
-                    continue;
-                }
-                if !all {
-                    let vj = vecops::norm(&qd[j * n..(j + 1) * n]);
-                    let reach = sys.law.big_r * 1.05 + 2.0 * sys.step * (vi + vj);
-                    if vecops::dist(&q[i * n..(i + 1) * n], &q[j * n..(j + 1) * n]) > reach {
-                        continue;
-                    }
-                }
-                sensor.error(
-                    &ctx,
-                    i,
-                    j,
-                    &mut self.d[(i * na + j) * n..(i * na + j + 1) * n],
-                );
-                self.valid[i * na + j] = true;
+        let mut speed = [0.0f64; 64];
+        let speeds_known = na <= speed.len();
+        if speeds_known {
+            for (j, v) in speed.iter_mut().enumerate().take(na) {
+                *v = vecops::norm(&qd[j * n..(j + 1) * n]);
             }
         }
+        let mut all_valid = true;
+        self.near.clear();
+        for i in 0..na {
+            self.near_start[i] = self.near.len();
+            let vi = if speeds_known {
+                speed[i]
+            } else {
+                vecops::norm(&qd[i * n..(i + 1) * n])
+            };
+            for j in 0..na {
+                if i == j {
+                    continue;
+                }
+                if !self.valid[i * na + j] {
+                    if !all {
+                        let vj = if speeds_known {
+                            speed[j]
+                        } else {
+                            vecops::norm(&qd[j * n..(j + 1) * n])
+                        };
+                        let reach = sys.law.big_r * 1.05 + 2.0 * span * (vi + vj);
+                        if vecops::dist(&q[i * n..(i + 1) * n], &q[j * n..(j + 1) * n]) > reach {
+                            all_valid = false;
+                            continue;
+                        }
+                    }
+                    sensor.error(
+                        &ctx,
+                        i,
+                        j,
+                        &mut self.d[(i * na + j) * n..(i * na + j + 1) * n],
+                    );
+                    self.valid[i * na + j] = true;
+                }
+                self.near.push(j as u32);
+            }
+        }
+        self.near_start[na] = self.near.len();
+        self.all_valid = all_valid;
+    }
+
+    /// Whether some pair without an error is within R at the end of the step y0 -> y1 of size
+    /// dt, or at its closest approach inside it.
+    fn invalid_pair_within(&self, sys: &System, y0: &[f64], y1: &[f64], dt: f64) -> bool {
+        let (n, na) = (sys.n, sys.n_agents());
+        let dim = na * n;
+        let (q0, qd0) = y0.split_at(dim);
+        let (q1, qd1) = y1.split_at(dim);
+        let big_r = sys.law.big_r;
+        for i in 0..na {
+            for j in i + 1..na {
+                if self.valid[i * na + j] && self.valid[j * na + i] {
+                    continue;
+                }
+                let d1 = vecops::dist(&q1[i * n..(i + 1) * n], &q1[j * n..(j + 1) * n]);
+                let (dm, _) = closest_in_step(n, [q0, qd0, q1, qd1], i, j, d1, dt, dt);
+                if dm <= big_r {
+                    return true;
+                }
+            }
+        }
+        false
     }
 }
 
@@ -1016,8 +1382,8 @@ struct ContinuousRhs<'s> {
     force_norm: Vec<f64>,
     friction: Vec<f64>,
     zh: Vec<f64>,
-    /// Set when a pair within R had no sensing error for the current sample yet.
-    missing: bool,
+    /// Set when some pair was within R at an evaluation (reset by the caller).
+    neighbours_seen: bool,
 }
 
 impl ContinuousRhs<'_> {
@@ -1030,17 +1396,13 @@ impl ContinuousRhs<'_> {
         for i in 0..na {
             let qi = &q[i * n..(i + 1) * n];
             let mut m = 0;
-            for j in 0..na {
-                if j == i {
-                    continue;
-                }
+            for &j in &errs.near[errs.near_start[i]..errs.near_start[i + 1]] {
+                let j = j as usize;
                 let qj = &q[j * n..(j + 1) * n];
                 if vecops::dist(qi, qj) > big_r {
                     continue;
                 }
-                if !errs.valid[i * na + j] {
-                    self.missing = true;
-                }
+                self.neighbours_seen = true;
                 let d = &errs.d[(i * na + j) * n..(i * na + j + 1) * n];
                 let zh = &mut self.zh[m * n..(m + 1) * n];
                 for c in 0..n {

@@ -79,6 +79,9 @@ pub struct IntegratorStats {
     /// Continuous mode: times an agent's velocity reached 0 while the theta terms could hold it
     /// (Filippov sticking; see the simulator docs).
     pub stick_events: u64,
+    /// Continuous mode: sampling periods integrated in windows without interaction (the
+    /// integrator stepped across their sample instants; see the simulator docs).
+    pub window_periods: u64,
     pub tolerance: f64,
 }
 
@@ -123,5 +126,10 @@ pub struct Summary {
     pub integrator: IntegratorStats,
     pub wall_time_s: f64,
     pub agent_steps: u64,
+    /// Set when the run was ended early by the isolation certificate
+    /// ([`crate::sim::isolation_certificate`]; only with `RunOptions::verdict_only`): the time from
+    /// which no pair could come within R before the horizon.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stopped_at: Option<f64>,
     pub agent_steps_per_second: f64,
 }
