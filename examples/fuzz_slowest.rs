@@ -20,16 +20,18 @@ fn main() {
         let s = cavoid::fuzzing::oracle::simulate(&sys);
         let w = t.elapsed().as_secs_f64();
         total += w;
-        let (acc, rej, win) = s
+        let (acc, rej, win, rev, stick) = s
             .as_ref()
             .map(|s| {
                 (
                     s.integrator.accepted_steps,
                     s.integrator.rejected_steps,
                     s.integrator.window_periods,
+                    s.integrator.reversal_shortenings,
+                    s.integrator.stick_events,
                 )
             })
-            .unwrap_or((0, 0, 0));
+            .unwrap_or((0, 0, 0, 0, 0));
         let sensing = serde_json::to_value(&c.scenario.sensing).unwrap();
         let kind = sensing
             .get("model")
@@ -39,7 +41,7 @@ fn main() {
         rows.push((
             w,
             format!(
-                "{:?} N={} n={} T={:.1} steps={} acc={acc} rej={rej} win={win} sensing={}",
+                "{:?} N={} n={} T={:.1} steps={} acc={acc} rej={rej} (rev {rev}) stick={stick} win={win} sensing={}",
                 c.stress,
                 sys.n_agents(),
                 sys.n,

@@ -26,6 +26,18 @@
 //! effect except here. Stick events are counted in the summary. In sampled mode theta is
 //! evaluated at the sample and held, which is exactly what a digital controller does.
 //!
+//! **Theta switching (discontinuity locking).** Whether neighbour j counts in agent i's theta
+//! sum (|q_i - q_j| <= R and |q_i - q^_j| <= R) switches when a true or sensed distance crosses R:
+//! a jump of gamma_i/(N-1) in the force. An error-controlled integrator that meets such a jump
+//! inside a step rejects and halves until the step is ~1e-9 s long (a dozen trial steps per
+//! crossing). The continuous loop therefore freezes these modes over each step (set from the
+//! state at every sample instant and after every switch), checks them at the end of every trial
+//! step, and when one has switched shortens the step to end just past the switching point
+//! (linear interpolation of the switching function, repeated until the point lies in the last
+//! 1e-6 T_s of the step), then switches. Within a step the right-hand side is smooth. A position
+//! surface is crossed transversally (the velocity is continuous), so there is no sliding mode on
+//! it. The counts are in the summary (`theta_switches`, `theta_switch_locations`).
+//!
 //! **Minimum distances between samples.** Safety is a continuous-time property. After every
 //! step the distance of each pair is checked at the step's end and, when the pair's radial
 //! velocity changes sign inside the step (closest approach inside), minimized over the cubic
@@ -789,6 +801,7 @@ impl<'s> Engine<'s> {
             friction: vec![0.0; na],
             zh: vec![0.0; na * n],
             neighbours_seen: false,
+            modes: vec![false; na * na],
         };
         let mut dp = Dp54::new(2 * dim);
         let mut scratch = vec![0.0; 2 * dim];
@@ -798,6 +811,7 @@ impl<'s> Engine<'s> {
         // Windows of several periods without interaction (see `try_window`): not for sensors
         // with memory (a delay needs the state at every sample instant).
         let windows = opts.verdict_only && !self.sensor.has_memory();
+        let has_theta = sys.agents.iter().any(|a| a.gains.gamma != 0.0);
         let mut window: u64 = 2;
         let mut backoff: u64 = 0;
         let mut wbuf = WindowBuffer::default();
@@ -839,6 +853,7 @@ impl<'s> Engine<'s> {
                 }
             }
             // The input at t_k, for the record and the input-bound statistic.
+            rhs.set_modes(&y, &errs);
             // (Every pair within R now is within reach, so it has its error.) This is also the
             // first stage of the next step (FSAL slot), which is therefore not evaluated again.
             rhs.eval(&y, &mut scratch, &errs);
@@ -883,6 +898,8 @@ impl<'s> Engine<'s> {
             let t_end = (k + hold) as f64 * ts;
             let mut t = t0;
             let mut shortenings = 0u32;
+            let mut locate_iters = 0u32;
+            let mut h_smooth = h;
             while t < t_end {
                 let remaining = t_end - t;
                 let last = h >= remaining;
@@ -900,9 +917,30 @@ impl<'s> Engine<'s> {
                 // A pair without an error that came within R in this step: give it its error and
                 // redo the step.
                 if !errs.all_valid && errs.invalid_pair_within(sys, &y, &dp.y_new, hh) {
+                    self.integ.late_errors += 1;
                     errs.fill(&mut self.sensor, sys, true, 0.0);
+                    rhs.set_modes(&y, &errs);
                     dp.invalidate();
                     continue;
+                }
+                // A theta mode switches inside the step (a pair's sensed or true distance crosses
+                // R): locate the switching point, stepping to just past it (the right-hand side is
+                // smooth within each step because the modes are frozen), then switch.
+                let mut switch_now = false;
+                if has_theta {
+                    if let Some(tau) = rhs.first_switch(&y, &dp.y_new, &errs) {
+                        if (1.0 - tau) * hh > 1e-6 * ts && locate_iters < 40 {
+                            if locate_iters == 0 {
+                                h_smooth = h;
+                            }
+                            locate_iters += 1;
+                            self.integ.rejected_steps += 1;
+                            self.integ.theta_switch_locations += 1;
+                            h = (tau * hh * (1.0 + 1e-7)).max(1e-15 * ts);
+                            continue;
+                        }
+                        switch_now = true;
+                    }
                 }
                 // Velocity reversal inside the step: shorten it to end near the zero crossing.
                 let mut h_event = f64::INFINITY;
@@ -920,6 +958,7 @@ impl<'s> Engine<'s> {
                 if h_event < hh {
                     shortenings += 1;
                     self.integ.rejected_steps += 1;
+                    self.integ.reversal_shortenings += 1;
                     h = h_event.max(1e-15 * ts);
                     continue;
                 }
@@ -948,6 +987,16 @@ impl<'s> Engine<'s> {
                 }
                 if snapped {
                     dp.invalidate();
+                }
+                if switch_now {
+                    rhs.set_modes(&y, &errs);
+                    dp.invalidate();
+                    self.integ.theta_switches += 1;
+                }
+                if locate_iters > 0 && (switch_now || locate_iters >= 40) {
+                    // Back to the step size of the smooth stretch before the switch.
+                    h = h.max(h_smooth);
+                    locate_iters = 0;
                 }
                 self.q.copy_from_slice(&y[..dim]);
                 self.qd.copy_from_slice(&y[dim..]);
@@ -1384,6 +1433,10 @@ struct ContinuousRhs<'s> {
     zh: Vec<f64>,
     /// Set when some pair was within R at an evaluation (reset by the caller).
     neighbours_seen: bool,
+    /// The theta modes, frozen over a step (discontinuity locking): modes[i * N + j] says that j
+    /// counts in agent i's theta sum (|q_i - q_j| <= R and |q_i - q^_j| <= R). The loop updates
+    /// them at sample instants and at located switching points.
+    modes: Vec<bool>,
 }
 
 impl ContinuousRhs<'_> {
@@ -1396,12 +1449,17 @@ impl ContinuousRhs<'_> {
         for i in 0..na {
             let qi = &q[i * n..(i + 1) * n];
             let mut m = 0;
+            let mut theta_count = 0;
             for &j in &errs.near[errs.near_start[i]..errs.near_start[i + 1]] {
                 let j = j as usize;
                 let qj = &q[j * n..(j + 1) * n];
-                if vecops::dist(qi, qj) > big_r {
+                let mode = self.modes[i * na + j];
+                // Beyond R the avoidance term vanishes (|q^_j - q_i| > R_Delta); a pair beyond R
+                // is kept only while its frozen theta mode still counts it.
+                if vecops::dist(qi, qj) > big_r && !mode {
                     continue;
                 }
+                theta_count += usize::from(mode);
                 self.neighbours_seen = true;
                 let d = &errs.d[(i * na + j) * n..(i * na + j + 1) * n];
                 let zh = &mut self.zh[m * n..(m + 1) * n];
@@ -1419,7 +1477,8 @@ impl ContinuousRhs<'_> {
                 self.zh[..m * n].chunks_exact(n),
                 u,
             );
-            let f = sys.law.theta_magnitude(&a.gains, terms.theta_count);
+            debug_assert!(terms.theta_count <= na);
+            let f = sys.law.theta_magnitude(&a.gains, theta_count);
             let fnorm = vecops::norm(u);
             self.force_norm[i] = fnorm;
             self.friction[i] = f;
@@ -1445,5 +1504,80 @@ impl ContinuousRhs<'_> {
             a.dynamics
                 .acceleration(qi, qdi, u, &mut dy[dim + i * n..dim + (i + 1) * n]);
         }
+    }
+
+    /// The switching function of pair (i, j)'s theta mode at state y: max(|z| - R, |z^| - R),
+    /// <= 0 exactly when j counts in i's theta sum (the predicates of (4) as `smooth_part`
+    /// evaluates them: true distance for N_i, sensed distance for theta).
+    fn switching(&self, y: &[f64], errs: &HeldErrors, i: usize, j: usize) -> f64 {
+        let n = self.n;
+        let (qi, qj) = (&y[i * n..(i + 1) * n], &y[j * n..(j + 1) * n]);
+        let d = &errs.d[(i * self.na + j) * n..(i * self.na + j + 1) * n];
+        let mut zh = [0.0f64; crate::scenario::MAX_DIMENSION];
+        for c in 0..n {
+            zh[c] = qi[c] - qj[c] - d[c];
+        }
+        let big_r = self.sys.law.big_r;
+        let dt = vecops::dist(qi, qj);
+        let ds = vecops::norm(&zh[..n]);
+        if dt > big_r {
+            dt - big_r
+        } else {
+            (ds - big_r).max(dt - big_r)
+        }
+    }
+
+    /// The mode (j counts in i's theta sum) at state y.
+    fn mode_at(&self, y: &[f64], errs: &HeldErrors, i: usize, j: usize) -> bool {
+        let n = self.n;
+        let (qi, qj) = (&y[i * n..(i + 1) * n], &y[j * n..(j + 1) * n]);
+        let big_r = self.sys.law.big_r;
+        if vecops::dist(qi, qj) > big_r {
+            return false;
+        }
+        let d = &errs.d[(i * self.na + j) * n..(i * self.na + j + 1) * n];
+        let mut zh = [0.0f64; crate::scenario::MAX_DIMENSION];
+        for c in 0..n {
+            zh[c] = qi[c] - qj[c] - d[c];
+        }
+        vecops::norm(&zh[..n]) <= big_r
+    }
+
+    /// Set every mode from state y.
+    fn set_modes(&mut self, y: &[f64], errs: &HeldErrors) {
+        let na = self.na;
+        self.modes.iter_mut().for_each(|m| *m = false);
+        for i in 0..na {
+            for &j in &errs.near[errs.near_start[i]..errs.near_start[i + 1]] {
+                let j = j as usize;
+                self.modes[i * na + j] = self.mode_at(y, errs, i, j);
+            }
+        }
+    }
+
+    /// After a trial step y0 -> y1: None if no mode switches, else the fraction of the step at
+    /// which the first switch happens (linear interpolation of the switching function).
+    fn first_switch(&self, y0: &[f64], y1: &[f64], errs: &HeldErrors) -> Option<f64> {
+        let na = self.na;
+        let mut first: Option<f64> = None;
+        for i in 0..na {
+            for &j in &errs.near[errs.near_start[i]..errs.near_start[i + 1]] {
+                let j = j as usize;
+                if self.mode_at(y1, errs, i, j) == self.modes[i * na + j] {
+                    continue;
+                }
+                let (g0, g1) = (
+                    self.switching(y0, errs, i, j),
+                    self.switching(y1, errs, i, j),
+                );
+                let tau = if g0 != g1 {
+                    (g0 / (g0 - g1)).clamp(0.0, 1.0)
+                } else {
+                    1.0
+                };
+                first = Some(first.map_or(tau, |f: f64| f.min(tau)));
+            }
+        }
+        first
     }
 }

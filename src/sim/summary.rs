@@ -82,6 +82,15 @@ pub struct IntegratorStats {
     /// Continuous mode: sampling periods integrated in windows without interaction (the
     /// integrator stepped across their sample instants; see the simulator docs).
     pub window_periods: u64,
+    /// Continuous mode: trial steps shortened to end at a velocity reversal (counted among the
+    /// rejected steps).
+    pub reversal_shortenings: u64,
+    /// Continuous mode: steps redone because a pair without a sensing error came within R.
+    pub late_errors: u64,
+    /// Continuous mode: theta-mode switches (a pair's true or sensed distance crossing R), each
+    /// located by `theta_switch_locations` shortened trial steps (counted among the rejected).
+    pub theta_switches: u64,
+    pub theta_switch_locations: u64,
     pub tolerance: f64,
 }
 
