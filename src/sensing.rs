@@ -361,6 +361,34 @@ impl Sensor {
         j: usize,
         out: &mut [f64],
     ) {
+        self.adversary_impl(kind, radius, ctx, i, j, out, true)
+    }
+
+    /// The adversary without the fixed-size fast path (for the test that compares them).
+    #[cfg(test)]
+    fn adversary_general(
+        &mut self,
+        kind: Adversary,
+        radius: f64,
+        ctx: &SenseContext,
+        i: usize,
+        j: usize,
+        out: &mut [f64],
+    ) {
+        self.adversary_impl(kind, radius, ctx, i, j, out, false)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn adversary_impl(
+        &mut self,
+        kind: Adversary,
+        radius: f64,
+        ctx: &SenseContext,
+        i: usize,
+        j: usize,
+        out: &mut [f64],
+        fast: bool,
+    ) {
         let n = self.n;
         let qi = &ctx.q[i * n..(i + 1) * n];
         let qj = &ctx.q[j * n..(j + 1) * n];
@@ -393,6 +421,17 @@ impl Sensor {
                 }
                 let speed = vecops::norm(qdi);
                 let theta_w = ctx.epsilon / (ctx.n_agents as f64 - 1.0) * speed;
+                // The same search on fixed-size arrays for n = 2, 3 (bit-identical: the same
+                // operations in the same order, without the slices' memory traffic).
+                let fixed = match n {
+                    _ if !fast => false,
+                    2 => ascent_fixed::<2>(&self.directions, z, qdi, radius, theta_w, ctx, out),
+                    3 => ascent_fixed::<3>(&self.directions, z, qdi, radius, theta_w, ctx, out),
+                    _ => false,
+                };
+                if fixed {
+                    return;
+                }
                 // score(d) = -grad V^a(z - d) . q_dot_i - theta_w [ |z - d| <= R ]
                 let z: &[f64] = z;
                 let score = |dir: &[f64]| -> f64 {
@@ -446,9 +485,121 @@ impl Sensor {
     }
 }
 
+/// The `lyapunov_ascent` search of [`Sensor::adversary`] for dimension N (see there); writes
+/// `out` and returns true.
+fn ascent_fixed<const N: usize>(
+    directions: &[f64],
+    z: &[f64],
+    qdi: &[f64],
+    radius: f64,
+    theta_w: f64,
+    ctx: &SenseContext,
+    out: &mut [f64],
+) -> bool {
+    let (Ok(z), Ok(qdi)) = (<[f64; N]>::try_from(z), <[f64; N]>::try_from(qdi)) else {
+        return false;
+    };
+    let (avoidance, big_r) = (ctx.avoidance, ctx.big_r);
+    let score = |dir: &[f64; N]| -> f64 {
+        let mut zz2 = 0.0;
+        let mut gq = 0.0;
+        for k in 0..N {
+            let zk = z[k] - radius * dir[k];
+            zz2 += zk * zk;
+            gq += zk * qdi[k];
+        }
+        let d = zz2.sqrt();
+        let s = avoidance.gradient_factor(d);
+        let theta = if d <= big_r { theta_w } else { 0.0 };
+        -s * gq - theta
+    };
+    let mut best = f64::NEG_INFINITY;
+    let mut bdir = [0.0f64; N];
+    for dir in directions.chunks_exact(N) {
+        let Ok(dir) = <[f64; N]>::try_from(dir) else {
+            return false;
+        };
+        let s = score(&dir);
+        if s > best {
+            best = s;
+            bdir = dir;
+        }
+    }
+    let mut step = 0.1;
+    for _ in 0..12 {
+        let mut improved = false;
+        for k in 0..N {
+            for sgn in [1.0, -1.0] {
+                let mut trial = bdir;
+                trial[k] += sgn * step;
+                let mut nt2 = 0.0;
+                for t in &trial {
+                    nt2 += t * t;
+                }
+                let nt = nt2.sqrt();
+                trial.iter_mut().for_each(|t| *t /= nt);
+                let s = score(&trial);
+                if s > best {
+                    best = s;
+                    bdir = trial;
+                    improved = true;
+                }
+            }
+        }
+        if !improved {
+            step *= 0.5;
+        }
+    }
+    for k in 0..N {
+        out[k] = radius * bdir[k];
+    }
+    true
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The fixed-size search gives the slice search's result bit for bit.
+    #[test]
+    fn ascent_fixed_matches_the_general_search() {
+        use crate::controller::AvoidanceFunction;
+        for n in [2usize, 3] {
+            for k in 0..300u64 {
+                let mut rng = PairRng::new(5, k, n, 0);
+                let mut v = vec![0.0; 4 * n];
+                for x in v.iter_mut() {
+                    *x = (rng.next_u64() as f64 / u64::MAX as f64 - 0.5) * 12.0;
+                }
+                let q = v[..2 * n].to_vec();
+                let qd = v[2 * n..].to_vec();
+                let ctx = SenseContext {
+                    n,
+                    n_agents: 2,
+                    q: &q,
+                    qd: &qd,
+                    avoidance: AvoidanceFunction::new(1.5, 4.8),
+                    big_r: 5.0,
+                    epsilon: 0.6,
+                };
+                let model = SensingModel::Adversary {
+                    kind: Adversary::LyapunovAscent,
+                    radius: 0.2,
+                };
+                let mut s = Sensor::new(model, 1, n, 2, 0.01);
+                let mut fast = vec![0.0; n];
+                s.error(&ctx, 0, 1, &mut fast);
+                // The slice search, with the fixed-size path switched off.
+                let mut slow = vec![0.0; n];
+                s.adversary_general(Adversary::LyapunovAscent, 0.2, &ctx, 0, 1, &mut slow);
+                assert_eq!(
+                    fast.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                    slow.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                    "n = {n}, k = {k}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn uniform_ball_stays_in_ball_and_fills_it() {

@@ -844,7 +844,7 @@ impl<'s> Engine<'s> {
             errs.qd_k.copy_from_slice(&self.qd);
             self.sensor.begin_sample(k, &errs.q_k);
             errs.valid.iter_mut().for_each(|v| *v = false);
-            errs.fill(&mut self.sensor, sys, false, hold as f64 * ts);
+            errs.fill(&mut self.sensor, sys, hold as f64 * ts);
             for i in 0..na {
                 for j in self.nbr_start[i]..self.nbr_start[i + 1] {
                     let j = self.nbr[j] as usize;
@@ -916,9 +916,11 @@ impl<'s> Engine<'s> {
                 }
                 // A pair without an error that came within R in this step: give it its error and
                 // redo the step.
-                if !errs.all_valid && errs.invalid_pair_within(sys, &y, &dp.y_new, hh) {
+                if !errs.all_valid && errs.invalid_pairs_within(sys, &y, &dp.y_new, hh) {
                     self.integ.late_errors += 1;
-                    errs.fill(&mut self.sensor, sys, true, 0.0);
+                    let pairs = std::mem::take(&mut errs.pending);
+                    errs.fill_pairs(&mut self.sensor, sys, &pairs);
+                    errs.pending = pairs;
                     rhs.set_modes(&y, &errs);
                     dp.invalidate();
                     continue;
@@ -1316,6 +1318,8 @@ struct HeldErrors {
     near_start: Vec<usize>,
     near: Vec<u32>,
     all_valid: bool,
+    /// Scratch: unordered pairs to fill.
+    pending: Vec<(u32, u32)>,
 }
 
 impl HeldErrors {
@@ -1328,13 +1332,49 @@ impl HeldErrors {
             near_start: vec![0; na + 1],
             near: Vec::with_capacity(na * na),
             all_valid: false,
+            pending: Vec::new(),
         }
     }
 
-    /// Compute the missing errors: all of them (`all`), or those of pairs that can come within R
-    /// during `span` (distance at t_k below 1.05 R + 2 span (|v_i| + |v_j|)); the rest are
-    /// computed on demand, from the same state at t_k, so the result does not depend on when.
-    fn fill(&mut self, sensor: &mut Sensor, sys: &System, all: bool, span: f64) {
+    /// Compute the errors of the pairs that can come within R during `span` at their current
+    /// speeds (distance at t_k below 1.0001 R + span (|v_i| + |v_j|)); the others get theirs on
+    /// demand ([`HeldErrors::fill_pairs`]), from the same state at t_k, so the result does not
+    /// depend on when an error is computed.
+    fn fill(&mut self, sensor: &mut Sensor, sys: &System, span: f64) {
+        let (n, na) = (sys.n, sys.n_agents());
+        let mut speed = [0.0f64; 64];
+        let speeds_known = na <= speed.len();
+        if speeds_known {
+            for (j, v) in speed.iter_mut().enumerate().take(na) {
+                *v = vecops::norm(&self.qd_k[j * n..(j + 1) * n]);
+            }
+        }
+        let speed_of = |qd: &[f64], j: usize| -> f64 {
+            if speeds_known {
+                speed[j]
+            } else {
+                vecops::norm(&qd[j * n..(j + 1) * n])
+            }
+        };
+        let mut todo = std::mem::take(&mut self.pending);
+        todo.clear();
+        for i in 0..na {
+            for j in i + 1..na {
+                let reach = sys.law.big_r * 1.0001
+                    + span * (speed_of(&self.qd_k, i) + speed_of(&self.qd_k, j));
+                let d = vecops::dist(&self.q_k[i * n..(i + 1) * n], &self.q_k[j * n..(j + 1) * n]);
+                if d <= reach {
+                    todo.push((i as u32, j as u32));
+                }
+            }
+        }
+        self.fill_pairs(sensor, sys, &todo);
+        self.pending = todo;
+    }
+
+    /// Compute the errors d_ij and d_ji of the given unordered pairs (if missing) and rebuild the
+    /// lists of pairs with an error.
+    fn fill_pairs(&mut self, sensor: &mut Sensor, sys: &System, pairs: &[(u32, u32)]) {
         let (n, na) = (sys.n, sys.n_agents());
         let (q, qd) = (&self.q_k, &self.qd_k);
         let ctx = SenseContext {
@@ -1346,39 +1386,10 @@ impl HeldErrors {
             big_r: sys.law.big_r,
             epsilon: sys.law.epsilon,
         };
-        let mut speed = [0.0f64; 64];
-        let speeds_known = na <= speed.len();
-        if speeds_known {
-            for (j, v) in speed.iter_mut().enumerate().take(na) {
-                *v = vecops::norm(&qd[j * n..(j + 1) * n]);
-            }
-        }
-        let mut all_valid = true;
-        self.near.clear();
-        for i in 0..na {
-            self.near_start[i] = self.near.len();
-            let vi = if speeds_known {
-                speed[i]
-            } else {
-                vecops::norm(&qd[i * n..(i + 1) * n])
-            };
-            for j in 0..na {
-                if i == j {
-                    continue;
-                }
+        for &(a, b) in pairs {
+            let (a, b) = (a as usize, b as usize);
+            for (i, j) in [(a, b), (b, a)] {
                 if !self.valid[i * na + j] {
-                    if !all {
-                        let vj = if speeds_known {
-                            speed[j]
-                        } else {
-                            vecops::norm(&qd[j * n..(j + 1) * n])
-                        };
-                        let reach = sys.law.big_r * 1.05 + 2.0 * span * (vi + vj);
-                        if vecops::dist(&q[i * n..(i + 1) * n], &q[j * n..(j + 1) * n]) > reach {
-                            all_valid = false;
-                            continue;
-                        }
-                    }
                     sensor.error(
                         &ctx,
                         i,
@@ -1387,21 +1398,35 @@ impl HeldErrors {
                     );
                     self.valid[i * na + j] = true;
                 }
-                self.near.push(j as u32);
+            }
+        }
+        let mut all_valid = true;
+        self.near.clear();
+        for i in 0..na {
+            self.near_start[i] = self.near.len();
+            for j in 0..na {
+                if i != j {
+                    if self.valid[i * na + j] {
+                        self.near.push(j as u32);
+                    } else {
+                        all_valid = false;
+                    }
+                }
             }
         }
         self.near_start[na] = self.near.len();
         self.all_valid = all_valid;
     }
 
-    /// Whether some pair without an error is within R at the end of the step y0 -> y1 of size
-    /// dt, or at its closest approach inside it.
-    fn invalid_pair_within(&self, sys: &System, y0: &[f64], y1: &[f64], dt: f64) -> bool {
+    /// The pairs without an error that are within R at the end of the step y0 -> y1 of size dt,
+    /// or at their closest approach inside it (into `self.pending`); true if there are any.
+    fn invalid_pairs_within(&mut self, sys: &System, y0: &[f64], y1: &[f64], dt: f64) -> bool {
         let (n, na) = (sys.n, sys.n_agents());
         let dim = na * n;
         let (q0, qd0) = y0.split_at(dim);
         let (q1, qd1) = y1.split_at(dim);
         let big_r = sys.law.big_r;
+        self.pending.clear();
         for i in 0..na {
             for j in i + 1..na {
                 if self.valid[i * na + j] && self.valid[j * na + i] {
@@ -1410,11 +1435,11 @@ impl HeldErrors {
                 let d1 = vecops::dist(&q1[i * n..(i + 1) * n], &q1[j * n..(j + 1) * n]);
                 let (dm, _) = closest_in_step(n, [q0, qd0, q1, qd1], i, j, d1, dt, dt);
                 if dm <= big_r {
-                    return true;
+                    self.pending.push((i as u32, j as u32));
                 }
             }
         }
-        false
+        !self.pending.is_empty()
     }
 }
 
