@@ -5,12 +5,18 @@
 //! * `crowd_2d/N`: N agents in 2-D with about 10 neighbours within R, uniform-grid neighbour
 //!   search, 100 sampled steps per iteration (setup included); throughput in steps (so "elem/s" = steps/s).
 //!
+//! * `example_a_sampled/reference_loop`: the minimal loop of `benches/reference_loop.rs` on the
+//!   same scenario (the same ZOH step, noise, objective, avoidance and theta terms, nothing else);
+//!   `examples/sampled_throughput.rs` compares it with the CLI side by side.
+//!
 //! Run: `cargo bench --bench simulate`; medians are in target/criterion/*/new/estimates.json.
 
 use cavoid::generators::crowd;
 use cavoid::scenario::{Mode, Scenario};
 use cavoid::sim::simulate;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+
+mod reference_loop;
 
 fn example_a(c: &mut Criterion) {
     let text = std::fs::read_to_string(concat!(
@@ -25,6 +31,7 @@ fn example_a(c: &mut Criterion) {
     g.throughput(Throughput::Elements(sys.steps * sys.n_agents() as u64));
     g.sample_size(30);
     g.bench_function("120s_dt0.01", |b| b.iter(|| simulate(&sys).unwrap()));
+    g.bench_function("reference_loop", |b| b.iter(|| reference_loop::run(&sys)));
     g.finish();
 }
 

@@ -2,10 +2,13 @@
 # OSS-Fuzz / ClusterFuzzLite build script for cavoid's cargo-fuzz targets.
 # Copy this directory to projects/cavoid in oss-fuzz (or .clusterfuzzlite/ in a fork) together
 # with project.yaml and Dockerfile. The fuzz crate builds the core without inari, so no GMP/m4.
+# The same targets, seeds and libFuzzer options as `cargo fuzz run <target>` locally.
 cd "$SRC/cavoid"
 cargo fuzz build -O --debug-assertions
 for t in adversarial_noise adversarial_init lipschitz lyapunov_rate scenario_json; do
   cp "fuzz/target/x86_64-unknown-linux-gnu/release/$t" "$OUT/"
-  # Seed corpora committed in the repository.
+  # The committed seed corpus (what `cargo fuzz run` copies into fuzz/corpus/<target> locally).
   (cd "corpus/$t" && zip -q -r "$OUT/${t}_seed_corpus.zip" .)
+  # libFuzzer options (max_len: the length a local run uses).
+  cp "fuzz/oss-fuzz/$t.options" "$OUT/"
 done

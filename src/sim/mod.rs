@@ -242,6 +242,8 @@ struct Engine<'s> {
     dense: bool,
     pair_stats: Vec<PairStats>,
     pair_dist: Vec<f64>,
+    /// Dense mode: z . z_dot of every pair at the last pair pass (see `visit`).
+    pair_rate: Vec<f64>,
     agent_stats: Vec<AgentStats>,
     global_min: Option<(f64, usize, usize, f64)>,
     va_sum: f64,
@@ -342,6 +344,7 @@ impl<'s> Engine<'s> {
             dtmp: vec![0.0; n],
             dense,
             pair_dist: vec![0.0; pair_stats.len()],
+            pair_rate: vec![0.0; pair_stats.len()],
             pair_stats,
             agent_stats,
             global_min: None,
@@ -486,6 +489,22 @@ impl<'s> Engine<'s> {
             let e = qi[k] - qj[k];
             d2 += e * e;
         }
+        // With per-pair statistics, the radial rate z . z_dot of every pair at the end of the
+        // step is kept: it is the next step's rate at its start, so `closest_in_step` (which
+        // searches only when the rate goes from negative to positive) is called only then. The
+        // rate is computed as `closest_in_step` computes it, so the result is the same.
+        let mut search = true;
+        if self.dense {
+            let (vi, vj) = (&self.qd[i * n..(i + 1) * n], &self.qd[j * n..(j + 1) * n]);
+            let mut g1 = 0.0;
+            for k in 0..n {
+                g1 += (qi[k] - qj[k]) * (vi[k] - vj[k]);
+            }
+            let idx = pair_index(i, j, self.na);
+            let g0 = self.pair_rate[idx];
+            self.pair_rate[idx] = g1;
+            search = g0 < 0.0 && g1 > 0.0;
+        }
         let regions = self.sys.regions;
         // Without per-pair statistics only pairs within R matter (a pair cannot get closer
         // than R between samples unless it is within R at one end or crosses, and a crossing
@@ -501,8 +520,8 @@ impl<'s> Engine<'s> {
             self.coincident += 1;
         }
         let (dm, tm) = match interval {
-            Some(dt) => self.closest_in_step(i, j, d, t, dt),
-            None => (d, t),
+            Some(dt) if search => self.closest_in_step(i, j, d, t, dt),
+            _ => (d, t),
         };
         if self.dense {
             let idx = pair_index(i, j, self.na);
