@@ -1,3 +1,11 @@
+//! The fuzz oracle's runs on 400 random 1024-byte inputs of `adversarial_noise` (or `init`),
+//! without the sanitizer: cases/s, integrator steps per sampling period, early stops (isolation
+//! certificate) and periods covered by holds and windows. `FULL=1` runs every case to the
+//! horizon instead (as `simulate` does).
+//!
+//! ```text
+//! cargo run --release --example fuzz_stats [init]
+//! ```
 use cavoid::fuzzing::{decode, Target};
 use cavoid::sensing::PairRng;
 use rand::RngCore;

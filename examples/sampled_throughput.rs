@@ -59,6 +59,15 @@ fn main() {
         std::hint::black_box(reference_loop::run(&sys));
         reference.push(agent_steps / t.elapsed().as_secs_f64());
     }
+    let best = |v: &Vec<f64>| v.iter().cloned().fold(0.0, f64::max);
+    println!(
+        "best of {reps}: reference {:.3e}, simulate {:.3e} ({:.2}x), CLI {:.3e} ({:.2}x)",
+        best(&reference),
+        best(&lib),
+        best(&lib) / best(&reference),
+        best(&cli),
+        best(&cli) / best(&reference)
+    );
     let (c, cs, l, r) = (median(cli), median(cli_sim), median(lib), median(reference));
     println!(
         "Example A, sampled, 1200 s, T_s = {} s: {} agent-steps per run, {reps} runs each, medians",

@@ -230,6 +230,8 @@ struct Engine<'s> {
     nbr_start: Vec<usize>,
     nbr: Vec<u32>,
     edges: Vec<(u32, u32)>,
+    /// The edges the neighbour lists were last built from.
+    prev_edges: Vec<(u32, u32)>,
     grid: Option<Grid>,
     verlet: Vec<u64>,
     verlet_valid: bool,
@@ -255,6 +257,8 @@ struct Engine<'s> {
     lyap: LyapunovStats,
     v_low: (f64, f64),
     max_ratio: (f64, usize, f64),
+    /// See [`note_input`].
+    ratio_skip: Vec<f64>,
     max_d: f64,
     coincident: u64,
     integ: IntegratorStats,
@@ -329,6 +333,7 @@ impl<'s> Engine<'s> {
             nbr_start: vec![0; na + 1],
             nbr: Vec::new(),
             edges: Vec::new(),
+            prev_edges: vec![(u32::MAX, u32::MAX)],
             // Verlet skin 0.1 R: lists are rebuilt when an agent has moved 0.05 R.
             grid: if all_pairs {
                 None
@@ -365,6 +370,7 @@ impl<'s> Engine<'s> {
             },
             v_low: (f64::INFINITY, 0.0),
             max_ratio: (0.0, 0, 0.0),
+            ratio_skip: vec![-1.0; na],
             max_d: 0.0,
             coincident: 0,
             integ: IntegratorStats {
@@ -414,22 +420,13 @@ impl<'s> Engine<'s> {
                 }
             }
         }
-        self.build_neighbor_lists();
-        // V (14) = sum_{i<j} V^a + sum_i V^o_i + sum_i q_dot^T M q_dot / (2 mu_bar_i).
-        // V^a vanishes beyond R_Delta < R, so the sorted neighbour lists hold every nonzero
-        // term, in an order that does not depend on the neighbour search.
-        let n = self.n;
-        for i in 0..self.na {
-            for idx in self.nbr_start[i]..self.nbr_start[i + 1] {
-                let j = self.nbr[idx] as usize;
-                if j > i {
-                    let d = vecops::dist(&self.q[i * n..(i + 1) * n], &self.q[j * n..(j + 1) * n]);
-                    if d < self.sys.r_delta {
-                        self.va_sum += self.sys.law.avoidance.value(d);
-                    }
-                }
-            }
+        if self.edges != self.prev_edges {
+            self.build_neighbor_lists();
+            self.prev_edges.clone_from(&self.edges);
         }
+        // V (14) = sum_{i<j} V^a + sum_i V^o_i + sum_i q_dot^T M q_dot / (2 mu_bar_i), with the
+        // V^a terms summed in `visit`.
+        let n = self.n;
         let mut v = self.va_sum;
         for (i, a) in self.sys.agents.iter().enumerate() {
             let r = i * self.n..(i + 1) * self.n;
@@ -515,6 +512,12 @@ impl<'s> Engine<'s> {
         let d = d2.sqrt();
         if d <= regions.big_r {
             self.edges.push((i as u32, j as u32));
+            // V^a (5) of the pair: nonzero only within R_Delta < R. Pairs are visited in
+            // row-major (i, j) order by both neighbour searches, so the sum does not depend on
+            // which one runs.
+            if d < self.sys.r_delta {
+                self.va_sum += self.sys.law.avoidance.value(d);
+            }
         }
         if d == 0.0 {
             self.coincident += 1;
@@ -689,15 +692,17 @@ impl<'s> Engine<'s> {
                 u,
             );
             objective_sum += terms.objective_value;
-            let ratio = vecops::norm(u) / a.gains.mu;
-            note_ratio(&mut self.agent_stats, &mut self.max_ratio, i, ratio, t);
+            note_input(
+                &mut self.agent_stats,
+                &mut self.max_ratio,
+                &mut self.ratio_skip,
+                i,
+                u,
+                a.gains.mu,
+                t,
+            );
         }
         self.note_lyapunov(t, objective_sum);
-    }
-
-    #[inline]
-    fn note_ratio(&mut self, i: usize, ratio: f64, t: f64) {
-        note_ratio(&mut self.agent_stats, &mut self.max_ratio, i, ratio, t);
     }
 
     fn record(&mut self, opts: &mut RunOptions<'_>, t: f64) {
@@ -879,8 +884,17 @@ impl<'s> Engine<'s> {
             dp.set_first_derivative(&scratch);
             self.u.copy_from_slice(&rhs.u);
             for i in 0..na {
-                let ratio = vecops::norm(&self.u[i * n..(i + 1) * n]) / sys.agents[i].gains.mu;
-                self.note_ratio(i, ratio, t0);
+                let u = &self.u[i * n..(i + 1) * n];
+                let mu = sys.agents[i].gains.mu;
+                note_input(
+                    &mut self.agent_stats,
+                    &mut self.max_ratio,
+                    &mut self.ratio_skip,
+                    i,
+                    u,
+                    mu,
+                    t0,
+                );
             }
             if self.at_sample(opts, k, t0) {
                 break;
@@ -1024,8 +1038,17 @@ impl<'s> Engine<'s> {
                 self.check_finite(t)?;
                 self.pair_pass(t, Some(hh));
                 for i in 0..na {
-                    let ratio = vecops::norm(&rhs.u[i * n..(i + 1) * n]) / sys.agents[i].gains.mu;
-                    self.note_ratio(i, ratio, t);
+                    let u = &rhs.u[i * n..(i + 1) * n];
+                    let mu = sys.agents[i].gains.mu;
+                    note_input(
+                        &mut self.agent_stats,
+                        &mut self.max_ratio,
+                        &mut self.ratio_skip,
+                        i,
+                        u,
+                        mu,
+                        t,
+                    );
                 }
             }
             self.integ.window_periods += hold - 1;
@@ -1158,9 +1181,17 @@ impl<'s> Engine<'s> {
             self.check_finite(t)?;
             self.pair_pass(t, Some(hh));
             for i in 0..na {
-                let ratio = vecops::norm(&rec[2 * dim + i * n..2 * dim + (i + 1) * n])
-                    / sys.agents[i].gains.mu;
-                self.note_ratio(i, ratio, t);
+                let u = &rec[2 * dim + i * n..2 * dim + (i + 1) * n];
+                let mu = sys.agents[i].gains.mu;
+                note_input(
+                    &mut self.agent_stats,
+                    &mut self.max_ratio,
+                    &mut self.ratio_skip,
+                    i,
+                    u,
+                    mu,
+                    t,
+                );
             }
         }
         self.integ.window_periods += periods;
@@ -1311,6 +1342,30 @@ struct WindowBuffer {
     y0: Vec<f64>,
     steps: Vec<f64>,
     states: Vec<f64>,
+}
+
+/// The input-bound statistic for |u_i|: as [`note_ratio`] with |u_i| / mu_i, but without its
+/// square root and division when |u_i|^2 <= skip[i] = (max ratio so far * mu_i)^2 (1 - 1e-12):
+/// then the ratio cannot exceed agent i's maximum (nor the global one, which is at least as
+/// large), whatever the rounding, and `note_ratio` would change nothing.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn note_input(
+    stats: &mut [AgentStats],
+    max: &mut (f64, usize, f64),
+    skip: &mut [f64],
+    i: usize,
+    u: &[f64],
+    mu: f64,
+    t: f64,
+) {
+    let n2 = vecops::norm2(u);
+    if n2 <= skip[i] {
+        return;
+    }
+    note_ratio(stats, max, i, n2.sqrt() / mu, t);
+    let m = stats[i].max_input_ratio * mu;
+    skip[i] = m * m * (1.0 - 1e-12);
 }
 
 #[inline]
