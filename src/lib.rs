@@ -41,6 +41,10 @@
 //! println!("closest approach {:?} m between agents {:?}", summary.min_distance, summary.min_distance_pair);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
+// `.cargo/config.toml` lets the stable compiler accept nightly flags for this crate (for
+// `cargo fuzz run` with AddressSanitizer): make sure no unstable feature creeps in that way.
+#![forbid(unstable_features)]
+
 #[cfg(feature = "cli")]
 pub mod attack;
 #[cfg(feature = "cli")]

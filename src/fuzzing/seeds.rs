@@ -42,7 +42,7 @@ pub fn corpus_dirs<I: IntoIterator<Item = String>>(args: I) -> Vec<PathBuf> {
 }
 
 /// Copy the files of `seeds` into `default_dir` if `first_corpus` is that directory (see the
-/// module docs). `default_dir` is created if missing (cargo fuzz creates it before running).
+/// module docs); the directory must exist (cargo fuzz creates it before running).
 pub fn sync_into(first_corpus: Option<&Path>, default_dir: &Path, seeds: &Path) -> SeedSync {
     if std::env::var("CAVOID_FUZZ_SEEDS").is_ok_and(|v| v == "0") {
         return SeedSync::Skipped("CAVOID_FUZZ_SEEDS=0");

@@ -155,7 +155,8 @@ pub struct RunOptions<'a> {
 /// fuzz-decoded cases of every mode, and that no pair of the full run comes within R after t0).
 pub fn isolation_certificate(sys: &System, q: &[f64], qd: &[f64], t0: f64) -> bool {
     let (n, na) = (sys.n, sys.n_agents());
-    let tau = sys.horizon - t0;
+    // The loop runs to steps * T_s, which may lie (by up to T_s / 2) beyond the stated horizon.
+    let tau = (sys.steps as f64 * sys.step).max(sys.horizon) - t0;
     if !(tau > 0.0) {
         return true;
     }
@@ -826,6 +827,7 @@ impl<'s> Engine<'s> {
             zh: vec![0.0; na * n],
             neighbours_seen: false,
             modes: vec![false; na * na],
+            locking: sys.agents.iter().any(|a| a.gains.gamma != 0.0),
         };
         let mut dp = Dp54::new(2 * dim);
         let mut scratch = vec![0.0; 2 * dim];
@@ -971,8 +973,11 @@ impl<'s> Engine<'s> {
                             locate_iters += 1;
                             self.integ.rejected_steps += 1;
                             self.integ.theta_switch_locations += 1;
-                            h = (tau * hh * (1.0 + 1e-7)).max(1e-15 * ts);
-                            continue;
+                            let h_new = (tau * hh * (1.0 + 1e-7)).max(1e-15 * ts);
+                            if h_new < hh {
+                                h = h_new;
+                                continue;
+                            }
                         }
                         switch_now = true;
                     }
@@ -1024,8 +1029,11 @@ impl<'s> Engine<'s> {
                     dp.invalidate();
                 }
                 if switch_now {
+                    // Switch, and evaluate the new right-hand side here: it is the next step's
+                    // first stage, and its input is the one noted for this instant.
                     rhs.set_modes(&y, &errs);
-                    dp.invalidate();
+                    rhs.eval(&y, &mut scratch, &errs);
+                    dp.set_first_derivative(&scratch);
                     self.integ.theta_switches += 1;
                 }
                 if locate_iters > 0 && (switch_now || locate_iters >= 40) {
@@ -1068,7 +1076,7 @@ impl<'s> Engine<'s> {
     /// than 1.05 R + 2 (window length)(|v_i| + |v_j|); it is integrated into a buffer, and it is
     /// discarded (the loop redoes the period the ordinary way) as soon as any right-hand-side
     /// evaluation meets a pair within R, any accepted step's end or closest approach inside
-    /// (the Hermite interpolant of [`closest_in_step`]) is within 1.000001 R, or the step size
+    /// (the Hermite interpolant of [`closest_in_step`]) is within 1.01 R, or the step size
     /// collapses. Only then are the steps committed: the same bookkeeping (pair pass, V,
     /// input ratio) as for ordinary steps. Not used with a delay sensor; with a recorder
     /// windows end at recorded samples.
@@ -1107,7 +1115,10 @@ impl<'s> Engine<'s> {
         buf.steps.clear();
         buf.states.clear();
         let h0 = *h;
-        let clear = big_r * 1.000001;
+        // Accepted steps here can be much longer than a period: keep a margin of 1% of R between
+        // any pair and R along the step (the Hermite interpolant's error over such a step is far
+        // below that for the smooth, interaction-free motion).
+        let clear = big_r * 1.01;
         let mut rejected = 0u64;
         let mut t = t_start;
         rhs.neighbours_seen = false;
@@ -1365,7 +1376,13 @@ fn note_input(
     }
     note_ratio(stats, max, i, n2.sqrt() / mu, t);
     let m = stats[i].max_input_ratio * mu;
-    skip[i] = m * m * (1.0 - 1e-12);
+    let m2 = m * m;
+    // Only where m^2 is a normal, finite number (no overflow, no subnormal rounding).
+    skip[i] = if m2.is_normal() && m2 < 1e300 {
+        m2 * (1.0 - 1e-12)
+    } else {
+        -1.0
+    };
 }
 
 #[inline]
@@ -1411,7 +1428,7 @@ impl HeldErrors {
     }
 
     /// Compute the errors of the pairs that can come within R during `span` at their current
-    /// speeds (distance at t_k below 1.0001 R + span (|v_i| + |v_j|)); the others get theirs on
+    /// speeds (distance at t_k below 1.01 R + span (|v_i| + |v_j|)); the others get theirs on
     /// demand ([`HeldErrors::fill_pairs`]), from the same state at t_k, so the result does not
     /// depend on when an error is computed.
     fn fill(&mut self, sensor: &mut Sensor, sys: &System, span: f64) {
@@ -1434,7 +1451,7 @@ impl HeldErrors {
         todo.clear();
         for i in 0..na {
             for j in i + 1..na {
-                let reach = sys.law.big_r * 1.0001
+                let reach = sys.law.big_r * 1.01
                     + span * (speed_of(&self.qd_k, i) + speed_of(&self.qd_k, j));
                 let d = vecops::dist(&self.q_k[i * n..(i + 1) * n], &self.q_k[j * n..(j + 1) * n]);
                 if d <= reach {
@@ -1492,8 +1509,8 @@ impl HeldErrors {
         self.all_valid = all_valid;
     }
 
-    /// The pairs without an error that are within R at the end of the step y0 -> y1 of size dt,
-    /// or at their closest approach inside it (into `self.pending`); true if there are any.
+    /// The pairs without an error that are within 1.01 R at the end of the step y0 -> y1 of size
+    /// dt, or at their closest approach inside it (into `self.pending`); true if there are any.
     fn invalid_pairs_within(&mut self, sys: &System, y0: &[f64], y1: &[f64], dt: f64) -> bool {
         let (n, na) = (sys.n, sys.n_agents());
         let dim = na * n;
@@ -1508,7 +1525,9 @@ impl HeldErrors {
                 }
                 let d1 = vecops::dist(&q1[i * n..(i + 1) * n], &q1[j * n..(j + 1) * n]);
                 let (dm, _) = closest_in_step(n, [q0, qd0, q1, qd1], i, j, d1, dt, dt);
-                if dm <= big_r {
+                // 1% margin: a step of a hold can span many periods, and the Hermite estimate
+                // of the closest approach is only an estimate; an early error costs nothing.
+                if dm <= big_r * 1.01 {
                     self.pending.push((i as u32, j as u32));
                 }
             }
@@ -1536,6 +1555,8 @@ struct ContinuousRhs<'s> {
     /// counts in agent i's theta sum (|q_i - q_j| <= R and |q_i - q^_j| <= R). The loop updates
     /// them at sample instants and at located switching points.
     modes: Vec<bool>,
+    /// Some gamma_i != 0 (else the modes stay all false).
+    locking: bool,
 }
 
 impl ContinuousRhs<'_> {
@@ -1646,6 +1667,10 @@ impl ContinuousRhs<'_> {
     fn set_modes(&mut self, y: &[f64], errs: &HeldErrors) {
         let na = self.na;
         self.modes.iter_mut().for_each(|m| *m = false);
+        if !self.locking {
+            // No theta term (every gamma_i = 0): nothing to lock; neighbours by live distance.
+            return;
+        }
         for i in 0..na {
             for &j in &errs.near[errs.near_start[i]..errs.near_start[i + 1]] {
                 let j = j as usize;
