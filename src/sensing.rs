@@ -347,11 +347,14 @@ impl Sensor {
                 out.copy_from_slice(&values[base..base + n]);
             }
             SensingModel::Adversary { kind, radius } => {
-                self.adversary(*kind, *radius, ctx, i, j, out)
+                self.adversary(*kind, *radius, ctx, i, j, out, true)
             }
         }
     }
 
+    /// `fixed`: use the fixed-size search for n = 2, 3 (always, except in the test that compares
+    /// it with the slice search).
+    #[allow(clippy::too_many_arguments)]
     fn adversary(
         &mut self,
         kind: Adversary,
@@ -360,34 +363,7 @@ impl Sensor {
         i: usize,
         j: usize,
         out: &mut [f64],
-    ) {
-        self.adversary_impl(kind, radius, ctx, i, j, out, true)
-    }
-
-    /// The adversary without the fixed-size fast path (for the test that compares them).
-    #[cfg(test)]
-    fn adversary_general(
-        &mut self,
-        kind: Adversary,
-        radius: f64,
-        ctx: &SenseContext,
-        i: usize,
-        j: usize,
-        out: &mut [f64],
-    ) {
-        self.adversary_impl(kind, radius, ctx, i, j, out, false)
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn adversary_impl(
-        &mut self,
-        kind: Adversary,
-        radius: f64,
-        ctx: &SenseContext,
-        i: usize,
-        j: usize,
-        out: &mut [f64],
-        fast: bool,
+        fixed: bool,
     ) {
         let n = self.n;
         let qi = &ctx.q[i * n..(i + 1) * n];
@@ -424,7 +400,7 @@ impl Sensor {
                 // The same search on fixed-size arrays for n = 2, 3 (bit-identical: the same
                 // operations in the same order, without the slices' memory traffic).
                 let fixed = match n {
-                    _ if !fast => false,
+                    _ if !fixed => false,
                     2 => ascent_fixed::<2>(&self.directions, z, qdi, radius, theta_w, ctx, out),
                     3 => ascent_fixed::<3>(&self.directions, z, qdi, radius, theta_w, ctx, out),
                     _ => false,
@@ -591,7 +567,7 @@ mod tests {
                 s.error(&ctx, 0, 1, &mut fast);
                 // The slice search, with the fixed-size path switched off.
                 let mut slow = vec![0.0; n];
-                s.adversary_general(Adversary::LyapunovAscent, 0.2, &ctx, 0, 1, &mut slow);
+                s.adversary(Adversary::LyapunovAscent, 0.2, &ctx, 0, 1, &mut slow, false);
                 assert_eq!(
                     fast.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
                     slow.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),

@@ -126,7 +126,8 @@ pub struct RunOptions<'a> {
 
 /// The proved invariant behind [`RunOptions::verdict_only`] ("isolated until the horizon").
 ///
-/// **Claim.** Let every agent be a point mass (16) with damping c_i >= 0 and an objective (17)
+/// **Claim** (checked for N <= 64 agents; larger systems are never stopped early). Let every
+/// agent be a point mass (16) with damping c_i >= 0 and an objective (17)
 /// with delta_i >= 1 and mu_bar_i alpha_i delta_i / (2 sigma_i) <= mu_i. Let, at time t0,
 /// E_i = m_i |q_dot_i|^2 / 2 + mu_bar_i V^o_i(q_i), s_i = sqrt(2 E_i / m_i), and for every pair
 /// |q_i - q_j| - (s_i + s_j)(T - t0) > R, with T the horizon. Then on [t0, T]:
@@ -386,6 +387,22 @@ impl<'s> Engine<'s> {
             },
             agent_h: vec![sys.step; na],
             stopped_at: None,
+        }
+    }
+
+    /// The input-bound statistic for every agent's input in `u` (N n values) at time t.
+    fn note_inputs(&mut self, u: &[f64], t: f64) {
+        let n = self.n;
+        for (i, a) in self.sys.agents.iter().enumerate() {
+            note_input(
+                &mut self.agent_stats,
+                &mut self.max_ratio,
+                &mut self.ratio_skip,
+                i,
+                &u[i * n..(i + 1) * n],
+                a.gains.mu,
+                t,
+            );
         }
     }
 
@@ -885,19 +902,7 @@ impl<'s> Engine<'s> {
             rhs.eval(&y, &mut scratch, &errs);
             dp.set_first_derivative(&scratch);
             self.u.copy_from_slice(&rhs.u);
-            for i in 0..na {
-                let u = &self.u[i * n..(i + 1) * n];
-                let mu = sys.agents[i].gains.mu;
-                note_input(
-                    &mut self.agent_stats,
-                    &mut self.max_ratio,
-                    &mut self.ratio_skip,
-                    i,
-                    u,
-                    mu,
-                    t0,
-                );
-            }
+            self.note_inputs(&rhs.u, t0);
             if self.at_sample(opts, k, t0) {
                 break;
             }
@@ -1045,19 +1050,7 @@ impl<'s> Engine<'s> {
                 self.qd.copy_from_slice(&y[dim..]);
                 self.check_finite(t)?;
                 self.pair_pass(t, Some(hh));
-                for i in 0..na {
-                    let u = &rhs.u[i * n..(i + 1) * n];
-                    let mu = sys.agents[i].gains.mu;
-                    note_input(
-                        &mut self.agent_stats,
-                        &mut self.max_ratio,
-                        &mut self.ratio_skip,
-                        i,
-                        u,
-                        mu,
-                        t,
-                    );
-                }
+                self.note_inputs(&rhs.u, t);
             }
             self.integ.window_periods += hold - 1;
             k += hold;
@@ -1191,19 +1184,7 @@ impl<'s> Engine<'s> {
             };
             self.check_finite(t)?;
             self.pair_pass(t, Some(hh));
-            for i in 0..na {
-                let u = &rec[2 * dim + i * n..2 * dim + (i + 1) * n];
-                let mu = sys.agents[i].gains.mu;
-                note_input(
-                    &mut self.agent_stats,
-                    &mut self.max_ratio,
-                    &mut self.ratio_skip,
-                    i,
-                    u,
-                    mu,
-                    t,
-                );
-            }
+            self.note_inputs(&rec[2 * dim..], t);
         }
         self.integ.window_periods += periods;
         Ok(true)
@@ -1411,6 +1392,8 @@ struct HeldErrors {
     all_valid: bool,
     /// Scratch: unordered pairs to fill.
     pending: Vec<(u32, u32)>,
+    /// Scratch: |q_dot_j(t_k)|.
+    speed: Vec<f64>,
 }
 
 impl HeldErrors {
@@ -1424,35 +1407,24 @@ impl HeldErrors {
             near: Vec::with_capacity(na * na),
             all_valid: false,
             pending: Vec::new(),
+            speed: vec![0.0; na],
         }
     }
 
     /// Compute the errors of the pairs that can come within R during `span` at their current
-    /// speeds (distance at t_k below 1.01 R + span (|v_i| + |v_j|)); the others get theirs on
+    /// speeds (distance at t_k below 1.0001 R + span (|v_i| + |v_j|)); the others get theirs on
     /// demand ([`HeldErrors::fill_pairs`]), from the same state at t_k, so the result does not
     /// depend on when an error is computed.
     fn fill(&mut self, sensor: &mut Sensor, sys: &System, span: f64) {
         let (n, na) = (sys.n, sys.n_agents());
-        let mut speed = [0.0f64; 64];
-        let speeds_known = na <= speed.len();
-        if speeds_known {
-            for (j, v) in speed.iter_mut().enumerate().take(na) {
-                *v = vecops::norm(&self.qd_k[j * n..(j + 1) * n]);
-            }
+        for (j, v) in self.speed.iter_mut().enumerate() {
+            *v = vecops::norm(&self.qd_k[j * n..(j + 1) * n]);
         }
-        let speed_of = |qd: &[f64], j: usize| -> f64 {
-            if speeds_known {
-                speed[j]
-            } else {
-                vecops::norm(&qd[j * n..(j + 1) * n])
-            }
-        };
         let mut todo = std::mem::take(&mut self.pending);
         todo.clear();
         for i in 0..na {
             for j in i + 1..na {
-                let reach = sys.law.big_r * 1.01
-                    + span * (speed_of(&self.qd_k, i) + speed_of(&self.qd_k, j));
+                let reach = sys.law.big_r * 1.0001 + span * (self.speed[i] + self.speed[j]);
                 let d = vecops::dist(&self.q_k[i * n..(i + 1) * n], &self.q_k[j * n..(j + 1) * n]);
                 if d <= reach {
                     todo.push((i as u32, j as u32));
@@ -1509,14 +1481,22 @@ impl HeldErrors {
         self.all_valid = all_valid;
     }
 
-    /// The pairs without an error that are within 1.01 R at the end of the step y0 -> y1 of size
-    /// dt, or at their closest approach inside it (into `self.pending`); true if there are any.
+    /// The pairs without an error that are within R (1.01 R if dt is longer than a period) at
+    /// the end of the step y0 -> y1 of size dt, or at their closest approach inside it (into
+    /// `self.pending`); true if there are any.
     fn invalid_pairs_within(&mut self, sys: &System, y0: &[f64], y1: &[f64], dt: f64) -> bool {
         let (n, na) = (sys.n, sys.n_agents());
         let dim = na * n;
         let (q0, qd0) = y0.split_at(dim);
         let (q1, qd1) = y1.split_at(dim);
-        let big_r = sys.law.big_r;
+        // A 1% margin for steps longer than a period (in holds): the Hermite estimate of the
+        // closest approach over such a step is only an estimate, and an early error costs
+        // nothing but the redone step.
+        let limit = if dt > sys.step * (1.0 + 1e-9) {
+            sys.law.big_r * 1.01
+        } else {
+            sys.law.big_r
+        };
         self.pending.clear();
         for i in 0..na {
             for j in i + 1..na {
@@ -1525,9 +1505,7 @@ impl HeldErrors {
                 }
                 let d1 = vecops::dist(&q1[i * n..(i + 1) * n], &q1[j * n..(j + 1) * n]);
                 let (dm, _) = closest_in_step(n, [q0, qd0, q1, qd1], i, j, d1, dt, dt);
-                // 1% margin: a step of a hold can span many periods, and the Hermite estimate
-                // of the closest approach is only an estimate; an early error costs nothing.
-                if dm <= big_r * 1.01 {
+                if dm <= limit {
                     self.pending.push((i as u32, j as u32));
                 }
             }
