@@ -37,10 +37,46 @@ impl ScenarioError {
 pub enum SimError {
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
-    /// The state became NaN or infinite (reported, never silently propagated).
-    #[error("non-finite state at t = {time} (agent {agent})")]
+    /// The state became NaN or infinite (reported, never silently propagated). `agent` is the
+    /// 0-based index; the message names it 1-based.
+    #[error("numerical breakdown: the state of agent {} became non-finite at t = {time} s", agent + 1)]
     NonFinite { time: f64, agent: usize },
     /// The adaptive integrator could not meet its tolerance.
-    #[error("integrator step size underflow at t = {time} (step {step:e})")]
+    #[error("numerical breakdown: the integrator's step size underflowed at t = {time} s (step {step:e} s)")]
     StepUnderflow { time: f64, step: f64 },
+    /// A reported quantity (V, a distance, an input ratio) is not a finite number although the
+    /// state stayed finite: the scenario's magnitudes overflow f64 in a product.
+    /// `agent` is the 0-based index of the agent whose term overflowed, when one did; the
+    /// message names it 1-based.
+    #[error("numerical breakdown: {quantity} left the range of f64 at t = {time} s{}; the magnitudes of this scenario overflow f64", agent.map(|a| format!(" (the term of agent {})", a + 1)).unwrap_or_default())]
+    Overflow {
+        quantity: &'static str,
+        time: f64,
+        agent: Option<usize>,
+    },
+    /// The run passed its deadline ([`crate::sim::RunOptions::deadline`]) at this sample time.
+    #[error("interrupted at t = {time} s: the time limit passed")]
+    Interrupted { time: f64 },
 }
+
+impl SimError {
+    /// A numerical breakdown of an accepted scenario (non-finite state, integrator underflow):
+    /// neither a property that failed nor a counterexample; the CLI exits with
+    /// [`EXIT_BREAKDOWN`].
+    pub fn is_breakdown(&self) -> bool {
+        matches!(
+            self,
+            SimError::NonFinite { .. } | SimError::StepUnderflow { .. } | SimError::Overflow { .. }
+        )
+    }
+}
+
+/// Exit code of the command-line tool: every checked property holds (or nothing was checked).
+pub const EXIT_OK: i32 = 0;
+/// Exit code: a checked property fails (a violation, a condition that does not hold).
+pub const EXIT_FAILS: i32 = 1;
+/// Exit code: bad input (a file, a flag, a scenario that does not validate).
+pub const EXIT_BAD_INPUT: i32 = 2;
+/// Exit code: numerical breakdown of an accepted scenario (non-finite state, integrator step
+/// underflow): the arithmetic could not carry the run, so nothing was decided.
+pub const EXIT_BREAKDOWN: i32 = 3;

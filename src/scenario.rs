@@ -22,6 +22,15 @@ pub const MAX_DIMENSION: usize = 16;
 pub const MAX_AGENTS_CONTINUOUS: usize = 512;
 /// Largest N at all.
 pub const MAX_AGENTS: usize = 1_000_000;
+/// Largest magnitude of any number in a scenario (positions, radii, gains, masses, times): the
+/// squares of distances (V^a (5), the neighbour test |z|^2 <= R^2) and the products of the law
+/// stay far inside f64 (~1.8e308). Products that still overflow during a run are reported as a
+/// numerical breakdown (exit 3), never printed as inf/NaN.
+pub const MAX_MAGNITUDE: f64 = 1e100;
+/// Smallest value of a quantity that must be > 0 (radii, masses, gains, sigma, times).
+pub const MIN_POSITIVE_MAGNITUDE: f64 = 1e-100;
+/// Most sample periods of a horizon (horizon / step).
+pub const MAX_STEPS: f64 = 1e9;
 /// Largest n for the uniform grid (it visits 3^n cells per agent).
 pub const MAX_GRID_DIMENSION: usize = 6;
 
@@ -266,19 +275,40 @@ impl System {
     }
 }
 
-fn finite(field: &str, x: f64) -> Result<f64, ScenarioError> {
-    if x.is_finite() {
-        Ok(x)
+/// A number as short text that reads back to it: as Rust displays it (0.1, 20, -0.5), and in
+/// exponent form when very large or small (1e308, not 309 digits).
+pub(crate) fn num(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-5..1e16).contains(&x.abs()) {
+        format!("{x:e}")
     } else {
-        Err(ScenarioError::invalid(field, "a finite number", x))
+        x.to_string()
+    }
+}
+fn finite(field: &str, x: f64) -> Result<f64, ScenarioError> {
+    if !x.is_finite() {
+        Err(ScenarioError::invalid(field, "a finite number", num(x)))
+    } else if x.abs() > MAX_MAGNITUDE {
+        Err(ScenarioError::invalid(
+            field,
+            format!("at most {MAX_MAGNITUDE:e} in magnitude (squares and products of the scenario's numbers must stay finite in f64)"),
+            num(x),
+        ))
+    } else {
+        Ok(x)
     }
 }
 fn positive(field: &str, x: f64) -> Result<f64, ScenarioError> {
     finite(field, x)?;
-    if x > 0.0 {
-        Ok(x)
+    if !(x > 0.0) {
+        Err(ScenarioError::invalid(field, "> 0", num(x)))
+    } else if x < MIN_POSITIVE_MAGNITUDE {
+        Err(ScenarioError::invalid(
+            field,
+            format!("at least {MIN_POSITIVE_MAGNITUDE:e} (a positive quantity whose square or reciprocal f64 can carry)"),
+            num(x),
+        ))
     } else {
-        Err(ScenarioError::invalid(field, "> 0", x))
+        Ok(x)
     }
 }
 fn nonneg(field: &str, x: f64) -> Result<f64, ScenarioError> {
@@ -286,7 +316,7 @@ fn nonneg(field: &str, x: f64) -> Result<f64, ScenarioError> {
     if x >= 0.0 {
         Ok(x)
     } else {
-        Err(ScenarioError::invalid(field, ">= 0", x))
+        Err(ScenarioError::invalid(field, ">= 0", num(x)))
     }
 }
 fn vector(field: &str, v: &[f64], n: usize) -> Result<Vec<f64>, ScenarioError> {
@@ -335,6 +365,13 @@ impl Scenario {
             return Err(ScenarioError::invalid(
                 "agents",
                 "a list of at least 2 agents (N >= 2)",
+                format!("{na} agents"),
+            ));
+        }
+        if na > MAX_AGENTS {
+            return Err(ScenarioError::invalid(
+                "agents",
+                format!("a list of at most {MAX_AGENTS} agents"),
                 format!("{na} agents"),
             ));
         }
@@ -476,10 +513,10 @@ impl Scenario {
             ));
         }
         let steps_f = (horizon / step).round();
-        if steps_f > 1e9 {
+        if steps_f > MAX_STEPS {
             return Err(ScenarioError::invalid(
                 "simulation.horizon / simulation.step",
-                "<= 1e9 steps",
+                format!("<= {MAX_STEPS:e} steps"),
                 steps_f,
             ));
         }
@@ -499,7 +536,7 @@ impl Scenario {
             ));
         }
 
-        let sensing = self.sensing_model(n, na, delta, step)?;
+        let sensing = self.sensing_model(n, na, delta, step, steps_f as u64)?;
 
         let avoidance = AvoidanceFunction::new(h, r_delta);
         Ok(System {
@@ -543,6 +580,7 @@ impl Scenario {
         na: usize,
         delta: f64,
         step: f64,
+        steps: u64,
     ) -> Result<SensingModel, ScenarioError> {
         let check_bound = |field: &str, bound: f64, allow: bool| -> Result<(), ScenarioError> {
             if !allow && bound > delta {
@@ -584,6 +622,13 @@ impl Scenario {
                     return Err(ScenarioError::invalid(
                         "sensing.samples",
                         "<= 1000000",
+                        samples,
+                    ));
+                }
+                if *samples as u64 > steps {
+                    return Err(ScenarioError::invalid(
+                        "sensing.samples",
+                        format!("<= the number of steps of the horizon ({steps} = simulation.horizon / simulation.step): a longer delay never delivers a measurement"),
                         samples,
                     ));
                 }

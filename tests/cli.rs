@@ -204,7 +204,7 @@ fn bad_scenarios_exit_2_naming_field_and_constraint() {
     v["sensing"] = serde_json::json!({"model": "uniform_ball", "radius": 0.3});
     expect_bad_input(&v, "sensing.radius must be <= sensing_error_bound (0.15)");
     let mut v = base.clone();
-    v["simulation"]["step"] = serde_json::json!(1e-300);
+    v["simulation"]["step"] = serde_json::json!(1e-90);
     expect_bad_input(
         &v,
         "simulation.horizon / simulation.step must be <= 1e9 steps",
@@ -431,24 +431,32 @@ fn falsify_finds_a_planted_defect_saves_it_and_exits_1() {
         serde_json::from_str(&std::fs::read_to_string(saved).unwrap()).unwrap();
     let (_, vs) = cavoid::fuzzing::check(&entry.case).unwrap();
     assert_eq!(vs.first(), entry.violation.as_ref());
-    // The --out file holds the same JSON; two shards merge.
+    // The --out file holds the same JSON. It is shard 0 of 1: merged alone it is the sweep;
+    // merged with itself it is refused (each shard once), not doubled.
     let again: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&result).unwrap()).unwrap();
     assert_eq!(again["outcome"]["simulations"], o["simulations"]);
     let m = cavoid()
         .arg("merge")
         .arg(&result)
-        .arg(&result)
         .arg("--json")
         .output()
         .unwrap();
     assert_eq!(m.status.code(), Some(1));
     let mv: serde_json::Value = serde_json::from_slice(&m.stdout).unwrap();
-    assert_eq!(
-        mv["outcome"]["simulations"].as_u64().unwrap(),
-        2 * o["simulations"].as_u64().unwrap()
-    );
+    assert_eq!(mv["outcome"]["simulations"], o["simulations"]);
+    assert_eq!(mv["complete"], true);
+    let twice = cavoid()
+        .arg("merge")
+        .arg(&result)
+        .arg(&result)
+        .output()
+        .unwrap();
+    assert_eq!(twice.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&twice.stderr);
+    assert!(err.contains("shard 0/1 is given twice"), "{err}");
 }
+
 
 #[test]
 fn falsify_without_a_violation_exits_0_and_bad_flags_exit_2() {

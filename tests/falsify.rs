@@ -99,7 +99,7 @@ fn random_shards_partition_one_sweep() {
             .unwrap()
         })
         .collect();
-    let m = merge(&parts).unwrap();
+    let m = merge(&parts, false).unwrap().outcome;
     assert_eq!(m.simulations, one.simulations);
     assert_eq!(
         m.best.unwrap().score.robustness.to_bits(),

@@ -151,6 +151,11 @@ fn parse_shard(s: &str) -> Result<(u64, u64), Failure> {
     if n == 0 || i >= n {
         return Err(err());
     }
+    if n > falsify::MAX_SHARDS {
+        return Err(bad_input(format!(
+            "--shard N must be <= {}, got {n}", falsify::MAX_SHARDS
+        )));
+    }
     Ok((i, n))
 }
 
@@ -300,8 +305,8 @@ fn print_outcome(source: &str, o: &Outcome, saved: Option<&std::path::Path>) {
     }
 }
 
-/// `cavoid merge`: combine the JSON results of shards.
-pub fn merge_command(files: &[PathBuf], json: bool) -> Result<i32, Failure> {
+/// `cavoid merge`: combine the JSON results of the shards of one sweep.
+pub fn merge_command(files: &[PathBuf], partial: bool, json: bool) -> Result<i32, Failure> {
     if files.is_empty() {
         return Err(bad_input("merge needs at least one result file"));
     }
@@ -312,19 +317,42 @@ pub fn merge_command(files: &[PathBuf], json: bool) -> Result<i32, Failure> {
             .map_err(|e| bad_input(format!("cannot read {}: {e}", f.display())))?;
         let v: serde_json::Value = serde_json::from_str(&text)
             .map_err(|e| bad_input(format!("{}: JSON: {e}", f.display())))?;
-        source = v["scenario"].as_str().unwrap_or_default().to_string();
-        let o: Outcome = serde_json::from_value(v["outcome"].clone())
-            .map_err(|e| bad_input(format!("{}: not a falsify result: {e}", f.display())))?;
+        if parts.is_empty() {
+            source = v["scenario"].as_str().unwrap_or_default().to_string();
+        }
+        let o: Outcome = serde_json::from_value(v["outcome"].clone()).map_err(|e| {
+            bad_input(format!(
+                "{}: not a `cavoid falsify --out` result of this version: {e}",
+                f.display()
+            ))
+        })?;
         parts.push(o);
     }
-    let m = falsify::merge(&parts).ok_or_else(|| bad_input("nothing to merge"))?;
+    let m = falsify::merge(&parts, partial).map_err(|e| bad_input(e.to_string()))?;
     if json {
         println!(
             "{}",
-            serde_json::json!({ "scenario": source, "outcome": m, "shards": parts.len() })
+            serde_json::json!({
+                "scenario": source,
+                "outcome": m.outcome,
+                "shards": m.shards,
+                "of": m.of,
+                "complete": m.complete(),
+                "missing": m.missing,
+            })
         );
     } else {
-        print_outcome(&source, &m, None);
+        print_outcome(&source, &m.outcome, None);
+        if m.complete() {
+            println!("  merged all {} shards", m.of);
+        } else {
+            println!(
+                "  PARTIAL: merged {} of {} shards; missing {:?} (the sweep is not complete)",
+                m.shards.len(),
+                m.of,
+                m.missing
+            );
+        }
     }
-    Ok(if m.found.is_some() { 1 } else { 0 })
+    Ok(if m.outcome.found.is_some() { 1 } else { 0 })
 }

@@ -120,9 +120,16 @@ pub enum Command {
     /// none is found within the budget, 1 if a confirmed violation is found (and saved to the
     /// corpus), 2 on bad input.
     Falsify(falsify::FalsifyArgs),
-    /// Merge the JSON results (`falsify --out`) of the shards of one sweep.
+    /// Merge the JSON results (`falsify --out`) of the shards of one sweep. The files must be
+    /// shards of one sweep (same scenario and box, method, property, budget, seed, time limit,
+    /// shard count N), each shard once; exit 2 otherwise. Exit 1 if a shard found a confirmed
+    /// violation, 0 if none did.
     Merge {
+        #[arg(required = true)]
         results: Vec<PathBuf>,
+        /// Merge an incomplete set of shards (reported as partial, with the missing shards).
+        #[arg(long)]
+        partial: bool,
         #[arg(long)]
         json: bool,
     },
@@ -328,12 +335,19 @@ fn run(sys: &System, csv: Option<&mut output::CsvTrace>) -> Result<Run, Failure>
                 recorder: Some(&mut tee),
                 record_every,
                 progress: Some(&mut progress),
-                verdict_only: false,
+                ..Default::default()
             },
         )
         .map_err(|e| Failure {
-            code: 1,
-            message: format!("simulation failed: {e}"),
+            code: if e.is_breakdown() {
+                crate::error::EXIT_BREAKDOWN
+            } else {
+                crate::error::EXIT_FAILS
+            },
+            message: format!(
+                "{e} (the scenario is accepted but the floating-point arithmetic cannot carry this run; nothing was decided: exit {})",
+                crate::error::EXIT_BREAKDOWN
+            ),
         })?;
         tee.finish();
         s
@@ -1003,7 +1017,11 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
         }
         Command::Corpus(c) => corpus_command(c),
         Command::Falsify(a) => falsify::falsify_command(a),
-        Command::Merge { results, json } => falsify::merge_command(&results, json),
+        Command::Merge {
+            results,
+            partial,
+            json,
+        } => falsify::merge_command(&results, partial, json),
         Command::Scenario { which } => {
             print!(
                 "{}",

@@ -29,7 +29,8 @@ pub mod screen;
 pub mod space;
 pub mod stats;
 
-use crate::fuzzing::{confirm, run, Case, Target, Violation};
+use crate::fuzzing::oracle::run_until;
+use crate::fuzzing::{confirm, Case, Target, Violation};
 use crate::scenario::Mode;
 use crate::sensing::PairRng;
 use nalgebra::DVector;
@@ -68,11 +69,13 @@ pub enum Property {
 pub struct Options {
     pub method: Method,
     pub property: Property,
-    /// Number of simulations at most (candidates outside the box's hypotheses are not simulated
-    /// and not counted; at most [`MAX_INFEASIBLE_PER_SIMULATION`] x budget of them are drawn).
+    /// Number of candidates at most, simulated or not (a candidate outside the box's hypotheses
+    /// is counted but not simulated; a search whose candidates are almost all outside is refused,
+    /// see [`MAX_INFEASIBLE_FRACTION`]).
     pub budget: u64,
     pub seed: u64,
-    /// Wall-clock limit [s], checked between generations.
+    /// Wall-clock limit [s], checked between generations and, every 16 sample instants, inside
+    /// each simulation (a simulation cut short is not accounted).
     pub time_limit: Option<f64>,
     /// (i, N): this job is shard i of N.
     pub shard: (u64, u64),
@@ -105,6 +108,9 @@ pub struct Score {
     pub collision: Option<f64>,
     pub min_distance: Option<f64>,
     pub feasible: bool,
+    /// The simulation was cut short by the time limit (not accounted).
+    #[serde(skip)]
+    pub interrupted: bool,
 }
 
 impl Score {
@@ -116,6 +122,7 @@ impl Score {
             collision: None,
             min_distance: None,
             feasible: false,
+            interrupted: false,
         }
     }
 }
@@ -144,7 +151,13 @@ pub struct Found {
 /// What a run did.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Outcome {
+    /// [`SearchSpace::fingerprint`] of the space searched.
+    pub space: String,
     pub method: Method,
+    pub property: Property,
+    pub budget: u64,
+    pub time_limit: Option<f64>,
+    pub keep_going: bool,
     pub seed: u64,
     pub shard: (u64, u64),
     pub dimension: usize,
@@ -166,11 +179,14 @@ pub enum Stop {
     Violation,
     Budget,
     TimeLimit,
+    /// Internal: the search is refused with [`FalsifyError::MostlyInfeasible`].
+    Infeasible,
 }
 
 /// Progress after each generation.
 #[derive(Debug, Clone, Copy)]
 pub struct Progress {
+    /// Candidates accounted so far (simulated or outside the hypotheses).
     pub simulations: u64,
     pub budget: u64,
     pub best: f64,
@@ -187,13 +203,26 @@ pub enum FalsifyError {
         constraint: &'static str,
         got: String,
     },
+    #[error("the search box lies (almost) outside the hypotheses: {infeasible} of {candidates} candidates had an initial separation below {min_separation} m and were not simulated (at most {}% may be); lower --min-separation, widen --position-box, or use --method cmaes/local, which repair candidates", (100.0 * MAX_INFEASIBLE_FRACTION) as u32)]
+    MostlyInfeasible {
+        infeasible: u64,
+        candidates: u64,
+        min_separation: f64,
+    },
 }
 
-/// A search also ends after this many candidates outside the hypotheses per simulation of the
-/// budget (rejection sampling of a box whose feasible part is below 0.1% would not end). The
-/// check costs microseconds, a simulation milliseconds; at 20 per simulation, as before, random
-/// sampling stopped after ~3,500 of 5,000 simulations on hard/r_below_condition_i (3% feasible).
-pub const MAX_INFEASIBLE_PER_SIMULATION: u64 = 1000;
+/// Most shards of one sweep (`--shard i/N`).
+pub const MAX_SHARDS: u64 = 1_000_000;
+
+/// A search is refused ([`FalsifyError::MostlyInfeasible`]) once more than this fraction of its
+/// candidates (after at least [`INFEASIBLE_CHECK_AFTER`]) lies outside the box's hypotheses: the
+/// budget would be spent on candidates that are never simulated, and "no violation within the
+/// budget" would read as a pass. hard/r_below_condition_i (3% feasible under random sampling) is
+/// searched; a box with less than 1 feasible candidate in 100 is not.
+pub const MAX_INFEASIBLE_FRACTION: f64 = 0.99;
+/// Candidates before the infeasible fraction is judged (a search whose budget is smaller is
+/// refused only if none of its candidates is feasible).
+pub const INFEASIBLE_CHECK_AFTER: u64 = 200;
 
 /// The largest score of a simulated run (the Lyapunov requirement's when every pair stayed
 /// beyond 2R).
@@ -238,6 +267,7 @@ fn evaluate(
     x: &[f64],
     property: Property,
     repair: bool,
+    deadline: Option<Instant>,
 ) -> (
     Score,
     Result<Option<(Violation, Case)>, ()>,
@@ -255,7 +285,7 @@ fn evaluate(
             None => return (infeasible(why), Ok(None), None),
         },
     };
-    let Some((sys, result, violations)) = run(&case) else {
+    let Some((sys, result, violations)) = run_until(&case, deadline) else {
         return (Score::unsimulated(NO_INFORMATION), Ok(None), repaired);
     };
     let mut score = Score {
@@ -264,6 +294,7 @@ fn evaluate(
         collision: None,
         min_distance: None,
         feasible: true,
+        interrupted: matches!(result, Err(crate::error::SimError::Interrupted { .. })),
     };
     if let Ok(s) = &result {
         let sep = crate::fuzzing::oracle::separation_margin(s);
@@ -321,21 +352,25 @@ impl Tally<'_> {
         let property = self.opts.property;
         // Random sampling stays uniform on the feasible box (rejection); the searches repair.
         let repair = self.opts.method != Method::Random;
+        let deadline = self
+            .opts
+            .time_limit
+            .map(|t| self.start + std::time::Duration::from_secs_f64(t));
         let results: Vec<_> = xs
             .par_iter()
-            .map(|x| evaluate(space, x, property, repair))
+            .map(|x| evaluate(space, x, property, repair, deadline))
             .collect();
         let mut out = Vec::with_capacity(results.len());
         for (x, (score, verdict, repaired)) in xs.iter().zip(results) {
             // A repaired candidate is recorded as the point that was simulated.
             let x = repaired.as_deref().unwrap_or(x);
             out.push(score.robustness);
-            if self.sims >= self.opts.budget {
+            if self.candidates() >= self.opts.budget || score.interrupted {
                 // Evaluated past the budget (the rest of the generation): not accounted.
                 continue;
             }
-            // Candidates outside the box's hypotheses are not simulated and not counted as
-            // simulations (uniform random sampling is then rejection sampling of the box).
+            // Every candidate counts toward the budget; those outside the box's hypotheses are
+            // not simulated (uniform random sampling is then rejection sampling of the box).
             if !score.feasible {
                 self.infeasible += 1;
             } else {
@@ -372,12 +407,27 @@ impl Tally<'_> {
         out
     }
 
+    /// Candidates accounted so far (simulated or outside the hypotheses).
+    fn candidates(&self) -> u64 {
+        self.sims + self.infeasible
+    }
+
+    /// The box is (almost) outside the hypotheses: more than [`MAX_INFEASIBLE_FRACTION`] of at
+    /// least [`INFEASIBLE_CHECK_AFTER`] candidates, or every candidate of a finished search.
+    fn mostly_infeasible(&self) -> bool {
+        let c = self.candidates();
+        self.infeasible > 0
+            && (self.sims == 0 && c >= self.opts.budget.min(INFEASIBLE_CHECK_AFTER)
+                || c >= INFEASIBLE_CHECK_AFTER
+                    && self.infeasible as f64 > MAX_INFEASIBLE_FRACTION * c as f64)
+    }
+
     fn stop(&self) -> Option<Stop> {
         if self.found.is_some() && !self.opts.keep_going {
             Some(Stop::Violation)
-        } else if self.sims >= self.opts.budget
-            || self.infeasible >= MAX_INFEASIBLE_PER_SIMULATION * self.opts.budget.max(1)
-        {
+        } else if self.mostly_infeasible() {
+            Some(Stop::Infeasible)
+        } else if self.candidates() >= self.opts.budget {
             Some(Stop::Budget)
         } else if self
             .opts
@@ -432,10 +482,10 @@ pub fn falsify(
     progress: &dyn Fn(&Progress),
 ) -> Result<Outcome, FalsifyError> {
     let (si, sn) = opts.shard;
-    if sn == 0 || si >= sn {
+    if sn == 0 || si >= sn || sn > MAX_SHARDS {
         return Err(FalsifyError::Invalid {
             field: "shard",
-            constraint: "i/N with N >= 1 and 0 <= i < N",
+            constraint: "i/N with 1 <= N <= 1000000 and 0 <= i < N",
             got: format!("{si}/{sn}"),
         });
     }
@@ -481,7 +531,7 @@ pub fn falsify(
     };
     let report = |t: &Tally| {
         progress(&Progress {
-            simulations: t.sims,
+            simulations: t.candidates(),
             budget: opts.budget,
             best: t
                 .best
@@ -523,7 +573,9 @@ pub fn falsify(
             let batch = 64u64;
             let mut k = 0u64;
             loop {
-                let xs: Vec<Vec<f64>> = (0..batch)
+                // (Truncated to the budget's rest: the same candidates are accounted.)
+                let rest = opts.budget.saturating_sub(t.candidates()).clamp(1, batch);
+                let xs: Vec<Vec<f64>> = (0..rest)
                     .map(|b| uniform(opts.seed, (k + b) * sn + si, 0, d))
                     .collect();
                 k += batch;
@@ -652,8 +704,20 @@ pub fn falsify(
             }
         }
     };
+    if stopped_by == Stop::Infeasible {
+        return Err(FalsifyError::MostlyInfeasible {
+            infeasible: t.infeasible,
+            candidates: t.candidates(),
+            min_separation: space.min_separation,
+        });
+    }
     Ok(Outcome {
+        space: space.fingerprint().to_string(),
         method: opts.method,
+        property: opts.property,
+        budget: opts.budget,
+        time_limit: opts.time_limit,
+        keep_going: opts.keep_going,
         seed: opts.seed,
         shard: opts.shard,
         dimension: d,
@@ -668,11 +732,137 @@ pub fn falsify(
     })
 }
 
+/// Why results do not merge.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum MergeError {
+    #[error("nothing to merge")]
+    Empty,
+    #[error("result {index} is not a shard of the same sweep as result 1: its {field} is {got}, result 1's is {expected}")]
+    Mismatch {
+        /// 1-based position of the offending result.
+        index: usize,
+        field: &'static str,
+        got: String,
+        expected: String,
+    },
+    #[error("shard {shard}/{of} is given twice (results {first} and {second})")]
+    Duplicate {
+        shard: u64,
+        of: u64,
+        first: usize,
+        second: usize,
+    },
+    #[error("{count} of the {of} shards are missing (first: {first:?}); merge an incomplete set only with --partial")]
+    Incomplete {
+        count: u64,
+        /// The first missing shard indices (at most 10).
+        first: Vec<u64>,
+        of: u64,
+    },
+}
+
+/// The merge of the shards of one sweep.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Merged {
+    /// The combined outcome (`shard` is (0, 1) when the set is complete).
+    pub outcome: Outcome,
+    /// The shard indices merged, ascending.
+    pub shards: Vec<u64>,
+    /// N: the number of shards of the sweep.
+    pub of: u64,
+    /// The shard indices that are missing (empty: the merge is the whole sweep).
+    pub missing: Vec<u64>,
+}
+
+impl Merged {
+    pub fn complete(&self) -> bool {
+        self.missing.is_empty()
+    }
+}
+
 /// Merge the results of shards of one sweep: simulations add up, the best candidate is the least
 /// robust one, the violation the one found with the fewest simulations (ties: lowest shard).
-pub fn merge(parts: &[Outcome]) -> Option<Outcome> {
-    let mut it = parts.iter();
-    let mut m = it.next()?.clone();
+///
+/// The results must be shards of one sweep: the same search space ([`SearchSpace::fingerprint`]),
+/// method, property, budget, seed, time limit, keep-going flag, dimension and shard count N, each
+/// shard at most once. A set without every shard 0..N is refused unless `partial`, and then
+/// reported with its missing shards.
+pub fn merge(parts: &[Outcome], partial: bool) -> Result<Merged, MergeError> {
+    let first = parts.first().ok_or(MergeError::Empty)?;
+    let of = first.shard.1;
+    let mut seen = std::collections::BTreeMap::<u64, usize>::new();
+    for (k, p) in parts.iter().enumerate() {
+        let mismatch = |field: &'static str, got: String, expected: String| {
+            Err(MergeError::Mismatch {
+                index: k + 1,
+                field,
+                got,
+                expected,
+            })
+        };
+        macro_rules! same {
+            ($field:ident, $name:literal) => {
+                if p.$field != first.$field {
+                    return mismatch(
+                        $name,
+                        format!("{:?}", p.$field),
+                        format!("{:?}", first.$field),
+                    );
+                }
+            };
+        }
+        same!(space, "search-space fingerprint (scenario and box options)");
+        same!(method, "method");
+        same!(property, "property");
+        same!(budget, "budget");
+        same!(seed, "seed");
+        same!(keep_going, "keep_going");
+        same!(dimension, "dimension");
+        if p.time_limit.map(f64::to_bits) != first.time_limit.map(f64::to_bits) {
+            return mismatch(
+                "time_limit",
+                format!("{:?}", p.time_limit),
+                format!("{:?}", first.time_limit),
+            );
+        }
+        if p.shard.1 != of {
+            return mismatch(
+                "shard count",
+                p.shard.1.to_string(),
+                of.to_string(),
+            );
+        }
+        let i = p.shard.0;
+        if i >= of {
+            return mismatch("shard", format!("{i}/{of}"), format!("i < {of}"));
+        }
+        if let Some(&f) = seen.get(&i) {
+            return Err(MergeError::Duplicate {
+                shard: i,
+                of,
+                first: f + 1,
+                second: k + 1,
+            });
+        }
+        seen.insert(i, k);
+    }
+    let missing: Vec<u64> = if seen.len() as u64 == of {
+        Vec::new()
+    } else {
+        (0..of).filter(|i| !seen.contains_key(i)).collect()
+    };
+    if !missing.is_empty() && !partial {
+        return Err(MergeError::Incomplete {
+            count: of - seen.len() as u64,
+            first: missing.iter().copied().take(10).collect(),
+            of,
+        });
+    }
+    // Merge in shard order, so that ties go to the lowest shard whatever the order of the files.
+    let mut order: Vec<&Outcome> = parts.iter().collect();
+    order.sort_by_key(|p| p.shard.0);
+    let mut it = order.into_iter();
+    let mut m = it.next().ok_or(MergeError::Empty)?.clone();
     for p in it {
         m.simulations += p.simulations;
         m.infeasible += p.infeasible;
@@ -699,8 +889,20 @@ pub fn merge(parts: &[Outcome]) -> Option<Outcome> {
             m.stopped_by = Stop::Violation;
         }
     }
-    m.shard = (0, 1);
-    Some(m)
+    let mut shards: Vec<u64> = parts.iter().map(|p| p.shard.0).collect();
+    shards.sort_unstable();
+    if missing.is_empty() {
+        m.shard = (0, 1);
+        m.budget = m.budget.saturating_mul(of);
+    } else {
+        m.budget = m.budget.saturating_mul(shards.len() as u64);
+    }
+    Ok(Merged {
+        outcome: m,
+        shards,
+        of,
+        missing,
+    })
 }
 
 /// The requirement that guides the search by default for a case: the decrease of V for the

@@ -128,6 +128,8 @@ pub struct SearchSpace {
     nominal_target: Vec<Vec<f64>>,
     noise: Noise,
     dim: usize,
+    /// FNV-1a 64 of the base case and the box options (see [`SearchSpace::fingerprint`]).
+    fingerprint: String,
 }
 
 /// The unit interval folded onto itself: the identity on [0, 1], mirrored outside (so that an
@@ -229,7 +231,11 @@ impl SearchSpace {
                 got: format!("{dim} coordinates"),
             });
         }
+        let fingerprint = crate::fuzzing::corpus::content_hash(
+            &serde_json::to_vec(&(&base, opts)).map_err(|e| SpaceError::Scenario(e.to_string()))?,
+        );
         Ok(SearchSpace {
+            fingerprint,
             n,
             na,
             position_box: opts.position_box.unwrap_or(big_r / 2.0),
@@ -255,6 +261,13 @@ impl SearchSpace {
 
     pub fn base(&self) -> &Case {
         &self.base
+    }
+
+    /// A hash (FNV-1a 64, hex) of the base case (scenario, stress, target) and the box options:
+    /// two runs search the same space exactly when their fingerprints agree (up to collisions of
+    /// a 64-bit hash), which is what [`crate::falsify::merge`] checks of shards.
+    pub fn fingerprint(&self) -> &str {
+        &self.fingerprint
     }
 
     /// Repair a candidate whose initial separation is below the box's: push the closest pairs

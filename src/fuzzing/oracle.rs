@@ -9,10 +9,19 @@ use crate::sim::{simulate_with, RunOptions, Summary};
 /// The oracle's simulation: to the horizon, or until the isolation certificate proves that the
 /// verdict is decided ([`crate::sim::isolation_certificate`]).
 pub fn simulate(sys: &System) -> Result<Summary, SimError> {
+    simulate_until(sys, None)
+}
+
+/// [`simulate`], giving up with [`SimError::Interrupted`] once `deadline` has passed.
+pub fn simulate_until(
+    sys: &System,
+    deadline: Option<std::time::Instant>,
+) -> Result<Summary, SimError> {
     simulate_with(
         sys,
         RunOptions {
             verdict_only: true,
+            deadline,
             ..Default::default()
         },
     )
@@ -30,8 +39,6 @@ pub enum ViolationKind {
     InputBound,
     /// V increased in the continuous loop by more than the integration tolerance allows.
     LyapunovIncrease,
-    /// The state became NaN or infinite.
-    NonFinite,
 }
 
 /// One violation: kind, when, which pair/agent, the value and the threshold it crossed.
@@ -50,21 +57,12 @@ pub fn lyapunov_allowance(sys: &System, s: &Summary) -> f64 {
     1e3 * sys.tolerance * (1.0 + s.lyapunov.initial.abs())
 }
 
-/// The violations in a summary (most severe first).
+/// The violations in a summary (most severe first). A run that did not complete (numerical
+/// breakdown, interruption) has none: a breakdown ([`SimError::is_breakdown`]) is not a checked
+/// property that failed and not a counterexample; see [`breakdown`].
 pub fn violations(sys: &System, result: &Result<Summary, SimError>) -> Vec<Violation> {
-    let s = match result {
-        Ok(s) => s,
-        Err(SimError::NonFinite { time, agent }) => {
-            return vec![Violation {
-                kind: ViolationKind::NonFinite,
-                time: *time,
-                pair: None,
-                agent: Some(*agent),
-                value: f64::NAN,
-                threshold: 0.0,
-            }]
-        }
-        Err(_) => return vec![],
+    let Ok(s) = result else {
+        return vec![];
     };
     let mut out = Vec::new();
     if let (Some(d), Some(p), Some(t)) = (s.min_distance, s.min_distance_pair, s.min_distance_time)
@@ -113,6 +111,11 @@ pub fn violations(sys: &System, result: &Result<Summary, SimError>) -> Vec<Viola
     out
 }
 
+/// The numerical breakdown of a run, if it broke down (non-finite state, integrator underflow).
+pub fn breakdown(result: &Result<Summary, SimError>) -> Option<&SimError> {
+    result.as_ref().err().filter(|e| e.is_breakdown())
+}
+
 /// Simulate a case and return its summary and violations.
 pub fn check(case: &Case) -> Option<(Result<Summary, SimError>, Vec<Violation>)> {
     run(case).map(|(_, r, v)| (r, v))
@@ -121,8 +124,17 @@ pub fn check(case: &Case) -> Option<(Result<Summary, SimError>, Vec<Violation>)>
 /// As [`check`], also returning the validated system.
 #[allow(clippy::type_complexity)]
 pub fn run(case: &Case) -> Option<(System, Result<Summary, SimError>, Vec<Violation>)> {
+    run_until(case, None)
+}
+
+/// [`run`] with a deadline ([`simulate_until`]).
+#[allow(clippy::type_complexity)]
+pub fn run_until(
+    case: &Case,
+    deadline: Option<std::time::Instant>,
+) -> Option<(System, Result<Summary, SimError>, Vec<Violation>)> {
     let sys = case.system()?;
-    let r = simulate(&sys);
+    let r = simulate_until(&sys, deadline);
     let v = violations(&sys, &r);
     Some((sys, r, v))
 }
@@ -132,10 +144,6 @@ pub fn run(case: &Case) -> Option<(System, Result<Summary, SimError>, Vec<Violat
 /// keep the violation only if it persists by more than the difference between the two runs.
 pub fn confirm(case: &Case, candidate: &Violation) -> Option<Violation> {
     let mut sys = case.system()?;
-    if candidate.kind == ViolationKind::NonFinite {
-        return matches!(simulate(&sys), Err(SimError::NonFinite { .. }))
-            .then(|| candidate.clone());
-    }
     if sys.mode == Mode::Continuous {
         sys.tolerance = (sys.tolerance * 1e-3).max(1e-14);
     }

@@ -39,6 +39,15 @@ pub fn closed_loop(target: Target, data: &[u8]) -> Result<(), String> {
     if let (Ok(s), true) = (&result, feedback_enabled()) {
         feedback(robustness_levels(&sys, s));
     }
+    // A breakdown of a decoded theorem-mode case (its numbers are moderate by construction) is a
+    // defect of the simulator or of validation, not a counterexample of the controller.
+    if let Some(e) = super::oracle::breakdown(&result) {
+        if case.stress == Stress::None {
+            return Err(format!(
+                "{e} on a theorem-mode case: a defect of the simulator or of scenario validation, not a counterexample (do not add it to the corpus; fix the arithmetic and add a test)"
+            ));
+        }
+    }
     let Some(first) = violations.first() else {
         return Ok(());
     };

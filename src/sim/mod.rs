@@ -122,6 +122,9 @@ pub struct RunOptions<'a> {
     /// not bit for bit, and the statistics are those of the simulated part. Off by default:
     /// `simulate` integrates period by period to the horizon, with or without a recorder.
     pub verdict_only: bool,
+    /// Give up at the first sample instant after this moment (checked every 16 samples) with
+    /// [`SimError::Interrupted`]: how `falsify --time-limit` bounds one long simulation.
+    pub deadline: Option<std::time::Instant>,
 }
 
 /// The proved invariant behind [`RunOptions::verdict_only`] ("isolated until the horizon").
@@ -208,7 +211,31 @@ pub fn simulate_with(sys: &System, mut opts: RunOptions<'_>) -> Result<Summary, 
         Mode::Sampled => e.run_sampled(&mut opts)?,
         Mode::Continuous => e.run_continuous(&mut opts)?,
     }
-    Ok(e.summary(start.elapsed().as_secs_f64()))
+    if let Some(err) = e.overflow.take() {
+        return Err(err);
+    }
+    if let Some(time) = e.interrupted {
+        return Err(SimError::Interrupted { time });
+    }
+    let s = e.summary(start.elapsed().as_secs_f64());
+    // Never report inf/NaN as a number: such a run broke down.
+    let reported = [
+        ("V(0)", s.lyapunov.initial),
+        ("V at the horizon", s.lyapunov.last),
+        ("max V", s.lyapunov.max),
+        ("the largest rise of V", s.lyapunov_max_increase),
+        ("the least distance", s.min_distance.unwrap_or(0.0)),
+        ("max |u_i| / mu_i", s.max_input_ratio),
+        ("the largest sensing error", s.max_sensing_error),
+    ];
+    if let Some(&(quantity, _)) = reported.iter().find(|(_, v)| !v.is_finite()) {
+        return Err(SimError::Overflow {
+            quantity,
+            time: s.stopped_at.unwrap_or(s.horizon),
+            agent: None,
+        });
+    }
+    Ok(s)
 }
 
 /// Index of the unordered pair (i < j) in row-major order.
@@ -269,6 +296,11 @@ struct Engine<'s> {
     agent_h: Vec<f64>,
     /// The sample time at which [`isolation_certificate`] ended the run early.
     stopped_at: Option<f64>,
+    /// The sample time at which the deadline passed.
+    interrupted: Option<f64>,
+    /// V left f64 (with the state finite): the run ends at the next sample instant.
+    overflow: Option<SimError>,
+    deadline_countdown: u32,
 }
 
 impl<'s> Engine<'s> {
@@ -387,6 +419,9 @@ impl<'s> Engine<'s> {
             },
             agent_h: vec![sys.step; na],
             stopped_at: None,
+            interrupted: None,
+            overflow: None,
+            deadline_countdown: 0,
         }
     }
 
@@ -403,6 +438,22 @@ impl<'s> Engine<'s> {
                 a.gains.mu,
                 t,
             );
+        }
+    }
+
+    /// Which agent's term of V (14) left f64 (cold: the run ends with this error).
+    #[cold]
+    fn lyapunov_overflow(&self, t: f64) -> SimError {
+        let n = self.n;
+        let agent = self.sys.agents.iter().enumerate().position(|(i, a)| {
+            let (q, qd) = (&self.q[i * n..(i + 1) * n], &self.qd[i * n..(i + 1) * n]);
+            !(a.dynamics.kinetic_energy(q, qd) / a.gains.mu_bar).is_finite()
+                || !a.objective.value(q).is_finite()
+        });
+        SimError::Overflow {
+            quantity: "V (14)",
+            time: t,
+            agent,
         }
     }
 
@@ -469,6 +520,9 @@ impl<'s> Engine<'s> {
     fn note_lyapunov(&mut self, t: f64, objective_sum: f64) {
         let v = self.v_partial + objective_sum;
         self.v_now = v;
+        if !v.is_finite() && self.overflow.is_none() {
+            self.overflow = Some(self.lyapunov_overflow(t));
+        }
         if !self.lyap_started {
             self.lyap.initial = v;
             self.lyap.max_step_change = f64::MIN;
@@ -747,8 +801,18 @@ impl<'s> Engine<'s> {
         if k.is_multiple_of(opts.record_every.max(1)) || k == steps {
             self.record(opts, t);
         }
-        if k == steps {
+        if k == steps || self.overflow.is_some() {
             return true;
+        }
+        if let Some(d) = opts.deadline {
+            if self.deadline_countdown == 0 {
+                self.deadline_countdown = 16;
+                if std::time::Instant::now() >= d {
+                    self.interrupted = Some(t);
+                    return true;
+                }
+            }
+            self.deadline_countdown -= 1;
         }
         if let Some(p) = opts.progress.as_deref_mut() {
             if k.is_multiple_of((steps / 200).max(1)) {

@@ -1,0 +1,287 @@
+//! Hostile but realistic input (issue "Hardening"): each class of defect has a test here that
+//! failed before the fix. Shard merging, numbers the arithmetic cannot carry, the falsifier's
+//! budget and time limit, output files, large scenarios and messages.
+
+use cavoid::falsify::{self, merge, MergeError, Method, Options, Property, SearchSpace, SpaceOptions};
+use cavoid::fuzzing::{Case, Stress, Target};
+use cavoid::scenario::Scenario;
+use std::path::Path;
+use std::process::Command;
+
+fn cavoid() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_cavoid"))
+}
+
+fn example(name: &str) -> serde_json::Value {
+    serde_json::from_str(
+        &std::fs::read_to_string(format!(
+            "{}/scenarios/paper_example_{name}.json",
+            env!("CARGO_MANIFEST_DIR")
+        ))
+        .unwrap(),
+    )
+    .unwrap()
+}
+
+fn write(dir: &Path, name: &str, v: &serde_json::Value) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, serde_json::to_string(v).unwrap()).unwrap();
+    p.to_string_lossy().into_owned()
+}
+
+fn case_of(v: &serde_json::Value) -> Case {
+    Case {
+        target: Target::Falsify,
+        stress: Stress::None,
+        scenario: serde_json::from_value::<Scenario>(v.clone()).unwrap(),
+    }
+}
+
+fn short_b() -> serde_json::Value {
+    let mut b = example("b");
+    b["simulation"]["horizon"] = serde_json::json!(4.0);
+    b
+}
+
+fn shard(space: &SearchSpace, i: u64, n: u64, seed: u64, budget: u64) -> falsify::Outcome {
+    falsify::falsify(
+        space,
+        &Options {
+            method: Method::Random,
+            property: Property::Separation,
+            budget,
+            seed,
+            shard: (i, n),
+            keep_going: true,
+            ..Options::default()
+        },
+        &|_| {},
+    )
+    .unwrap()
+}
+
+// ------------------------------------------------------------------ 1. merge
+
+#[test]
+fn merge_accepts_exactly_the_shards_of_one_sweep() {
+    let space = SearchSpace::new(case_of(&short_b()), &SpaceOptions::default()).unwrap();
+    let (s0, s1) = (shard(&space, 0, 2, 3, 3), shard(&space, 1, 2, 3, 3));
+    let m = merge(&[s1.clone(), s0.clone()], false).unwrap();
+    assert!(m.complete());
+    assert_eq!(m.shards, vec![0, 1]);
+    assert_eq!(m.outcome.simulations, s0.simulations + s1.simulations);
+    assert_eq!(m.outcome.shard, (0, 1));
+    // The same shard twice is not two shards.
+    assert!(matches!(
+        merge(&[s0.clone(), s0.clone()], false),
+        Err(MergeError::Duplicate { shard: 0, of: 2, first: 1, second: 2 })
+    ));
+    // A lone shard of two is incomplete; with `partial` it is merged and says so.
+    assert!(matches!(
+        merge(std::slice::from_ref(&s0), false),
+        Err(MergeError::Incomplete { count: 1, .. })
+    ));
+    let p = merge(std::slice::from_ref(&s0), true).unwrap();
+    assert!(!p.complete());
+    assert_eq!(p.missing, vec![1]);
+    assert_eq!(p.outcome.shard, (0, 2));
+    // Another seed, budget, method, or scenario is another sweep.
+    let other_seed = shard(&space, 1, 2, 4, 3);
+    let e = merge(&[s0.clone(), other_seed], false).unwrap_err();
+    assert!(matches!(e, MergeError::Mismatch { index: 2, field: "seed", .. }), "{e}");
+    let other_budget = shard(&space, 1, 2, 3, 4);
+    let e = merge(&[s0.clone(), other_budget], false).unwrap_err();
+    assert!(matches!(e, MergeError::Mismatch { field: "budget", .. }), "{e}");
+    let mut b = short_b();
+    b["agents"][0]["mu"] = serde_json::json!(0.31);
+    let other = SearchSpace::new(case_of(&b), &SpaceOptions::default()).unwrap();
+    assert_ne!(other.fingerprint(), space.fingerprint());
+    let e = merge(&[s0.clone(), shard(&other, 1, 2, 3, 3)], false).unwrap_err();
+    assert!(e.to_string().contains("search-space fingerprint"), "{e}");
+    let three = shard(&space, 1, 3, 3, 3);
+    let e = merge(&[s0, three], false).unwrap_err();
+    assert!(matches!(e, MergeError::Mismatch { field: "shard count", .. }), "{e}");
+}
+
+#[test]
+fn merge_cli_refuses_foreign_shards_and_reports_partial_sets() {
+    let dir = tempfile::tempdir().unwrap();
+    let b = write(dir.path(), "b.json", &short_b());
+    let run = |shard: &str, seed: &str, out: &str| {
+        let o = cavoid()
+            .args(["falsify", &b, "--method", "random", "--budget", "2", "--no-save"])
+            .args(["--property", "separation", "--shard", shard, "--seed", seed, "--out"])
+            .arg(dir.path().join(out))
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+        dir.path().join(out)
+    };
+    let (a0, a1, c1) = (run("0/2", "1", "a0"), run("1/2", "1", "a1"), run("1/2", "2", "c1"));
+    let ok = cavoid().arg("merge").arg(&a0).arg(&a1).arg("--json").output().unwrap();
+    assert_eq!(ok.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_slice(&ok.stdout).unwrap();
+    assert_eq!(v["complete"], true);
+    let o = &v["outcome"];
+    let count = |k: &str| o[k].as_u64().unwrap();
+    assert_eq!(count("simulations") + count("infeasible"), 4, "{v}");
+    let bad = cavoid().arg("merge").arg(&a0).arg(&c1).output().unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("its seed is 2, result 1's is 1"));
+    let lone = cavoid().arg("merge").arg(&a0).output().unwrap();
+    assert_eq!(lone.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&lone.stderr).contains("--partial"));
+    let part = cavoid().arg("merge").arg(&a0).arg("--partial").output().unwrap();
+    assert_eq!(part.status.code(), Some(0));
+    let text = String::from_utf8_lossy(&part.stdout);
+    assert!(text.contains("PARTIAL: merged 1 of 2 shards; missing [1]"), "{text}");
+}
+
+// ------------------------------------------------------------------ 2. numbers
+
+fn expect_exit(args: &[&str], code: i32, needle: &str) {
+    let out = cavoid().args(args).output().unwrap();
+    let (so, se) = (
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr),
+    );
+    assert_eq!(out.status.code(), Some(code), "{args:?}: {so} {se}");
+    assert!(se.contains(needle) || so.contains(needle), "{args:?}: expected {needle:?} in {so} {se}");
+    for bad in ["NaN", "inf", "null"] {
+        assert!(!so.contains(bad), "{args:?} printed {bad}: {so}");
+    }
+}
+
+#[test]
+fn numbers_the_arithmetic_cannot_carry_are_rejected_with_the_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    for (field, value) in [("detection_radius", 1e308), ("detection_radius", 1e200)] {
+        let mut a = example("a");
+        a[field] = serde_json::json!(value);
+        let p = write(dir.path(), "r.json", &a);
+        for cmd in ["simulate", "check", "falsify"] {
+            expect_exit(&[cmd, &p, "--json"], 2, "detection_radius must be at most 1e100 in magnitude");
+        }
+    }
+    let mut a = example("a");
+    a["agents"][1]["initial_position"] = serde_json::json!([1e300, -1e300]);
+    let p = write(dir.path(), "q.json", &a);
+    expect_exit(&["simulate", &p], 2, "agents[1].initial_position[0] must be at most 1e100");
+    let mut a = example("a");
+    a["agents"][0]["dynamics"]["mass"] = serde_json::json!(1e-300);
+    let p = write(dir.path(), "m.json", &a);
+    expect_exit(&["simulate", &p], 2, "agents[0].dynamics.mass must be at least 1e-100");
+}
+
+#[test]
+fn a_numerical_breakdown_has_its_own_exit_code_and_names_the_agent_1_based() {
+    // Every number inside the limits, but m = 1e-100 without damping driven by
+    // mu_bar alpha / sigma ~ 1e199: within one step the kinetic term of V leaves f64.
+    // Not a property failure (1), not bad input (2): exit 3.
+    let dir = tempfile::tempdir().unwrap();
+    let mut a = example("a");
+    a["simulation"]["mode"] = serde_json::json!("sampled");
+    let ag = &mut a["agents"][2];
+    for k in ["beta", "mu_bar", "gamma"] {
+        ag.as_object_mut().unwrap().remove(k);
+    }
+    ag["dynamics"]["mass"] = serde_json::json!(1e-100);
+    ag["dynamics"]["damping"] = serde_json::json!(0.0);
+    ag["mu"] = serde_json::json!(1e100);
+    ag["objective"]["alpha"] = serde_json::json!(1e100);
+    ag["objective"]["sigma"] = serde_json::json!(1.0);
+    let p = write(dir.path(), "x.json", &a);
+    let out = cavoid().args(["simulate", &p, "--json"]).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{err}");
+    assert!(err.contains("numerical breakdown"), "{err}");
+    assert!(err.contains("agent 3"), "{err}");
+    assert!(out.stdout.is_empty());
+    // The oracle does not call it a violation (no counterexample for the corpus).
+    let case = case_of(&a);
+    let (r, v) = cavoid::fuzzing::check(&case).unwrap();
+    assert!(cavoid::fuzzing::oracle::breakdown(&r).is_some());
+    assert!(v.is_empty());
+}
+
+#[test]
+fn norms_are_scaled() {
+    assert_eq!(cavoid::vecops::dist(&[1e300, 0.0], &[-1e300, 0.0]), 2e300);
+    assert_eq!(cavoid::vecops::norm(&[3e-200, 4e-200]), 5e-200);
+}
+
+// ------------------------------------------------------------------ 3. falsify budget, time
+
+#[test]
+fn every_candidate_counts_and_a_box_outside_the_hypotheses_is_refused() {
+    // Least separation 1e3 m in a box of half-width 1 m: no candidate is feasible.
+    let space = SearchSpace::new(
+        case_of(&short_b()),
+        &SpaceOptions {
+            min_separation: Some(1e3),
+            position_box: Some(1.0),
+            ..SpaceOptions::default()
+        },
+    )
+    .unwrap();
+    let e = falsify::falsify(
+        &space,
+        &Options {
+            method: Method::Random,
+            budget: 5,
+            ..Options::default()
+        },
+        &|_| {},
+    )
+    .unwrap_err();
+    assert!(matches!(e, falsify::FalsifyError::MostlyInfeasible { infeasible: 5, candidates: 5, .. }), "{e}");
+    // A feasible box: simulations + infeasible == budget, never more.
+    let space = SearchSpace::new(case_of(&short_b()), &SpaceOptions::default()).unwrap();
+    for method in [Method::Random, Method::Local, Method::Cmaes] {
+        let o = falsify::falsify(
+            &space,
+            &Options {
+                method,
+                budget: 7,
+                keep_going: true,
+                ..Options::default()
+            },
+            &|_| {},
+        )
+        .unwrap();
+        assert_eq!(o.simulations + o.infeasible, 7, "{method:?}");
+    }
+}
+
+#[test]
+fn the_time_limit_cuts_a_long_simulation_short() {
+    // One simulation of this scenario takes far longer than the 0.5 s limit.
+    let mut a = example("a");
+    a["simulation"]["horizon"] = serde_json::json!(1e6);
+    let space = SearchSpace::new(case_of(&a), &SpaceOptions::default()).unwrap();
+    let t = std::time::Instant::now();
+    let o = falsify::falsify(
+        &space,
+        &Options {
+            method: Method::Random,
+            budget: 2,
+            time_limit: Some(0.5),
+            ..Options::default()
+        },
+        &|_| {},
+    )
+    .unwrap();
+    let took = t.elapsed().as_secs_f64();
+    assert_eq!(o.stopped_by, falsify::Stop::TimeLimit);
+    assert_eq!(o.simulations, 0, "a simulation cut short is not accounted");
+    assert!(took < 30.0, "took {took} s");
+}
+
+#[test]
+fn a_delay_longer_than_the_horizon_is_rejected() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut a = example("a");
+    a["sensing"] = serde_json::json!({"model": "delay", "samples": 1_000_000});
+    let p = write(dir.path(), "d.json", &a);
+    expect_exit(&["simulate", &p], 2, "sensing.samples must be <= the number of steps of the horizon (12000");
+}
