@@ -45,6 +45,7 @@
 // `cargo fuzz run` with AddressSanitizer): make sure no unstable feature creeps in that way.
 #![forbid(unstable_features)]
 
+pub mod atomic;
 #[cfg(feature = "cli")]
 pub mod attack;
 #[cfg(feature = "cli")]

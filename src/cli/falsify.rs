@@ -210,6 +210,20 @@ pub fn falsify_command(a: FalsifyArgs) -> Result<i32, Failure> {
         shard,
         keep_going: a.keep_going,
     };
+    // A long sweep's result must not be lost on a bad path: check where it goes first.
+    if let Some(p) = &a.out {
+        output::check_writable(p)
+            .map_err(|e| bad_input(format!("cannot write {}: {e}", p.display())))?;
+    }
+    if !a.no_save {
+        crate::atomic::check_dir_writable(&a.corpus)
+            .map_err(|e| {
+                bad_input(format!(
+                    "cannot write into {} (--corpus; or --no-save): {e}",
+                    a.corpus.display()
+                ))
+            })?;
+    }
     let show = std::io::stderr().is_terminal();
     let bar = show.then(|| {
         let b = indicatif::ProgressBar::new(a.budget);

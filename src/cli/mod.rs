@@ -361,6 +361,13 @@ fn run(sys: &System, csv: Option<&mut output::CsvTrace>) -> Result<Run, Failure>
     })
 }
 
+/// Create the output directory and check that it takes files, before a long run.
+fn prepare_out_dir(dir: &Path) -> Result<(), Failure> {
+    std::fs::create_dir_all(dir)
+        .and_then(|_| output::check_writable(&dir.join("summary.json")))
+        .map_err(|e| bad_input(format!("cannot write into {}: {e}", dir.display())))
+}
+
 fn write_outputs(
     dir: &Path,
     sys: &System,
@@ -844,6 +851,7 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
             };
             apply_overrides(&mut s, &args);
             let sys = s.validate().map_err(bad_input)?;
+            prepare_out_dir(&out)?;
             let r = run(&sys, None)?;
             let checks = check::numeric_checks(&sys);
             println!("cavoid audit: {source}\n");
@@ -877,6 +885,9 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
             let (mut s, source) = read_scenario(&scenario)?;
             apply_overrides(&mut s, &args);
             let sys = s.validate().map_err(bad_input)?;
+            if let Some(dir) = &out {
+                prepare_out_dir(dir)?;
+            }
             let mut csv = match &trace {
                 Some(p) => Some(
                     output::CsvTrace::create(p, sys.n, sys.n_agents())

@@ -1,67 +1,11 @@
-//! Files the CLI writes: always to a temporary file in the target directory, then renamed, so
-//! a reader never sees a half-written file and an interrupted run never destroys a saved one.
+//! Files the CLI writes, through [`crate::atomic`]: a temporary file in the target directory,
+//! renamed when complete (a reader never sees a half-written file, an interrupted run never
+//! destroys a saved one); devices, FIFOs and `-` written through.
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-/// Write `bytes` to `path` atomically (temp file in the same directory + rename).
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let mut w = AtomicFile::create(path)?;
-    w.write_all(bytes)?;
-    w.commit()
-}
-
-/// A file that appears at its path only when [`AtomicFile::commit`] succeeds.
-pub struct AtomicFile {
-    tmp: PathBuf,
-    dest: PathBuf,
-    file: Option<std::io::BufWriter<std::fs::File>>,
-}
-
-impl AtomicFile {
-    pub fn create(dest: &Path) -> std::io::Result<Self> {
-        let dir = dest
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
-        let name = dest
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "out".into());
-        let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-        let file = std::fs::File::create(&tmp)?;
-        Ok(AtomicFile {
-            tmp,
-            dest: dest.to_path_buf(),
-            file: Some(std::io::BufWriter::new(file)),
-        })
-    }
-
-    pub fn commit(mut self) -> std::io::Result<()> {
-        let f = self.file.take().expect("not yet committed");
-        let f = f.into_inner().map_err(|e| e.into_error())?;
-        f.sync_all()?;
-        drop(f);
-        std::fs::rename(&self.tmp, &self.dest)
-    }
-}
-
-impl Write for AtomicFile {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.file.as_mut().expect("open").write(buf)
-    }
-    fn flush(&mut self) -> std::io::Result<()> {
-        self.file.as_mut().expect("open").flush()
-    }
-}
-
-impl Drop for AtomicFile {
-    fn drop(&mut self) {
-        if self.file.is_some() {
-            let _ = std::fs::remove_file(&self.tmp);
-        }
-    }
-}
+pub use crate::atomic::{check_writable, write_atomic, AtomicFile};
 
 /// Streams frames into a CSV trace: t, q, q_dot, u per agent and axis, V, pair distances.
 pub struct CsvTrace {
