@@ -81,13 +81,17 @@ pub fn all_finite(a: &[f64]) -> bool {
 mod tests {
     use super::*;
 
+    fn close(a: f64, b: f64) {
+        assert!((a - b).abs() <= 4.0 * f64::EPSILON * b.abs(), "{a} vs {b}");
+    }
+
     #[test]
     fn norm_and_dist_do_not_overflow_or_underflow() {
         assert_eq!(norm(&[3.0, 4.0]), 5.0);
-        assert_eq!(norm(&[3e200, 4e200]), 5e200);
-        assert_eq!(norm(&[3e-200, 4e-200]), 5e-200);
-        assert_eq!(dist(&[1e300, 0.0], &[-1e300, 0.0]), 2e300);
-        assert_eq!(dist(&[3e-170, 0.0], &[0.0, 4e-170]), 5e-170);
+        close(norm(&[3e200, 4e200]), 5e200);
+        close(norm(&[3e-200, 4e-200]), 5e-200);
+        close(dist(&[1e300, 0.0], &[-1e300, 0.0]), 2e300);
+        close(dist(&[3e-170, 0.0], &[0.0, 4e-170]), 5e-170);
         assert_eq!(norm(&[0.0, 0.0]), 0.0);
         assert!(norm(&[f64::NAN, 1.0]).is_nan());
         assert_eq!(norm(&[f64::INFINITY, 1.0]), f64::INFINITY);

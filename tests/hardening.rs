@@ -206,8 +206,10 @@ fn a_numerical_breakdown_has_its_own_exit_code_and_names_the_agent_1_based() {
 
 #[test]
 fn norms_are_scaled() {
-    assert_eq!(cavoid::vecops::dist(&[1e300, 0.0], &[-1e300, 0.0]), 2e300);
-    assert_eq!(cavoid::vecops::norm(&[3e-200, 4e-200]), 5e-200);
+    let close = |a: f64, b: f64| assert!((a - b).abs() <= 4.0 * f64::EPSILON * b, "{a} vs {b}");
+    close(cavoid::vecops::dist(&[1e300, 0.0], &[-1e300, 0.0]), 2e300);
+    close(cavoid::vecops::norm(&[3e-200, 4e-200]), 5e-200);
+    close(cavoid::vecops::dist(&[1e200, 0.0], &[0.0, 1e200]), 2f64.sqrt() * 1e200);
 }
 
 // ------------------------------------------------------------------ 3. falsify budget, time

@@ -1120,7 +1120,7 @@ mod tests {
             let (mut worst_feasible, mut best_infeasible) = (f64::NEG_INFINITY, f64::INFINITY);
             for k in 0..200 {
                 let x = uniform(7, k, 0, space.dim());
-                let (s, _, _) = evaluate(&space, &x, property, false);
+                let (s, _, _) = evaluate(&space, &x, property, false, None);
                 if s.feasible {
                     assert!(
                         s.robustness <= WORST_SIMULATED,
@@ -1158,10 +1158,10 @@ mod tests {
                 continue;
             };
             let case = space.case(&x).expect("a repaired candidate is feasible");
-            let (sys, result, _) = run(&case).expect("the planted case builds");
+            let (sys, result, _) = crate::fuzzing::run(&case).expect("the planted case builds");
             let sum = result.expect("the run completes");
             let allow = crate::fuzzing::oracle::lyapunov_allowance(&sys, &sum);
-            let (score, _, _) = evaluate(&space, &x, Property::Lyapunov, false);
+            let (score, _, _) = evaluate(&space, &x, Property::Lyapunov, false, None);
             let rho = score.robustness;
             let d = sum.min_distance.expect("all pairs are tracked");
             if sum.lyapunov_max_increase > 0.0 {
