@@ -57,12 +57,7 @@ pub fn numeric_checks(sys: &System) -> Vec<Check> {
     let mut out = Vec::new();
 
     // Hypotheses on the initial state.
-    let mut min_sep = f64::INFINITY;
-    for i in 0..na {
-        for j in i + 1..na {
-            min_sep = min_sep.min(vecops::dist(&sys.agents[i].q0, &sys.agents[j].q0));
-        }
-    }
+    let min_sep = vecops::closest_pair(na, |i| &sys.agents[i].q0).map_or(f64::INFINITY, |c| c.0);
     out.push(check(
         "initial_separation",
         format!("|q_i(0) - q_j(0)| >= R = {big_r} for all pairs (min {min_sep:.6})"),

@@ -119,6 +119,29 @@ impl Objective {
     /// tail bound 2 alpha delta e^{-x} / sigma is below 1e-18 of the grid maximum) locates the
     /// peak, then golden-section search refines it.
     pub fn beta_estimate(&self) -> BetaEstimate {
+        // sup |grad V^o| depends on (alpha, sigma, delta) only, not on the target: a crowd of
+        // 1M agents with one objective shape computes it once (memoized per thread; a pure
+        // function, so the cache changes no result).
+        thread_local! {
+            static CACHE: std::cell::RefCell<std::collections::HashMap<[u64; 3], BetaEstimate>> =
+                std::cell::RefCell::new(std::collections::HashMap::new());
+        }
+        let key = [self.alpha.to_bits(), self.sigma.to_bits(), self.delta.to_bits()];
+        if let Some(b) = CACHE.with(|c| c.borrow().get(&key).copied()) {
+            return b;
+        }
+        let b = self.beta_estimate_uncached();
+        CACHE.with(|c| {
+            let mut c = c.borrow_mut();
+            if c.len() >= 4096 {
+                c.clear();
+            }
+            c.insert(key, b);
+        });
+        b
+    }
+
+    fn beta_estimate_uncached(&self) -> BetaEstimate {
         let grid = 2_000usize;
         // Tail: |grad| <= (alpha delta / sigma) * sech x <= 2 (alpha delta / sigma) e^{-x}.
         let mut x_max = 50.0f64.max(4.0 * self.delta);

@@ -77,9 +77,78 @@ pub fn all_finite(a: &[f64]) -> bool {
     a.iter().all(|x| x.is_finite())
 }
 
+/// The least distance [`dist`] between two of the points `p(0)`, ..., `p(count - 1)` (each of
+/// length n >= 1) and a pair (i < j) at it; None for fewer than two points. The same value as
+/// the all-pairs minimum, in about O(N log N + N k) for N points with k of them in a slab as
+/// wide as the answer: a sweep along the coordinate of largest spread that stops scanning once
+/// the computed coordinate difference alone reaches the best distance so far (the computed
+/// [`dist`] is never below it: the rounded sum of squares only grows and sqrt(fl(d^2)) = |d|).
+pub fn closest_pair<'a>(count: usize, p: impl Fn(usize) -> &'a [f64]) -> Option<(f64, [usize; 2])> {
+    if count < 2 {
+        return None;
+    }
+    let n = p(0).len();
+    let spread = |k: usize| {
+        let (lo, hi) = (0..count).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), i| {
+            (lo.min(p(i)[k]), hi.max(p(i)[k]))
+        });
+        hi - lo
+    };
+    let axis = (0..n)
+        .max_by(|&a, &b| spread(a).total_cmp(&spread(b)))
+        .unwrap_or(0);
+    let mut order: Vec<u32> = (0..count as u32).collect();
+    order.sort_by(|&a, &b| p(a as usize)[axis].total_cmp(&p(b as usize)[axis]));
+    let mut best = (f64::INFINITY, [0, 1]);
+    for (a, &i) in order.iter().enumerate() {
+        let pi = p(i as usize);
+        for &j in &order[a + 1..] {
+            let pj = p(j as usize);
+            if pj[axis] - pi[axis] >= best.0 {
+                break;
+            }
+            let d = dist(pi, pj);
+            let pair = if i < j { [i as usize, j as usize] } else { [j as usize, i as usize] };
+            if d < best.0 || (d == best.0 && pair < best.1) {
+                best = (d, pair);
+            }
+        }
+    }
+    if best.0 == f64::INFINITY {
+        // Every difference overflowed: any pair is at infinite distance.
+        best = (dist(p(0), p(1)), [0, 1]);
+    }
+    Some(best)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn closest_pair_is_the_all_pairs_minimum() {
+        let mut s = 12345u64;
+        let mut r = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for (count, n) in [(2, 1), (3, 2), (50, 2), (200, 3), (300, 1), (100, 5)] {
+            let pts: Vec<Vec<f64>> = (0..count).map(|_| (0..n).map(|_| 100.0 * r()).collect()).collect();
+            let (d, [i, j]) = closest_pair(count, |i| &pts[i]).unwrap();
+            let mut brute = f64::INFINITY;
+            for a in 0..count {
+                for b in a + 1..count {
+                    brute = brute.min(dist(&pts[a], &pts[b]));
+                }
+            }
+            assert_eq!(d.to_bits(), brute.to_bits(), "{count} points in R^{n}");
+            assert_eq!(dist(&pts[i], &pts[j]).to_bits(), d.to_bits());
+            assert!(i < j);
+        }
+        let dup = [vec![1.0, 2.0], vec![5.0, 5.0], vec![1.0, 2.0]];
+        assert_eq!(closest_pair(3, |i| &dup[i]), Some((0.0, [0, 2])));
+        assert_eq!(closest_pair(1, |i| &dup[i]), None);
+    }
 
     fn close(a: f64, b: f64) {
         assert!((a - b).abs() <= 4.0 * f64::EPSILON * b.abs(), "{a} vs {b}");

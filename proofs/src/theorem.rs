@@ -307,21 +307,45 @@ impl Design {
         }
     }
 
-    /// The scenario-scope hypotheses: initial state, sensing bound, continuous loop.
-    fn scenario_entries(&self, out: &mut Vec<Certificate>) {
+    /// Enclosures of |q_i(0) - q_j(0)| - R whose minimum is the margin of `initial_separation`,
+    /// by a sweep instead of all N (N - 1) / 2 pairs: the agents sorted by one coordinate x (the
+    /// f64 order is exact), each agent i is compared with the agents after it until the
+    /// rounded-down difference inf(x_j - x_i) exceeds R. Then for that j and every later one
+    /// (x only grows, rounding down is monotone) |q_i - q_j| >= x_j - x_i > R: one enclosure
+    /// [inf(x_j - x_i - R), +inf) stands for all of them. The pairs compared get the interval
+    /// distance. Sound for any axis; the widest spread is used for speed.
+    fn initial_separation_margins(&self) -> Vec<Interval> {
         let na = self.n_agents();
+        let big_r = pt(self.big_r);
+        let spread = |k: usize| {
+            let xs = self.agents.iter().map(|a| a.q0[k]);
+            xs.clone().fold(f64::NEG_INFINITY, f64::max) - xs.fold(f64::INFINITY, f64::min)
+        };
+        let axis = (0..self.n)
+            .max_by(|&a, &b| spread(a).total_cmp(&spread(b)))
+            .unwrap_or(0);
+        let mut order: Vec<usize> = (0..na).collect();
+        order.sort_by(|&a, &b| self.agents[a].q0[axis].total_cmp(&self.agents[b].q0[axis]));
         let mut seps = Vec::new();
-        for i in 0..na {
-            for j in i + 1..na {
-                let d = sum(self.agents[i]
-                    .q0
-                    .iter()
-                    .zip(&self.agents[j].q0)
-                    .map(|(a, b)| (pt(*a) - pt(*b)).sqr()))
-                .sqrt();
-                seps.push(d - pt(self.big_r));
+        for (a, &i) in order.iter().enumerate() {
+            let qi = &self.agents[i].q0;
+            for &j in &order[a + 1..] {
+                let qj = &self.agents[j].q0;
+                let dx = pt(qj[axis]) - pt(qi[axis]);
+                if dx.inf() > self.big_r {
+                    seps.push(iv((dx - big_r).inf().max(0.0), f64::INFINITY));
+                    break;
+                }
+                let d = sum(qi.iter().zip(qj).map(|(a, b)| (pt(*a) - pt(*b)).sqr())).sqrt();
+                seps.push(d - big_r);
             }
         }
+        seps
+    }
+
+    /// The scenario-scope hypotheses: initial state, sensing bound, continuous loop.
+    fn scenario_entries(&self, out: &mut Vec<Certificate>) {
+        let seps = self.initial_separation_margins();
         out.push(
             Certificate::closed_form(
                 "initial_separation",
@@ -446,11 +470,20 @@ impl Design {
     fn gain_entries(&self, out: &mut Vec<Certificate>) -> Vec<BetaEntry> {
         let na = self.n_agents();
         let mut beta_entries = Vec::new();
+        // sup |grad V^o| and Property 4.1 depend on (alpha, sigma, delta) only, not on the
+        // target: certified once per distinct objective shape (a crowd of 10k agents usually has
+        // one), the certificate repeated for every agent that has it.
+        let mut shapes: std::collections::HashMap<[u64; 3], (BetaEnclosure, Certificate)> =
+            std::collections::HashMap::new();
         for (i, a) in self.agents.iter().enumerate() {
             let k = i + 1;
-            let enc: BetaEnclosure = a.objective.beta_enclosure();
+            let o = &a.objective;
+            let (enc, p41) = shapes
+                .entry([o.alpha.to_bits(), o.sigma.to_bits(), o.delta.to_bits()])
+                .or_insert_with(|| (o.beta_enclosure(), o.certify_property_4_1()))
+                .clone();
             out.push(a.objective.certify_beta(a.beta, &enc).for_agent(i));
-            out.push(a.objective.certify_property_4_1().for_agent(i));
+            out.push(p41.for_agent(i));
             beta_entries.push(BetaEntry {
                 agent: i,
                 certified: [enc.lo, enc.hi],

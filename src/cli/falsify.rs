@@ -63,7 +63,7 @@ pub struct FalsifyArgs {
     /// Run shard i of N (0-based), e.g. `--shard 3/16` in a Slurm array; merge with `cavoid merge`.
     #[arg(long, value_name = "i/N")]
     pub shard: Option<String>,
-    /// Worker threads (default: all cores). Results do not depend on it.
+    /// Worker threads, 1..=1024 (default: all cores). Results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
     /// Half-width of the initial-position box around the scenario's positions [m] (default R/2).
@@ -141,6 +141,9 @@ pub(crate) fn read_case(arg: &str) -> Result<(Case, String), Failure> {
     Ok((case, arg.to_string()))
 }
 
+/// Most worker threads (`--threads`).
+pub const MAX_THREADS: usize = 1024;
+
 fn parse_shard(s: &str) -> Result<(u64, u64), Failure> {
     let err = || bad_input(format!("--shard must be i/N with 0 <= i < N, got {s}"));
     let (a, b) = s.split_once('/').ok_or_else(err)?;
@@ -170,8 +173,12 @@ pub fn falsify_command(a: FalsifyArgs) -> Result<i32, Failure> {
         .map(parse_shard)
         .transpose()?
         .unwrap_or((0, 1));
-    if a.threads == Some(0) {
-        return Err(bad_input("--threads must be >= 1, got 0"));
+    if let Some(t) = a.threads {
+        if !(1..=MAX_THREADS).contains(&t) {
+            return Err(bad_input(format!(
+                "--threads must be in 1..={MAX_THREADS}, got {t}"
+            )));
+        }
     }
     let space = SearchSpace::new(
         case,

@@ -8,7 +8,7 @@ use crate::check;
 use crate::scenario::{Mode, Scenario, System};
 use crate::sim::{self, Frame, MemoryTrace, Recorder, RunOptions, Summary};
 use clap::{Parser, Subcommand, ValueEnum};
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write as _};
 use std::path::{Path, PathBuf};
 
 /// The paper's Example A (Section VI.A), embedded so that `cavoid` runs with no files.
@@ -202,6 +202,7 @@ pub enum ModeArg {
 }
 
 /// An error with its exit code.
+#[derive(Debug)]
 pub struct Failure {
     pub code: i32,
     pub message: String,
@@ -254,9 +255,35 @@ fn apply_overrides(s: &mut Scenario, run: &RunArgs) {
     }
 }
 
-/// Records into memory every `every`-th frame and optionally all frames into a CSV file.
+/// What the figures need in memory.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Keep {
+    /// No figure is drawn: nothing is kept (a run of 1M agents streams).
+    Nothing,
+    /// Only t and V, for lyapunov.svg (more than 64 agents: no trajectory figures).
+    Lyapunov,
+    /// Whole frames, for the trajectory and distance figures.
+    Full,
+}
+
+impl Keep {
+    fn for_figures(figures: bool, sys: &System) -> Keep {
+        match (figures, sys.n_agents() <= FIGURE_MAX_AGENTS) {
+            (false, _) => Keep::Nothing,
+            (true, true) => Keep::Full,
+            (true, false) => Keep::Lyapunov,
+        }
+    }
+}
+
+/// Largest N drawn in trajectories.svg / distances.svg.
+const FIGURE_MAX_AGENTS: usize = 64;
+
+/// Records into memory every `every`-th frame (as much of it as `keep` says) and optionally all
+/// frames into a CSV file.
 struct Tee<'a> {
     memory: &'a mut MemoryTrace,
+    keep: Keep,
     every: u64,
     count: u64,
     /// The latest frame that was not kept, so the final state always reaches the figures.
@@ -272,14 +299,29 @@ impl Tee<'_> {
     }
 }
 
+fn keep_frame(keep: Keep, into: &mut MemoryTrace, f: &Frame<'_>) {
+    match keep {
+        Keep::Nothing => {}
+        Keep::Full => into.frame(f),
+        Keep::Lyapunov => into.frames.push(sim::OwnedFrame {
+            t: f.t,
+            q: Vec::new(),
+            qd: Vec::new(),
+            u: Vec::new(),
+            lyapunov: f.lyapunov,
+            pair_distances: Vec::new(),
+        }),
+    }
+}
+
 impl Recorder for Tee<'_> {
     fn frame(&mut self, f: &Frame<'_>) {
         if self.count.is_multiple_of(self.every) {
-            self.memory.frame(f);
+            keep_frame(self.keep, self.memory, f);
             self.skipped.frames.clear();
         } else {
             self.skipped.frames.clear();
-            self.skipped.frame(f);
+            keep_frame(self.keep, &mut self.skipped, f);
         }
         self.count += 1;
         if let Some(c) = self.csv.as_deref_mut() {
@@ -293,7 +335,7 @@ struct Run {
     frames: MemoryTrace,
 }
 
-fn run(sys: &System, csv: Option<&mut output::CsvTrace>) -> Result<Run, Failure> {
+fn run(sys: &System, csv: Option<&mut output::CsvTrace>, figures: bool) -> Result<Run, Failure> {
     // Figures need about 20 frames per second of simulated time, at most ~6000 frames.
     let per_frame = (sys.horizon / 6000.0).max(0.05);
     let every_mem = ((per_frame / sys.step).round() as u64).max(1);
@@ -324,6 +366,7 @@ fn run(sys: &System, csv: Option<&mut output::CsvTrace>) -> Result<Run, Failure>
     let summary = {
         let mut tee = Tee {
             memory: &mut memory,
+            keep: Keep::for_figures(figures, sys),
             every: tee_every,
             count: 0,
             skipped: MemoryTrace::default(),
@@ -397,7 +440,7 @@ fn write_outputs(
             .as_bytes(),
     )?;
     let frames = &r.frames.frames;
-    if sys.n_agents() <= 64 && !frames.is_empty() {
+    if sys.n_agents() <= FIGURE_MAX_AGENTS && !frames.is_empty() {
         let marker = (sys.horizon / 240.0).max(sys.step);
         let t = figures::trajectories(sys, frames, marker)
             .map_err(|e| bad_input(format!("figure: {e}")))?;
@@ -852,7 +895,7 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
             apply_overrides(&mut s, &args);
             let sys = s.validate().map_err(bad_input)?;
             prepare_out_dir(&out)?;
-            let r = run(&sys, None)?;
+            let r = run(&sys, None, true)?;
             let checks = check::numeric_checks(&sys);
             println!("cavoid audit: {source}\n");
             print_summary(&r.summary);
@@ -895,7 +938,7 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
                 ),
                 None => None,
             };
-            let r = run(&sys, csv.as_mut())?;
+            let r = run(&sys, csv.as_mut(), out.is_some())?;
             if let (Some(c), Some(p)) = (csv, &trace) {
                 c.finish()
                     .map_err(|e| bad_input(format!("cannot write {}: {e}", p.display())))?;
@@ -919,10 +962,23 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
             let sys = s.validate().map_err(bad_input)?;
             let checks = check::numeric_checks(&sys);
             if json {
-                println!(
-                    "{}",
-                    serde_json::json!({ "valid": true, "design_checks_f64": checks })
-                );
+                // Streamed (no JSON tree in memory: a million agents have three checks each).
+                #[derive(serde::Serialize)]
+                struct Out<'a> {
+                    valid: bool,
+                    design_checks_f64: &'a [check::Check],
+                }
+                let mut w = std::io::BufWriter::new(std::io::stdout().lock());
+                serde_json::to_writer(
+                    &mut w,
+                    &Out {
+                        valid: true,
+                        design_checks_f64: &checks,
+                    },
+                )
+                .map_err(std::io::Error::from)
+                .and_then(|_| writeln!(w).and_then(|_| w.flush()))
+                .map_err(|e| bad_input(format!("cannot write to stdout: {e}")))?;
             } else {
                 println!(
                     "{}: valid scenario ({} agents, n = {})",
@@ -945,7 +1001,19 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
             let (case, _) = falsify::read_case(&scenario)?;
             case.scenario.validate().map_err(bad_input)?;
             let sys = case.system().ok_or_else(|| bad_input("invalid case"))?;
+            let spinner = std::io::stderr().is_terminal().then(|| {
+                let b = indicatif::ProgressBar::new_spinner();
+                b.set_message(format!(
+                    "certifying the ledger of {} agents (each distinct objective once)",
+                    sys.n_agents()
+                ));
+                b.enable_steady_tick(std::time::Duration::from_millis(120));
+                b
+            });
             let rep = crate::certify::certify(&sys, variant.variant());
+            if let Some(b) = spinner {
+                b.finish_and_clear();
+            }
             let Some(budget) = attack else {
                 if json {
                     println!("{}", serde_json::to_string(&rep).expect("serializable"));
@@ -1043,5 +1111,30 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
             );
             Ok(0)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Without figures nothing is kept in memory (a 1M-agent run streams); with figures for
+    /// more than 64 agents only (t, V) is.
+    #[test]
+    fn frames_are_kept_only_as_far_as_the_figures_need_them() {
+        let mut s = crate::generators::crowd(100, 2, 6.0, 1);
+        s.simulation.horizon = 0.5;
+        let sys = s.validate().unwrap();
+        let none = run(&sys, None, false).unwrap();
+        assert!(none.frames.frames.is_empty());
+        let v = run(&sys, None, true).unwrap();
+        assert!(!v.frames.frames.is_empty());
+        assert!(v.frames.frames.iter().all(|f| f.q.is_empty() && f.u.is_empty()));
+        assert_eq!(none.summary.lyapunov.last.to_bits(), v.summary.lyapunov.last.to_bits());
+        let mut s = crate::generators::crowd(10, 2, 6.0, 1);
+        s.simulation.horizon = 0.5;
+        let sys = s.validate().unwrap();
+        let full = run(&sys, None, true).unwrap();
+        assert!(full.frames.frames.iter().all(|f| f.q.len() == 20));
     }
 }

@@ -178,10 +178,8 @@ impl SearchSpace {
         let (n, na) = (sys.n, sys.n_agents());
         let big_r = sc.detection_radius;
         let delta = sc.sensing_error_bound;
-        let nominal_sep = (0..na)
-            .flat_map(|i| (i + 1..na).map(move |j| (i, j)))
-            .map(|(i, j)| vecops::dist(&sys.agents[i].q0, &sys.agents[j].q0))
-            .fold(f64::INFINITY, f64::min);
+        let nominal_sep =
+            vecops::closest_pair(na, |i| &sys.agents[i].q0).map_or(f64::INFINITY, |c| c.0);
         let min_separation = opts.min_separation.unwrap_or(big_r.min(nominal_sep));
         let speeds = sys
             .agents
@@ -417,12 +415,7 @@ impl SearchSpace {
             a.initial_position = q.clone();
             q0.push(q);
         }
-        let mut least = f64::INFINITY;
-        for i in 0..na {
-            for j in i + 1..na {
-                least = least.min(vecops::dist(&q0[i], &q0[j]));
-            }
-        }
+        let least = vecops::closest_pair(na, |i| &q0[i]).map_or(f64::INFINITY, |c| c.0);
         if least < self.min_separation {
             return Err(Infeasible {
                 shortfall: self.min_separation - least,
