@@ -71,6 +71,7 @@ fn main() {
                 record_every: 1,
                 progress: None,
                 verdict_only: false,
+                deadline: None,
             },
         );
         let s = match run {

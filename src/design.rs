@@ -174,6 +174,15 @@ pub fn synthesize(spec: &DesignSpec, variant: Variant) -> Result<Synthesis, Desi
             } => theory::lambda_max(mass, added_mass, spec.dimension),
         })
         .collect();
+    if let Some(e) = spec.epsilon {
+        if !(e.is_finite() && (0.0..1.0).contains(&e)) {
+            return Err(DesignError::Input(ScenarioError::Invalid {
+                field: "epsilon".into(),
+                constraint: "in [0, 1)".into(),
+                got: e.to_string(),
+            }));
+        }
+    }
     let rd = theory::r_delta(big_r, delta);
     // (eps, r, h) candidates.
     let mut candidates = Vec::new();

@@ -275,6 +275,38 @@ impl System {
     }
 }
 
+/// Parse a JSON document that must be an object (`what`, e.g. "a scenario"), with errors that
+/// name the field path (`agents[2].mu: invalid type: ...`): a leading UTF-8 byte-order mark is
+/// skipped, and any other top-level value is refused as such.
+pub fn from_json_object<T: serde::de::DeserializeOwned>(text: &str, what: &str) -> Result<T, String> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let first = text.trim_start().chars().next();
+    if first != Some('{') {
+        let got = match first {
+            None => "an empty document".to_string(),
+            Some('[') => "an array".to_string(),
+            Some('"') => "a string".to_string(),
+            Some(c) if c == '-' || c.is_ascii_digit() => "a number".to_string(),
+            Some('t' | 'f') => "a boolean".to_string(),
+            Some('n') => "null".to_string(),
+            Some(c) => format!("text starting with {c:?}"),
+        };
+        return Err(format!("{what} must be a JSON object {{ ... }}, got {got}"));
+    }
+    let mut de = serde_json::Deserializer::from_str(text);
+    let v: T = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        if path.is_empty() || path == "." {
+            inner.to_string()
+        } else {
+            format!("{path}: {inner}")
+        }
+    })?;
+    de.end().map_err(|e| e.to_string())?;
+    Ok(v)
+}
+
 /// A number as short text that reads back to it: as Rust displays it (0.1, 20, -0.5), and in
 /// exponent form when very large or small (1e308, not 309 digits).
 pub(crate) fn num(x: f64) -> String {
@@ -336,7 +368,7 @@ fn vector(field: &str, v: &[f64], n: usize) -> Result<Vec<f64>, ScenarioError> {
 impl Scenario {
     /// Parse a scenario from JSON text (no validation; see [`Scenario::validate`]).
     pub fn from_json(text: &str) -> Result<Scenario, ScenarioError> {
-        serde_json::from_str(text).map_err(|e| ScenarioError::Json(e.to_string()))
+        from_json_object(text, "a scenario").map_err(ScenarioError::Json)
     }
 
     /// Parse and validate.

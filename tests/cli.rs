@@ -486,7 +486,7 @@ fn falsify_without_a_violation_exits_0_and_bad_flags_exit_2() {
         (vec!["--position-box=-1"], "position_box must be"),
         (vec!["--knots", "0"], "knots must be"),
         (vec!["--time-limit", "nan"], "time_limit must be"),
-        (vec!["--threads", "0"], "--threads must be >= 1"),
+        (vec!["--threads", "0"], "--threads must be in 1..=1024, got 0"),
     ] {
         let out = cavoid()
             .args(["falsify", "example-b", "--no-save"])

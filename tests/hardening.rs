@@ -451,6 +451,10 @@ fn certified_initial_separation_by_sweep_agrees_with_all_pairs_and_rejects_the_c
     assert_ne!(v, "holds", "{m:?}");
     let (v, m) = certified_separation(&agents_at(&[[0.0, 0.0], [r - 1e-9, 0.0], [100.0, 100.0]]));
     assert_eq!(v, "fails", "{m:?}");
+    // Pairs the sweep prunes still get a finite enclosure (never null in the JSON).
+    let (v, m) = certified_separation(&agents_at(&[[0.0, 0.0], [100.0, 0.0]]));
+    assert_eq!(v, "holds");
+    assert!(m.iter().all(|x| x.is_finite()) && m[0] <= 80.0 && 80.0 <= m[1], "{m:?}");
     // The sweep's pruned pairs count too: two agents far apart along the sorted axis only.
     let (v, _) = certified_separation(&agents_at(&[[0.0, 0.0], [0.0, 19.0], [50.0, 0.0]]));
     assert_eq!(v, "fails");
@@ -490,4 +494,72 @@ fn agents_and_threads_have_enforced_limits() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--threads must be in 1..=1024, got 100000"));
+}
+
+// ------------------------------------------------------------------ 6. messages
+
+fn stderr_of(args: &[&str]) -> (Option<i32>, String) {
+    let out = cavoid().args(args).output().unwrap();
+    (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+#[test]
+fn json_errors_name_the_field_path_and_the_document_shape() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut a = example("a");
+    a["agents"][2]["mu"] = serde_json::json!("x");
+    let p = write(dir.path(), "m.json", &a);
+    let (code, e) = stderr_of(&["check", &p]);
+    assert_eq!(code, Some(2));
+    assert!(e.contains("agents[2].mu: invalid type: string \"x\", expected f64"), "{e}");
+    let p = write(dir.path(), "arr.json", &serde_json::json!([1, 2]));
+    for cmd in ["check", "falsify", "certify"] {
+        let (code, e) = stderr_of(&[cmd, &p]);
+        assert_eq!(code, Some(2));
+        assert!(e.contains("must be a JSON object { ... }, got an array"), "{cmd}: {e}");
+    }
+    // A UTF-8 byte-order mark (as some editors write) is not an error.
+    let bom = dir.path().join("bom.json");
+    std::fs::write(&bom, format!("\u{feff}{}", serde_json::to_string(&example("a")).unwrap())).unwrap();
+    let (code, e) = stderr_of(&["check", bom.to_str().unwrap()]);
+    assert_eq!(code, Some(0), "{e}");
+    // Unknown keys of a planted case are refused like those of a scenario.
+    let mut c: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(format!(
+            "{}/scenarios/planted/theta_wrong_sign.json",
+            env!("CARGO_MANIFEST_DIR")
+        ))
+        .unwrap(),
+    )
+    .unwrap();
+    c["stres"] = serde_json::json!("none");
+    let p = write(dir.path(), "case.json", &c);
+    let (code, e) = stderr_of(&["falsify", &p, "--budget", "1"]);
+    assert_eq!(code, Some(2));
+    assert!(e.contains("unknown field `stres`"), "{e}");
+}
+
+#[test]
+fn flag_errors_say_what_is_allowed() {
+    let (code, e) = stderr_of(&["simulate", "example-a", "--seed", "-1"]);
+    assert_eq!(code, Some(2));
+    assert!(e.contains("a seed must be an integer in 0..=18446744073709551615, got -1"), "{e}");
+    assert!(!e.contains("-- -1"), "{e}");
+    let (code, e) = stderr_of(&["corpus", "add", "x.bin", "--target", "planted"]);
+    assert_eq!(code, Some(2));
+    assert!(e.contains("planted:<stress mode>") && e.contains("planted:theta_wrong_sign"), "{e}");
+    let dir = tempfile::tempdir().unwrap();
+    let mut spec: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(format!(
+            "{}/scenarios/design_spec_example_a.json",
+            env!("CARGO_MANIFEST_DIR")
+        ))
+        .unwrap(),
+    )
+    .unwrap();
+    spec["epsilon"] = serde_json::json!(-0.5);
+    let p = write(dir.path(), "spec.json", &spec);
+    let (code, e) = stderr_of(&["design", &p]);
+    assert_eq!(code, Some(2), "{e}");
+    assert!(e.contains("epsilon must be in [0, 1), got -0.5"), "{e}");
 }

@@ -28,6 +28,7 @@ fn traced(sys: &cavoid::scenario::System, every: u64) -> (Summary, MemoryTrace) 
             record_every: every,
             progress: None,
             verdict_only: false,
+            deadline: None,
         },
     )
     .unwrap();
@@ -44,6 +45,7 @@ fn last_state(s: &Scenario) -> (Summary, Vec<u64>) {
             record_every: u64::MAX,
             progress: None,
             verdict_only: false,
+            deadline: None,
         },
     )
     .unwrap();

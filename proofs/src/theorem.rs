@@ -312,7 +312,7 @@ impl Design {
     /// f64 order is exact), each agent i is compared with the agents after it until the
     /// rounded-down difference inf(x_j - x_i) exceeds R. Then for that j and every later one
     /// (x only grows, rounding down is monotone) |q_i - q_j| >= x_j - x_i > R: one enclosure
-    /// [inf(x_j - x_i - R), +inf) stands for all of them. The pairs compared get the interval
+    /// [inf(x_j - x_i - R), sup(|q_i - q_j| - R)] of their least margin stands for all of them. The pairs compared get the interval
     /// distance. Sound for any axis; the widest spread is used for speed.
     fn initial_separation_margins(&self) -> Vec<Interval> {
         let na = self.n_agents();
@@ -332,11 +332,13 @@ impl Design {
             for &j in &order[a + 1..] {
                 let qj = &self.agents[j].q0;
                 let dx = pt(qj[axis]) - pt(qi[axis]);
+                let d = sum(qi.iter().zip(qj).map(|(a, b)| (pt(*a) - pt(*b)).sqr())).sqrt();
                 if dx.inf() > self.big_r {
-                    seps.push(iv((dx - big_r).inf().max(0.0), f64::INFINITY));
+                    // The least margin of this j and all later ones lies in
+                    // [inf(x_j - x_i) - R, |q_i - q_j| - R] (finite: no inf in the report).
+                    seps.push(iv((dx - big_r).inf().max(0.0), (d - big_r).sup()));
                     break;
                 }
-                let d = sum(qi.iter().zip(qj).map(|(a, b)| (pt(*a) - pt(*b)).sqr())).sqrt();
                 seps.push(d - big_r);
             }
         }

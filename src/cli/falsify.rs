@@ -55,7 +55,8 @@ pub struct FalsifyArgs {
     /// Number of simulations (candidates) at most.
     #[arg(long, default_value_t = 1000)]
     pub budget: u64,
-    #[arg(long, default_value_t = 0)]
+    /// Seed of the search, 0..=2^64-1 (shards derive theirs from it).
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true, value_parser = super::parse_seed)]
     pub seed: u64,
     /// Stop after this many seconds (checked between generations).
     #[arg(long, value_name = "SECONDS")]
@@ -123,13 +124,20 @@ pub(crate) fn read_case(arg: &str) -> Result<(Case, String), Failure> {
     let text = std::fs::read_to_string(arg)
         .map_err(|e| bad_input(format!("cannot read scenario {arg}: {e}")))?;
     let value: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| bad_input(format!("{arg}: JSON: {e}")))?;
+        crate::scenario::from_json_object(&text, "a scenario, planted case or corpus entry")
+            .map_err(|e| bad_input(format!("{arg}: JSON: {e}")))?;
+    fn with_path<T: serde::de::DeserializeOwned>(v: serde_json::Value) -> Result<T, String> {
+        serde_path_to_error::deserialize(v).map_err(|e| {
+            let path = e.path().to_string();
+            format!("{path}: {}", e.into_inner())
+        })
+    }
     let case = if value.get("case").is_some() {
-        serde_json::from_value::<CorpusEntry>(value)
-            .map(|e| e.case)
+        with_path(value)
+            .map(|e: CorpusEntry| e.case)
             .map_err(|e| bad_input(format!("{arg}: corpus entry: {e}")))?
     } else if value.get("stress").is_some() {
-        serde_json::from_value::<Case>(value).map_err(|e| bad_input(format!("{arg}: case: {e}")))?
+        with_path::<Case>(value).map_err(|e| bad_input(format!("{arg}: case: {e}")))?
     } else {
         let (s, _) = read_scenario(arg)?;
         Case {

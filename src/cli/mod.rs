@@ -25,7 +25,9 @@ pub const EXAMPLE_B: &str = include_str!("../../scenarios/paper_example_b.json")
 Control for Multiple Lagrangian Systems with Bounded Sensing Uncertainties' (equations (1)-(6), (14), (16), (17)) \
 and checks whether agents keep their separation r.\n\nWith no command it runs the default audit: the paper's \
 Example A (embedded), with figures and a JSON summary written to cavoid-out/.\n\nExit codes: 0 ok, 1 a checked \
-property failed (separation >= r or |u_i| <= mu_i), 2 bad input.",
+property failed (separation >= r or |u_i| <= mu_i), 2 bad input (the message names the field and the constraint), \
+3 numerical breakdown of an accepted scenario (nothing decided), 130 interrupted.\n\nOutput files are written \
+atomically (temporary file + rename); `-` is stdout; devices and FIFOs are written through.",
     after_help = "Examples:\n  cavoid                                  # audit of Example A -> cavoid-out/\n  cavoid simulate scenarios/paper_example_b.json --json\n  cavoid simulate my.json --mode sampled --seed 7 --trace run.csv\n  cavoid scenario example-a > my.json    # start a scenario from the paper's"
 )]
 pub struct Cli {
@@ -91,8 +93,8 @@ pub enum Command {
         /// farther, lyapunov_ascent; the file's own when Delta = 0).
         #[arg(long, value_name = "BUDGET", num_args = 0..=1, default_missing_value = "200")]
         attack: Option<u64>,
-        /// Seed of the attack (each run's seed is derived from it).
-        #[arg(long, default_value_t = 0)]
+        /// Seed of the attack (each run's seed is derived from it), 0..=2^64-1.
+        #[arg(long, default_value_t = 0, allow_hyphen_values = true, value_parser = parse_seed)]
         seed: u64,
         /// Where the attack saves a confirmed violation (replayed by cargo test).
         #[arg(long, default_value = "corpus/counterexamples")]
@@ -181,8 +183,8 @@ pub enum Embedded {
 
 #[derive(clap::Args, Debug, Clone, Default)]
 pub struct RunArgs {
-    /// Seed of the random sensing errors (overrides the scenario's).
-    #[arg(long)]
+    /// Seed of the random sensing errors (overrides the scenario's), 0..=2^64-1.
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_seed)]
     pub seed: Option<u64>,
     /// Closed loop: sampled (zero-order hold) or continuous (overrides the scenario's).
     #[arg(long, value_enum)]
@@ -202,6 +204,14 @@ pub enum ModeArg {
 }
 
 /// An error with its exit code.
+/// `--seed`: an integer in 0..=2^64-1, with a message that says so (clap's own suggests
+/// `-- -1` for a negative value, which would not help).
+pub(crate) fn parse_seed(s: &str) -> Result<u64, String> {
+    s.trim()
+        .parse::<u64>()
+        .map_err(|_| format!("a seed must be an integer in 0..=18446744073709551615, got {s}"))
+}
+
 #[derive(Debug)]
 pub struct Failure {
     pub code: i32,
@@ -803,8 +813,13 @@ fn corpus_command(c: CorpusCommand) -> Result<i32, Failure> {
     use crate::fuzzing::{corpus, decode, Target};
     let parse_target = |t: &str| {
         Target::from_name(t).ok_or_else(|| {
+            let modes: Vec<String> = crate::fuzzing::Stress::BROKEN
+                .iter()
+                .map(|s| format!("planted:{}", serde_json::to_value(s).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default()))
+                .collect();
             bad_input(format!(
-                "--target must be adversarial_noise or adversarial_init, got {t}"
+                "--target must be adversarial_noise, adversarial_init or planted:<stress mode> ({}), got {t}",
+                modes.join(", ")
             ))
         })
     };
@@ -1063,8 +1078,9 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
         Command::Design { spec, variant, out } => {
             let text = std::fs::read_to_string(&spec)
                 .map_err(|e| bad_input(format!("cannot read {}: {e}", spec.display())))?;
-            let spec: crate::design::DesignSpec = serde_json::from_str(&text)
-                .map_err(|e| bad_input(format!("{}: design spec JSON: {e}", spec.display())))?;
+            let spec: crate::design::DesignSpec =
+                crate::scenario::from_json_object(&text, "a design specification")
+                    .map_err(|e| bad_input(format!("{}: design spec JSON: {e}", spec.display())))?;
             let syn = match crate::design::synthesize(&spec, variant.variant()) {
                 Ok(s) => s,
                 Err(crate::design::DesignError::Input(e)) => return Err(bad_input(e)),

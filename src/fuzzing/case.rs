@@ -104,6 +104,7 @@ impl Stress {
 
 /// A decoded case: a scenario (as JSON-renderable data) plus what was done to it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Case {
     pub target: Target,
     pub stress: Stress,

@@ -18,6 +18,7 @@ pub enum ExpectedVerdict {
 
 /// The JSON rendering of a corpus entry.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct CorpusEntry {
     pub target: Target,
     /// File name of the raw input next to this file.
