@@ -78,15 +78,77 @@ pub fn all_finite(a: &[f64]) -> bool {
 }
 
 /// The least distance [`dist`] between two of the points `p(0)`, ..., `p(count - 1)` (each of
-/// length n >= 1) and a pair (i < j) at it; None for fewer than two points. The same value as
-/// the all-pairs minimum, in about O(N log N + N k) for N points with k of them in a slab as
-/// wide as the answer: a sweep along the coordinate of largest spread that stops scanning once
-/// the computed coordinate difference alone reaches the best distance so far (the computed
-/// [`dist`] is never below it: the rounded sum of squares only grows and sqrt(fl(d^2)) = |d|).
+/// length n >= 1) and a pair (i < j) at it (the least such pair on ties); None for fewer than two
+/// points. The same value as the all-pairs minimum, bit for bit:
+/// - for n <= 6 and more than 256 points, a uniform grid ([`crate::sim::neighbors::Grid`]) whose
+///   cell starts at the mean spacing: the pairs in the same or adjacent cells are compared, and
+///   a minimum d below (1 - 1e-9) x the cell is the answer (every pair closer than the cell is
+///   among them; the margin covers the rounding of q / cell, 2^-33 cells at most for coordinates
+///   within 2^20 cells, beyond which the sweep is used); else the grid is rebuilt with cell d (1 + 1e-6), or twice as
+///   large if no pair was compared;
+/// - otherwise a sweep along the coordinate of largest spread that stops scanning once the
+///   computed coordinate difference alone reaches the best distance so far (the computed
+///   [`dist`] is never below it: the rounded sum of squares only grows and sqrt(fl(d^2)) = |d|).
 pub fn closest_pair<'a>(count: usize, p: impl Fn(usize) -> &'a [f64]) -> Option<(f64, [usize; 2])> {
     if count < 2 {
         return None;
     }
+    let n = p(0).len();
+    if n <= crate::scenario::MAX_GRID_DIMENSION && count > 256 {
+        if let Some(best) = closest_pair_grid(count, &p) {
+            return Some(best);
+        }
+    }
+    Some(closest_pair_sweep(count, &p))
+}
+
+fn better(best: &mut (f64, [usize; 2]), d: f64, i: usize, j: usize) {
+    let pair = if i < j { [i, j] } else { [j, i] };
+    if d < best.0 || (d == best.0 && pair < best.1) {
+        *best = (d, pair);
+    }
+}
+
+fn closest_pair_grid<'a>(count: usize, p: &impl Fn(usize) -> &'a [f64]) -> Option<(f64, [usize; 2])> {
+    let n = p(0).len();
+    let mut flat = Vec::with_capacity(count * n);
+    for i in 0..count {
+        flat.extend_from_slice(p(i));
+    }
+    let (mut lo, mut hi) = (vec![f64::INFINITY; n], vec![f64::NEG_INFINITY; n]);
+    for c in flat.chunks(n) {
+        for k in 0..n {
+            lo[k] = lo[k].min(c[k]);
+            hi[k] = hi[k].max(c[k]);
+        }
+    }
+    let extent = (0..n).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+    let volume: f64 = (0..n).map(|k| (hi[k] - lo[k]).max(extent * 1e-9)).product();
+    let mut cell = (volume / count as f64).powf(1.0 / n as f64);
+    let reach = (0..n).map(|k| lo[k].abs().max(hi[k].abs())).fold(0.0, f64::max);
+    for _ in 0..64 {
+        if !(cell.is_finite() && cell > 0.0) || reach / cell > (1u64 << 20) as f64 {
+            return None;
+        }
+        let mut grid = crate::sim::neighbors::Grid::new(n, cell);
+        grid.build(&flat);
+        let mut best = (f64::INFINITY, [0, 1]);
+        grid.for_each_candidate(|i, j| {
+            better(&mut best, dist(&flat[i * n..(i + 1) * n], &flat[j * n..(j + 1) * n]), i, j)
+        });
+        if best.0 < cell * (1.0 - 1e-9) {
+            return Some(best);
+        }
+        cell = if best.0.is_finite() {
+            best.0 * (1.0 + 1e-6)
+        } else {
+            cell * 2.0
+        };
+    }
+    None
+}
+
+fn closest_pair_sweep<'a>(count: usize, p: &impl Fn(usize) -> &'a [f64]) -> (f64, [usize; 2]) {
     let n = p(0).len();
     let spread = |k: usize| {
         let (lo, hi) = (0..count).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), i| {
@@ -107,18 +169,14 @@ pub fn closest_pair<'a>(count: usize, p: impl Fn(usize) -> &'a [f64]) -> Option<
             if pj[axis] - pi[axis] >= best.0 {
                 break;
             }
-            let d = dist(pi, pj);
-            let pair = if i < j { [i as usize, j as usize] } else { [j as usize, i as usize] };
-            if d < best.0 || (d == best.0 && pair < best.1) {
-                best = (d, pair);
-            }
+            better(&mut best, dist(pi, pj), i as usize, j as usize);
         }
     }
     if best.0 == f64::INFINITY {
         // Every difference overflowed: any pair is at infinite distance.
         best = (dist(p(0), p(1)), [0, 1]);
     }
-    Some(best)
+    best
 }
 
 #[cfg(test)]
@@ -132,7 +190,7 @@ mod tests {
             s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             (s >> 11) as f64 / (1u64 << 53) as f64
         };
-        for (count, n) in [(2, 1), (3, 2), (50, 2), (200, 3), (300, 1), (100, 5)] {
+        for (count, n) in [(2, 1), (3, 2), (50, 2), (200, 3), (300, 1), (100, 5), (2000, 2), (1500, 3), (600, 7), (3000, 1)] {
             let pts: Vec<Vec<f64>> = (0..count).map(|_| (0..n).map(|_| 100.0 * r()).collect()).collect();
             let (d, [i, j]) = closest_pair(count, |i| &pts[i]).unwrap();
             let mut brute = f64::INFINITY;
@@ -144,6 +202,19 @@ mod tests {
             assert_eq!(d.to_bits(), brute.to_bits(), "{count} points in R^{n}");
             assert_eq!(dist(&pts[i], &pts[j]).to_bits(), d.to_bits());
             assert!(i < j);
+        }
+        // A lattice (the sweep's worst case, the grid's best) and clustered points.
+        let lattice: Vec<Vec<f64>> = (0..4000)
+            .map(|k| vec![(k % 63) as f64 * 14.5 + 0.01 * r(), (k / 63) as f64 * 14.5])
+            .collect();
+        let clustered: Vec<Vec<f64>> = (0..1000)
+            .map(|k| vec![if k < 500 { 1e-3 * r() } else { 1e6 + r() }, r()])
+            .collect();
+        for pts in [&lattice, &clustered] {
+            let got = closest_pair(pts.len(), |i| &pts[i]).unwrap();
+            let sweep = closest_pair_sweep(pts.len(), &|i| &pts[i][..]);
+            assert_eq!(got.0.to_bits(), sweep.0.to_bits());
+            assert_eq!(got.1, sweep.1);
         }
         let dup = [vec![1.0, 2.0], vec![5.0, 5.0], vec![1.0, 2.0]];
         assert_eq!(closest_pair(3, |i| &dup[i]), Some((0.0, [0, 2])));
