@@ -322,9 +322,11 @@ fn print_outcome(source: &str, o: &Outcome, saved: Option<&std::path::Path>) {
     match &o.found {
         Some(f) => {
             println!(
-                "  FALSIFIED after {} simulations ({:.2} s): {:?} at t = {:.4} s, pair {:?}, agent {:?}, value {} vs threshold {}",
-                f.simulations, f.seconds, f.violation.kind, f.violation.time, f.violation.pair,
-                f.violation.agent, f.violation.value, f.violation.threshold
+                "  FALSIFIED after {} simulations ({:.2} s): {:?} at t = {:.4} s, pair {}, agent {}, value {} vs threshold {}",
+                f.simulations, f.seconds, f.violation.kind, f.violation.time,
+                f.violation.pair.map_or("-".into(), |p| format!("{{{}, {}}}", p[0] + 1, p[1] + 1)),
+                f.violation.agent.map_or("-".into(), |a| (a + 1).to_string()),
+                f.violation.value, f.violation.threshold
             );
             if let Some(p) = saved {
                 println!("  saved {} (replayed by cargo test)", p.display());

@@ -835,10 +835,13 @@ fn corpus_command(c: CorpusCommand) -> Result<i32, Failure> {
             match corpus::add_counterexample(&dir, t, &data) {
                 Ok((path, entry)) => {
                     println!(
-                        "added {} ({:?} mode): {:?}",
+                        "added {} ({:?} mode): {}",
                         path.display(),
                         entry.stress,
-                        entry.violation
+                        entry
+                            .violation
+                            .as_ref()
+                            .map_or("no violation".to_string(), |v| v.to_string())
                     );
                     Ok(0)
                 }

@@ -65,7 +65,7 @@ pub enum AddError {
     Undecodable(&'static str),
     #[error("no violation: the case passes (nothing to add)")]
     NoViolation,
-    #[error("the candidate violation did not survive confirmation (refined integrator): {0:?}")]
+    #[error("the candidate violation did not survive confirmation (refined integrator): {0}")]
     Unconfirmed(Violation),
     #[error("io: {0}")]
     Io(#[from] std::io::Error),

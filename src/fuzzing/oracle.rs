@@ -52,6 +52,21 @@ pub struct Violation {
     pub threshold: f64,
 }
 
+/// For messages: agents numbered from 1 (the JSON fields `pair` and `agent` are 0-based indices
+/// into the scenario's `agents` array).
+impl std::fmt::Display for Violation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:?} at t = {} s", self.kind, self.time)?;
+        if let Some([i, j]) = self.pair {
+            write!(f, ", agents {} and {}", i + 1, j + 1)?;
+        }
+        if let Some(a) = self.agent {
+            write!(f, ", agent {}", a + 1)?;
+        }
+        write!(f, ": value {} vs threshold {}", self.value, self.threshold)
+    }
+}
+
 /// How much V may rise in the continuous loop before it counts (integration error allowance).
 pub fn lyapunov_allowance(sys: &System, s: &Summary) -> f64 {
     1e3 * sys.tolerance * (1.0 + s.lyapunov.initial.abs())

@@ -56,10 +56,9 @@ pub fn closed_loop(target: Target, data: &[u8]) -> Result<(), String> {
     }
     match confirm(&case, first) {
         Some(v) => Err(format!(
-            "confirmed {:?} violation ({:?} mode): {:?}; add it with `cavoid corpus add <artifact> --target {}`",
+            "confirmed {:?} violation ({:?} mode): {v}; add it with `cavoid corpus add <artifact> --target {}`",
             v.kind,
             case.stress,
-            v,
             match target {
                 Target::Planted(_) => target.stem().replacen("planted-", "planted:", 1),
                 t => t.name().to_string(),
