@@ -255,6 +255,8 @@ pub fn attack(
             time_limit: None,
             shard: (0, 1),
             keep_going: false,
+            // Any confirmed violation of a certified design is a contradiction, whatever guides.
+            stop_on_any: true,
         };
         let o = falsify::falsify(space, &opts, &|_| {})?;
         let (violation, case_certified, saved) = match &o.found {

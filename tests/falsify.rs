@@ -316,3 +316,43 @@ fn space_maps_the_cube_inside_the_hypotheses() {
         }
     }
 }
+
+#[test]
+fn the_requirement_searched_is_the_one_that_stops_the_search() {
+    use cavoid::fuzzing::ViolationKind;
+    // theta with the wrong sign: V rises in nearly every run with interaction. A separation
+    // search does not stop there (it reports the V increases), an any-violation search does.
+    let space = SearchSpace::new(planted("theta_wrong_sign"), &SpaceOptions::default()).unwrap();
+    let opts = Options {
+        method: Method::Random,
+        property: Property::Separation,
+        budget: 24,
+        seed: 3,
+        ..Options::default()
+    };
+    let o = falsify(&space, &opts, &|_| {}).unwrap();
+    if let Some(f) = &o.found {
+        assert!(
+            matches!(f.violation.kind, ViolationKind::Separation | ViolationKind::Collision),
+            "{:?}",
+            f.violation
+        );
+    }
+    let lyap = o
+        .others
+        .iter()
+        .find(|x| x.first.kind == ViolationKind::LyapunovIncrease)
+        .expect("the V increases are reported");
+    assert!(lyap.candidates >= 1);
+    let any = falsify(
+        &space,
+        &Options {
+            stop_on_any: true,
+            ..opts
+        },
+        &|_| {},
+    )
+    .unwrap();
+    let f = any.found.expect("some violation stops an any search");
+    assert!(f.simulations <= lyap.simulation.max(1) + 64, "{} vs {}", f.simulations, lyap.simulation);
+}

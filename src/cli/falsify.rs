@@ -48,8 +48,9 @@ pub struct FalsifyArgs {
     pub scenario: String,
     #[arg(long, value_enum, default_value = "cmaes")]
     pub method: MethodArg,
-    /// The requirement whose robustness guides the search (any confirmed violation stops the
-    /// search, whatever guides it).
+    /// The requirement whose robustness guides the search and whose first confirmed violation
+    /// stops it (separation includes collisions); candidate violations of the others are
+    /// reported and do not stop it (see --stop-on-any). `any`: the least of the three.
     #[arg(long, value_enum, default_value = "auto")]
     pub property: PropertyArg,
     /// Number of simulations (candidates) at most.
@@ -94,6 +95,9 @@ pub struct FalsifyArgs {
     /// Search on after the first confirmed violation (for the least robustness in the budget).
     #[arg(long)]
     pub keep_going: bool,
+    /// Stop at a confirmed violation of any requirement, not only of --property.
+    #[arg(long)]
+    pub stop_on_any: bool,
     /// Where a confirmed violation is saved (the fuzz suite's counterexample format).
     #[arg(long, default_value = "corpus/counterexamples")]
     pub corpus: PathBuf,
@@ -224,6 +228,7 @@ pub fn falsify_command(a: FalsifyArgs) -> Result<i32, Failure> {
         time_limit: a.time_limit,
         shard,
         keep_going: a.keep_going,
+        stop_on_any: a.stop_on_any,
     };
     // A long sweep's result must not be lost on a bad path: check where it goes first.
     if let Some(p) = &a.out {
@@ -333,6 +338,12 @@ fn print_outcome(source: &str, o: &Outcome, saved: Option<&std::path::Path>) {
             }
         }
         None => println!("  no confirmed violation within the budget"),
+    }
+    for x in &o.others {
+        println!(
+            "  also seen, not searched for: {} candidate {:?} violation(s), first at simulation {}: {} (unconfirmed; they do not stop a {:?} search)",
+            x.candidates, x.first.kind, x.simulation, x.first, o.property
+        );
     }
 }
 

@@ -48,8 +48,10 @@ pub enum Method {
     Local,
 }
 
-/// The requirement whose robustness guides the search (every method stops at the first confirmed
-/// violation of any property, whatever guides it).
+/// The requirement whose robustness guides the search and whose first confirmed violation ends
+/// it (unless it keeps going); candidate violations of the other requirements are reported
+/// ([`Outcome::others`]) and do not stop it. `Any` guides by the least of the three and stops on
+/// any.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Property {
@@ -63,6 +65,20 @@ pub enum Property {
     /// (1, 1.5] from the least rate at which V fell, if some pair came within R, and in [1.5, 2]
     /// from how far the closest pair stayed outside R, if none did (`lyapunov_score`).
     Lyapunov,
+}
+
+impl Property {
+    /// Whether a confirmed violation of `kind` is a violation of this requirement (and so ends
+    /// a search that does not keep going). Separation includes collisions (r* <= r).
+    pub fn covers(self, kind: crate::fuzzing::ViolationKind) -> bool {
+        use crate::fuzzing::ViolationKind as K;
+        match self {
+            Property::Any => true,
+            Property::Separation => matches!(kind, K::Separation | K::Collision),
+            Property::InputBound => kind == K::InputBound,
+            Property::Lyapunov => kind == K::LyapunovIncrease,
+        }
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -81,6 +97,10 @@ pub struct Options {
     pub shard: (u64, u64),
     /// Keep searching after the first confirmed violation (to report the least robustness).
     pub keep_going: bool,
+    /// A confirmed violation of *any* requirement ends the search, not only of `property`
+    /// (`certify --attack`: every violation of a certified design is a contradiction).
+    #[serde(default)]
+    pub stop_on_any: bool,
 }
 
 impl Default for Options {
@@ -93,6 +113,7 @@ impl Default for Options {
             time_limit: None,
             shard: (0, 1),
             keep_going: false,
+            stop_on_any: false,
         }
     }
 }
@@ -158,6 +179,8 @@ pub struct Outcome {
     pub budget: u64,
     pub time_limit: Option<f64>,
     pub keep_going: bool,
+    #[serde(default)]
+    pub stop_on_any: bool,
     pub seed: u64,
     pub shard: (u64, u64),
     pub dimension: usize,
@@ -168,9 +191,24 @@ pub struct Outcome {
     pub restarts: u64,
     pub wall_seconds: f64,
     pub best: Option<Best>,
-    /// The first confirmed violation (in simulation order).
+    /// The first confirmed violation of the requirement searched (in simulation order).
     pub found: Option<Found>,
+    /// Candidate violations of the *other* requirements (unconfirmed; they do not stop the
+    /// search), one entry per kind.
+    #[serde(default)]
+    pub others: Vec<Other>,
     pub stopped_by: Stop,
+}
+
+/// Candidate violations of one kind the requirement searched does not cover.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Other {
+    /// Candidates that showed this kind.
+    pub candidates: u64,
+    /// Simulations up to the first of them.
+    pub simulation: u64,
+    /// The first one (not confirmed).
+    pub first: Violation,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -266,12 +304,14 @@ fn evaluate(
     space: &SearchSpace,
     x: &[f64],
     property: Property,
+    stop: Property,
     repair: bool,
     deadline: Option<Instant>,
 ) -> (
     Score,
     Result<Option<(Violation, Case)>, ()>,
     Option<Vec<f64>>,
+    Vec<Violation>,
 ) {
     let big_r = space.base().scenario.detection_radius;
     let infeasible = |Infeasible { shortfall }| Score::unsimulated(INFEASIBLE + shortfall / big_r);
@@ -280,13 +320,13 @@ fn evaluate(
         Err(why) => match repair.then(|| space.repair(x)).flatten() {
             Some(r) => match space.case(&r) {
                 Ok(c) => (c, Some(r)),
-                Err(_) => return (infeasible(why), Ok(None), None),
+                Err(_) => return (infeasible(why), Ok(None), None, Vec::new()),
             },
-            None => return (infeasible(why), Ok(None), None),
+            None => return (infeasible(why), Ok(None), None, Vec::new()),
         },
     };
     let Some((sys, result, violations)) = run_until(&case, deadline) else {
-        return (Score::unsimulated(NO_INFORMATION), Ok(None), repaired);
+        return (Score::unsimulated(NO_INFORMATION), Ok(None), repaired, Vec::new());
     };
     let mut score = Score {
         robustness: -1.0,
@@ -315,22 +355,32 @@ fn evaluate(
         score.separation = s.min_distance.map(|d| d - s.r);
         score.collision = s.min_distance.map(|d| d - s.r_star);
     }
-    let verdict = match violations.first() {
+    // The requirement's own violation (the most severe of its kinds) is confirmed and may end
+    // the search; the others are reported, unconfirmed (first of each kind).
+    let (mine, others): (Vec<Violation>, Vec<Violation>) =
+        violations.into_iter().partition(|v| stop.covers(v.kind));
+    let mut others_first: Vec<Violation> = Vec::new();
+    for v in others {
+        if !others_first.iter().any(|o| o.kind == v.kind) {
+            others_first.push(v);
+        }
+    }
+    let verdict = match mine.first() {
         None => Ok(None),
         Some(v) => match confirm(&case, v) {
             Some(_) => Ok(Some((v.clone(), case))),
             None => Err(()),
         },
     };
-    if result.is_err() && violations.is_empty() {
-        // The simulator gave up (not a non-finite state, which is a violation): no information,
-        // so the search is not drawn there.
+    if result.is_err() {
+        // The simulator gave up, broke down or was interrupted: no information, so the search
+        // is not drawn there.
         score.robustness = NO_INFORMATION;
-    } else if violations.is_empty() && score.robustness <= 0.0 {
+    } else if mine.is_empty() && score.robustness <= 0.0 {
         // rho <= 0 at the edge of a threshold without an oracle violation: count it as not one.
         score.robustness = f64::MIN_POSITIVE;
     }
-    (score, verdict, repaired)
+    (score, verdict, repaired, others_first)
 }
 
 /// The bookkeeping a search shares across methods.
@@ -343,6 +393,7 @@ struct Tally<'a> {
     unconfirmed: u64,
     best: Option<Best>,
     found: Option<Found>,
+    others: Vec<Other>,
 }
 
 impl Tally<'_> {
@@ -350,6 +401,11 @@ impl Tally<'_> {
     fn generation(&mut self, xs: &[Vec<f64>]) -> Vec<f64> {
         let space = self.space;
         let property = self.opts.property;
+        let stop = if self.opts.stop_on_any {
+            Property::Any
+        } else {
+            property
+        };
         // Random sampling stays uniform on the feasible box (rejection); the searches repair.
         let repair = self.opts.method != Method::Random;
         let deadline = self
@@ -358,10 +414,10 @@ impl Tally<'_> {
             .map(|t| self.start + std::time::Duration::from_secs_f64(t));
         let results: Vec<_> = xs
             .par_iter()
-            .map(|x| evaluate(space, x, property, repair, deadline))
+            .map(|x| evaluate(space, x, property, stop, repair, deadline))
             .collect();
         let mut out = Vec::with_capacity(results.len());
-        for (x, (score, verdict, repaired)) in xs.iter().zip(results) {
+        for (x, (score, verdict, repaired, others)) in xs.iter().zip(results) {
             // A repaired candidate is recorded as the point that was simulated.
             let x = repaired.as_deref().unwrap_or(x);
             out.push(score.robustness);
@@ -375,6 +431,16 @@ impl Tally<'_> {
                 self.infeasible += 1;
             } else {
                 self.sims += 1;
+            }
+            for v in others {
+                match self.others.iter_mut().find(|o| o.first.kind == v.kind) {
+                    Some(o) => o.candidates += 1,
+                    None => self.others.push(Other {
+                        candidates: 1,
+                        simulation: self.sims,
+                        first: v,
+                    }),
+                }
             }
             match verdict {
                 Err(()) => self.unconfirmed += 1,
@@ -522,6 +588,7 @@ pub fn falsify(
         unconfirmed: 0,
         best: None,
         found: None,
+        others: Vec::new(),
     };
     // The methods other than random sampling search with the shard's own seed.
     let seed = if sn == 1 {
@@ -718,6 +785,7 @@ pub fn falsify(
         budget: opts.budget,
         time_limit: opts.time_limit,
         keep_going: opts.keep_going,
+        stop_on_any: opts.stop_on_any,
         seed: opts.seed,
         shard: opts.shard,
         dimension: d,
@@ -728,6 +796,7 @@ pub fn falsify(
         wall_seconds: t.start.elapsed().as_secs_f64(),
         best: t.best,
         found: t.found,
+        others: t.others,
         stopped_by,
     })
 }
@@ -817,6 +886,7 @@ pub fn merge(parts: &[Outcome], partial: bool) -> Result<Merged, MergeError> {
         same!(budget, "budget");
         same!(seed, "seed");
         same!(keep_going, "keep_going");
+        same!(stop_on_any, "stop_on_any");
         same!(dimension, "dimension");
         if p.time_limit.map(f64::to_bits) != first.time_limit.map(f64::to_bits) {
             return mismatch(
@@ -883,6 +953,18 @@ pub fn merge(parts: &[Outcome], partial: bool) -> Result<Merged, MergeError> {
                 .is_none_or(|mf| f.simulations < mf.simulations)
             {
                 m.found = Some(f.clone());
+            }
+        }
+        for o in &p.others {
+            match m.others.iter_mut().find(|x| x.first.kind == o.first.kind) {
+                Some(x) => {
+                    x.candidates += o.candidates;
+                    if o.simulation < x.simulation {
+                        x.simulation = o.simulation;
+                        x.first = o.first.clone();
+                    }
+                }
+                None => m.others.push(o.clone()),
             }
         }
         if p.stopped_by == Stop::Violation {
@@ -1120,7 +1202,7 @@ mod tests {
             let (mut worst_feasible, mut best_infeasible) = (f64::NEG_INFINITY, f64::INFINITY);
             for k in 0..200 {
                 let x = uniform(7, k, 0, space.dim());
-                let (s, _, _) = evaluate(&space, &x, property, false, None);
+                let (s, _, _, _) = evaluate(&space, &x, property, property, false, None);
                 if s.feasible {
                     assert!(
                         s.robustness <= WORST_SIMULATED,
@@ -1161,7 +1243,8 @@ mod tests {
             let (sys, result, _) = crate::fuzzing::run(&case).expect("the planted case builds");
             let sum = result.expect("the run completes");
             let allow = crate::fuzzing::oracle::lyapunov_allowance(&sys, &sum);
-            let (score, _, _) = evaluate(&space, &x, Property::Lyapunov, false, None);
+            let (score, _, _, _) =
+                evaluate(&space, &x, Property::Lyapunov, Property::Lyapunov, false, None);
             let rho = score.robustness;
             let d = sum.min_distance.expect("all pairs are tracked");
             if sum.lyapunov_max_increase > 0.0 {
