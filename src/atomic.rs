@@ -5,8 +5,9 @@
 //!   it and renamed over it only when complete ([`AtomicFile::commit`]). A symlink is followed to
 //!   its real path first, so the link stays and its target is replaced.
 //! - `-` is standard output; a path that is not a regular file (a device such as `/dev/null` or
-//!   `/dev/full`, a FIFO, `/dev/stdout`) or lies under `/dev/` or `/proc/` is written through,
-//!   never replaced by a regular file. A directory is refused.
+//!   `/dev/full`, a FIFO) or an existing path under `/dev/` or `/proc/` (`/dev/stdout`, also
+//!   through a symlink) is written through (appended), never replaced by a regular file. A
+//!   directory is refused. A replaced file keeps its permissions.
 //! - A temporary file is removed when the write fails, when the rename fails, when the writer
 //!   is dropped uncommitted, and on SIGINT/SIGTERM once the binary calls [`remove_pending`] from
 //!   its signal handler.
@@ -39,17 +40,30 @@ pub enum Destination {
     Replace { path: PathBuf },
 }
 
+/// Whether `p` names a device or kernel file (under /dev or /proc, e.g. /dev/stdout, which
+/// resolves through /proc/self/fd/1 to whatever standard output is).
+fn is_system_path(p: &Path) -> bool {
+    p.starts_with("/dev") || p.starts_with("/proc")
+}
+
 /// Resolve `dest` (see the module doc). Errors: a directory, a symlink loop.
 pub fn destination(dest: &Path) -> std::io::Result<Destination> {
     if dest.as_os_str() == "-" {
         return Ok(Destination::Stdout);
     }
-    if dest.starts_with("/dev") || dest.starts_with("/proc") {
-        return Ok(Destination::WriteThrough(dest.to_path_buf()));
-    }
     // Follow symlinks by hand, so that a dangling link still names the file to create.
     let mut path = dest.to_path_buf();
     for _ in 0..40 {
+        // An existing path under /dev or /proc (directly or through a link) is written where it
+        // is: replacing it would detach it from what it stands for (a device, a shell's
+        // redirection of stdout). A new file there (/dev/shm/x) is created as anywhere else.
+        if is_system_path(&path) {
+            if let Ok(m) = std::fs::metadata(&path) {
+                if !m.is_dir() {
+                    return Ok(Destination::WriteThrough(path));
+                }
+            }
+        }
         match std::fs::symlink_metadata(&path) {
             Ok(m) if m.file_type().is_symlink() => {
                 let target = std::fs::read_link(&path)?;
@@ -143,11 +157,9 @@ impl AtomicFile {
     pub fn create(dest: &Path) -> std::io::Result<Self> {
         let sink = match destination(dest)? {
             Destination::Stdout => Sink::Stdout(std::io::stdout()),
+            // Appended: a regular file reached as /dev/stdout keeps what was printed before.
             Destination::WriteThrough(p) => Sink::Through(std::io::BufWriter::new(
-                std::fs::OpenOptions::new()
-                    .write(true)
-                    .truncate(true)
-                    .open(&p)?,
+                std::fs::OpenOptions::new().append(true).open(&p)?,
             )),
             Destination::Replace { path } => {
                 let dir = path
@@ -172,6 +184,10 @@ impl AtomicFile {
                             Err(e)
                         }
                     })?;
+                // The replacement keeps the permissions of the file it replaces.
+                if let Ok(m) = std::fs::metadata(&path) {
+                    file.set_permissions(m.permissions())?;
+                }
                 pending().push(tmp.clone());
                 Sink::Temp {
                     tmp,
@@ -270,6 +286,15 @@ mod tests {
         }
         // A directory is refused.
         assert!(write_atomic(dir.path(), b"x").is_err());
+        // A link to /dev/null is written through; permissions survive a replacement.
+        let dn = dir.path().join("null-link");
+        std::os::unix::fs::symlink("/dev/null", &dn).unwrap();
+        write_atomic(&dn, b"x").unwrap();
+        assert!(std::fs::symlink_metadata(&dn).unwrap().file_type().is_symlink());
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&f, std::fs::Permissions::from_mode(0o600)).unwrap();
+        write_atomic(&f, b"five").unwrap();
+        assert_eq!(std::fs::metadata(&f).unwrap().permissions().mode() & 0o777, 0o600);
         // No temporary file is left behind.
         let left: Vec<_> = std::fs::read_dir(dir.path())
             .unwrap()

@@ -22,10 +22,25 @@ pub struct Check {
     pub id: String,
     pub claim: String,
     pub holds: bool,
-    /// Positive when the claim holds (how much slack), negative by how much it fails.
+    /// Positive when the claim holds (how much slack), negative by how much it fails; -inf when
+    /// the bound it compares with is undefined (serialized as the string "-inf", never null).
+    #[serde(serialize_with = "ser_margin")]
     pub margin: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub agent: Option<usize>,
+}
+
+/// Finite margins as numbers; non-finite ones as "inf" / "-inf" / "undefined" (as `certify`).
+fn ser_margin<S: serde::Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+    if x.is_finite() {
+        s.serialize_f64(*x)
+    } else if x.is_nan() {
+        s.serialize_str("undefined")
+    } else if *x > 0.0 {
+        s.serialize_str("inf")
+    } else {
+        s.serialize_str("-inf")
+    }
 }
 
 fn check(id: &str, claim: String, margin: f64, agent: Option<usize>) -> Check {
@@ -117,12 +132,21 @@ pub fn numeric_checks(sys: &System) -> Vec<Check> {
     } else {
         let l_bar = sys.l_bar.unwrap_or(theory::l_bar_max(eps, na, delta));
         let r_min = theory::r_min_paper(n, l_bar, delta);
-        out.push(check(
-            "theorem_5_1_i",
-            format!("r* = {r_star} <= (3+2sqrt(n-1))/(4 L_bar) + Delta = {r_min:.6} <= r = {r} < R_Delta = {rd}"),
-            (r_min - r_star).min(r - r_min).min(rd - r),
-            None,
-        ));
+        out.push(if r_min.is_finite() {
+            check(
+                "theorem_5_1_i",
+                format!("r* = {r_star} <= (3+2sqrt(n-1))/(4 L_bar) + Delta = {r_min:.6} <= r = {r} < R_Delta = {rd}"),
+                (r_min - r_star).min(r - r_min).min(rd - r),
+                None,
+            )
+        } else {
+            check(
+                "theorem_5_1_i",
+                format!("r* <= (3+2sqrt(n-1))/(4 L_bar) + Delta <= r: undefined, L_bar = eps/((N-1) Delta) = {l_bar} with eps = {eps} (Theorem 5.1 needs eps > 0 when Delta > 0)"),
+                f64::NEG_INFINITY,
+                None,
+            )
+        });
         let m = match printed_h_bounds(l_bar, rd, n) {
             Some((lo, hi)) => (lo - r).min(h - lo).min(hi - h).min(rd - hi),
             None => f64::NEG_INFINITY,

@@ -409,6 +409,14 @@ impl Scenario {
         }
         let big_r = positive("detection_radius", self.detection_radius)?;
         let delta = nonneg("sensing_error_bound", self.sensing_error_bound)?;
+        if delta != 0.0 && delta < MIN_POSITIVE_MAGNITUDE {
+            // L_bar = eps / ((N - 1) Delta) and the law's Delta-terms must stay finite.
+            return Err(ScenarioError::invalid(
+                "sensing_error_bound",
+                format!("0 or at least {MIN_POSITIVE_MAGNITUDE:e}"),
+                num(delta),
+            ));
+        }
         if delta >= big_r {
             return Err(ScenarioError::invalid(
                 "sensing_error_bound",

@@ -83,8 +83,9 @@ pub fn all_finite(a: &[f64]) -> bool {
 /// - for n <= 6 and more than 256 points, a uniform grid ([`crate::sim::neighbors::Grid`]) whose
 ///   cell starts at the mean spacing: the pairs in the same or adjacent cells are compared, and
 ///   a minimum d below (1 - 1e-9) x the cell is the answer (every pair closer than the cell is
-///   among them; the margin covers the rounding of q / cell, 2^-33 cells at most for coordinates
-///   within 2^20 cells, beyond which the sweep is used); else the grid is rebuilt with cell d (1 + 1e-6), or twice as
+///   among them; the grid indexes q - (lowest corner), and the margin covers the rounding of that
+///   difference and of its quotient by the cell, 2^-32 cells at most for a spread within 2^20
+///   cells, beyond which the sweep is used); else the grid is rebuilt with cell d (1 + 1e-6), or twice as
 ///   large if no pair was compared;
 /// - otherwise a sweep along the coordinate of largest spread that stops scanning once the
 ///   computed coordinate difference alone reaches the best distance so far (the computed
@@ -111,31 +112,30 @@ fn better(best: &mut (f64, [usize; 2]), d: f64, i: usize, j: usize) {
 
 fn closest_pair_grid<'a>(count: usize, p: &impl Fn(usize) -> &'a [f64]) -> Option<(f64, [usize; 2])> {
     let n = p(0).len();
+    let (mut lo, mut hi) = (vec![f64::INFINITY; n], vec![f64::NEG_INFINITY; n]);
+    for i in 0..count {
+        for (k, &x) in p(i).iter().enumerate() {
+            lo[k] = lo[k].min(x);
+            hi[k] = hi[k].max(x);
+        }
+    }
+    // The grid indexes positions relative to the lowest corner (cells stay small integers far
+    // from the origin); distances are computed on the points themselves.
     let mut flat = Vec::with_capacity(count * n);
     for i in 0..count {
-        flat.extend_from_slice(p(i));
-    }
-    let (mut lo, mut hi) = (vec![f64::INFINITY; n], vec![f64::NEG_INFINITY; n]);
-    for c in flat.chunks(n) {
-        for k in 0..n {
-            lo[k] = lo[k].min(c[k]);
-            hi[k] = hi[k].max(c[k]);
-        }
+        flat.extend(p(i).iter().zip(&lo).map(|(x, l)| x - l));
     }
     let extent = (0..n).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
     let volume: f64 = (0..n).map(|k| (hi[k] - lo[k]).max(extent * 1e-9)).product();
     let mut cell = (volume / count as f64).powf(1.0 / n as f64);
-    let reach = (0..n).map(|k| lo[k].abs().max(hi[k].abs())).fold(0.0, f64::max);
     for _ in 0..64 {
-        if !(cell.is_finite() && cell > 0.0) || reach / cell > (1u64 << 20) as f64 {
+        if !(cell.is_finite() && cell > 0.0) || extent / cell > (1u64 << 20) as f64 {
             return None;
         }
         let mut grid = crate::sim::neighbors::Grid::new(n, cell);
         grid.build(&flat);
         let mut best = (f64::INFINITY, [0, 1]);
-        grid.for_each_candidate(|i, j| {
-            better(&mut best, dist(&flat[i * n..(i + 1) * n], &flat[j * n..(j + 1) * n]), i, j)
-        });
+        grid.for_each_candidate(|i, j| better(&mut best, dist(p(i), p(j)), i, j));
         if best.0 < cell * (1.0 - 1e-9) {
             return Some(best);
         }
@@ -210,7 +210,8 @@ mod tests {
         let clustered: Vec<Vec<f64>> = (0..1000)
             .map(|k| vec![if k < 500 { 1e-3 * r() } else { 1e6 + r() }, r()])
             .collect();
-        for pts in [&lattice, &clustered] {
+        let far: Vec<Vec<f64>> = (0..2000).map(|_| vec![1e13 + 1e3 * r(), -1e13 + 1e3 * r()]).collect();
+        for pts in [&lattice, &clustered, &far] {
             let got = closest_pair(pts.len(), |i| &pts[i]).unwrap();
             let sweep = closest_pair_sweep(pts.len(), &|i| &pts[i][..]);
             assert_eq!(got.0.to_bits(), sweep.0.to_bits());

@@ -563,3 +563,80 @@ fn flag_errors_say_what_is_allowed() {
     assert_eq!(code, Some(2), "{e}");
     assert!(e.contains("epsilon must be in [0, 1), got -0.5"), "{e}");
 }
+
+// ------------------------------------------------------------------ found in review
+
+#[test]
+fn review_findings_stay_fixed() {
+    let dir = tempfile::tempdir().unwrap();
+    // A full disk behind stdout is an error, not a panic (exit 101).
+    if std::fs::OpenOptions::new().write(true).open("/dev/full").is_ok() {
+        let out = cavoid()
+            .args(["simulate", "example-b", "--horizon", "1", "--json"])
+            .stdout(std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap())
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(String::from_utf8_lossy(&out.stderr).contains("cannot write to standard output"));
+    }
+    // A time limit beyond what an Instant holds is no deadline, not a panic.
+    let (code, e) = stderr_of(&["falsify", "example-b", "--time-limit", "1e20", "--budget", "2", "--horizon", "2", "--no-save"]);
+    assert_eq!(code, Some(0), "{e}");
+    // Box options beyond the magnitude limit are named as such.
+    let (code, e) = stderr_of(&["falsify", "example-b", "--speed", "1e101", "--budget", "1", "--no-save"]);
+    assert_eq!(code, Some(2));
+    assert!(e.contains("speed must be a finite number in [0, 1e100]"), "{e}");
+    // A tiny nonzero Delta would make L_bar overflow.
+    let mut a = example("a");
+    a["sensing_error_bound"] = serde_json::json!(5e-324);
+    let p = write(dir.path(), "tiny.json", &a);
+    let (code, e) = stderr_of(&["check", &p]);
+    assert_eq!(code, Some(2));
+    assert!(e.contains("sensing_error_bound must be 0 or at least 1e-100"), "{e}");
+    // eps = 0 with Delta > 0: the bounds of (i) are undefined, said in words, never inf/null.
+    let mut a = example("a");
+    a["epsilon"] = serde_json::json!(0.0);
+    let p = write(dir.path(), "eps0.json", &a);
+    for args in [vec!["check", &p], vec!["check", &p, "--json"]] {
+        let out = cavoid().args(&args).output().unwrap();
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(text.contains("undefined"), "{text}");
+        assert!(!text.contains("null") && !text.contains("= inf") && !text.contains("NaN"), "{text}");
+    }
+    // The output of a merge is not a shard.
+    let b = write(dir.path(), "b.json", &short_b());
+    let shard = |i: &str, out: &str| {
+        let o = cavoid()
+            .args(["falsify", &b, "--method", "random", "--budget", "2", "--no-save", "--shard", i, "--out"])
+            .arg(dir.path().join(out))
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0));
+        dir.path().join(out)
+    };
+    let (s0, s1) = (shard("0/3", "s0.json"), shard("1/3", "s1.json"));
+    let merged = cavoid().arg("merge").arg(&s0).arg("--partial").arg("--json").output().unwrap();
+    let m = dir.path().join("m.json");
+    std::fs::write(&m, &merged.stdout).unwrap();
+    let out = cavoid().arg("merge").arg(&m).arg(&s1).arg("--partial").output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("is the output of `cavoid merge`"));
+    // A search in which every simulation breaks down decides nothing: exit 3, not 0.
+    let mut a = example("a");
+    a["simulation"]["mode"] = serde_json::json!("sampled");
+    a["simulation"]["horizon"] = serde_json::json!(2.0);
+    for ag in a["agents"].as_array_mut().unwrap() {
+        for k in ["beta", "mu_bar", "gamma"] {
+            ag.as_object_mut().unwrap().remove(k);
+        }
+        ag["dynamics"]["mass"] = serde_json::json!(1e-100);
+        ag["dynamics"]["damping"] = serde_json::json!(0.0);
+        ag["mu"] = serde_json::json!(1e100);
+        ag["objective"]["alpha"] = serde_json::json!(1e100);
+        ag["objective"]["sigma"] = serde_json::json!(1.0);
+    }
+    let p = write(dir.path(), "broken.json", &a);
+    let (code, e) = stderr_of(&["falsify", &p, "--method", "random", "--budget", "4", "--no-save", "--min-separation", "0"]);
+    assert_eq!(code, Some(3), "{e}");
+    assert!(e.contains("broke down numerically"), "{e}");
+}

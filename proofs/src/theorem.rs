@@ -307,14 +307,14 @@ impl Design {
         }
     }
 
-    /// Enclosures of |q_i(0) - q_j(0)| - R whose minimum is the margin of `initial_separation`,
+    /// An enclosure of min_{i<j} |q_i(0) - q_j(0)| - R, the margin of `initial_separation`,
     /// by a sweep instead of all N (N - 1) / 2 pairs: the agents sorted by one coordinate x (the
     /// f64 order is exact), each agent i is compared with the agents after it until the
     /// rounded-down difference inf(x_j - x_i) exceeds R. Then for that j and every later one
     /// (x only grows, rounding down is monotone) |q_i - q_j| >= x_j - x_i > R: one enclosure
     /// [inf(x_j - x_i - R), sup(|q_i - q_j| - R)] of their least margin stands for all of them. The pairs compared get the interval
     /// distance. Sound for any axis; the widest spread is used for speed.
-    fn initial_separation_margins(&self) -> Vec<Interval> {
+    fn initial_separation_margin(&self) -> Interval {
         let na = self.n_agents();
         let big_r = pt(self.big_r);
         let spread = |k: usize| {
@@ -326,7 +326,9 @@ impl Design {
             .unwrap_or(0);
         let mut order: Vec<usize> = (0..na).collect();
         order.sort_by(|&a, &b| self.agents[a].q0[axis].total_cmp(&self.agents[b].q0[axis]));
-        let mut seps = Vec::new();
+        // The running minimum (memory O(N), not one enclosure per pair compared).
+        let mut least: Option<Interval> = None;
+        let mut add = |m: Interval| least = Some(least.map_or(m, |l| l.min(m)));
         for (a, &i) in order.iter().enumerate() {
             let qi = &self.agents[i].q0;
             for &j in &order[a + 1..] {
@@ -336,23 +338,23 @@ impl Design {
                 if dx.inf() > self.big_r {
                     // The least margin of this j and all later ones lies in
                     // [inf(x_j - x_i) - R, |q_i - q_j| - R] (finite: no inf in the report).
-                    seps.push(iv((dx - big_r).inf().max(0.0), (d - big_r).sup()));
+                    add(iv((dx - big_r).inf().max(0.0), (d - big_r).sup()));
                     break;
                 }
-                seps.push(d - big_r);
+                add(d - big_r);
             }
         }
-        seps
+        least.unwrap_or(Interval::EMPTY)
     }
 
     /// The scenario-scope hypotheses: initial state, sensing bound, continuous loop.
     fn scenario_entries(&self, out: &mut Vec<Certificate>) {
-        let seps = self.initial_separation_margins();
+        let margin = self.initial_separation_margin();
         out.push(
             Certificate::closed_form(
                 "initial_separation",
                 format!("|q_i(0) - q_j(0)| >= R = {} for all i != j", self.big_r),
-                min_iv(&seps),
+                margin,
                 false,
             )
             .paper("Theorem 5.1 / Corollary 5.1: ||q_i(0) - q_j(0)|| >= R")

@@ -296,6 +296,15 @@ pub fn falsify_command(a: FalsifyArgs) -> Result<i32, Failure> {
     } else {
         print_outcome(&source, &outcome, saved.as_deref());
     }
+    if outcome.found.is_none() && outcome.simulations > 0 && outcome.breakdowns == outcome.simulations {
+        return Err(Failure {
+            code: crate::error::EXIT_BREAKDOWN,
+            message: format!(
+                "every one of the {} simulations broke down numerically (the magnitudes of this scenario overflow f64): nothing was searched",
+                outcome.simulations
+            ),
+        });
+    }
     Ok(if outcome.found.is_some() { 1 } else { 0 })
 }
 
@@ -339,6 +348,12 @@ fn print_outcome(source: &str, o: &Outcome, saved: Option<&std::path::Path>) {
         }
         None => println!("  no confirmed violation within the budget"),
     }
+    if o.breakdowns > 0 {
+        println!(
+            "  {} of the {} simulations broke down numerically (no information, not counted as violations)",
+            o.breakdowns, o.simulations
+        );
+    }
     for x in &o.others {
         println!(
             "  also seen, not searched for: {} candidate {:?} violation(s), first at simulation {}: {} (unconfirmed; they do not stop a {:?} search)",
@@ -359,6 +374,12 @@ pub fn merge_command(files: &[PathBuf], partial: bool, json: bool) -> Result<i32
             .map_err(|e| bad_input(format!("cannot read {}: {e}", f.display())))?;
         let v: serde_json::Value = serde_json::from_str(&text)
             .map_err(|e| bad_input(format!("{}: JSON: {e}", f.display())))?;
+        if v.get("shards").is_some() || v.get("complete").is_some() {
+            return Err(bad_input(format!(
+                "{} is the output of `cavoid merge`, not a shard's result: merge the shards' own `falsify --out` files",
+                f.display()
+            )));
+        }
         if parts.is_empty() {
             source = v["scenario"].as_str().unwrap_or_default().to_string();
         }
@@ -388,11 +409,14 @@ pub fn merge_command(files: &[PathBuf], partial: bool, json: bool) -> Result<i32
         if m.complete() {
             println!("  merged all {} shards", m.of);
         } else {
+            let shown: Vec<String> = m.missing.iter().take(20).map(|i| i.to_string()).collect();
+            let more = m.missing.len().saturating_sub(20);
             println!(
-                "  PARTIAL: merged {} of {} shards; missing {:?} (the sweep is not complete)",
+                "  PARTIAL: merged {} of {} shards; missing [{}]{} (the sweep is not complete)",
                 m.shards.len(),
                 m.of,
-                m.missing
+                shown.join(", "),
+                if more > 0 { format!(" and {more} more") } else { String::new() }
             );
         }
     }

@@ -132,6 +132,10 @@ pub struct Score {
     /// The simulation was cut short by the time limit (not accounted).
     #[serde(skip)]
     pub interrupted: bool,
+    /// The simulation broke down numerically (no information; counted in
+    /// [`Outcome::breakdowns`]).
+    #[serde(skip)]
+    pub breakdown: bool,
 }
 
 impl Score {
@@ -144,6 +148,7 @@ impl Score {
             min_distance: None,
             feasible: false,
             interrupted: false,
+            breakdown: false,
         }
     }
 }
@@ -188,6 +193,10 @@ pub struct Outcome {
     pub infeasible: u64,
     /// Candidate violations the refined re-simulation did not confirm.
     pub unconfirmed: u64,
+    /// Simulations that broke down numerically (non-finite state or V, integrator underflow):
+    /// no information, never a violation.
+    #[serde(default)]
+    pub breakdowns: u64,
     pub restarts: u64,
     pub wall_seconds: f64,
     pub best: Option<Best>,
@@ -335,6 +344,7 @@ fn evaluate(
         min_distance: None,
         feasible: true,
         interrupted: matches!(result, Err(crate::error::SimError::Interrupted { .. })),
+        breakdown: crate::fuzzing::oracle::breakdown(&result).is_some(),
     };
     if let Ok(s) = &result {
         let sep = crate::fuzzing::oracle::separation_margin(s);
@@ -394,6 +404,7 @@ struct Tally<'a> {
     best: Option<Best>,
     found: Option<Found>,
     others: Vec<Other>,
+    breakdowns: u64,
 }
 
 impl Tally<'_> {
@@ -408,15 +419,21 @@ impl Tally<'_> {
         };
         // Random sampling stays uniform on the feasible box (rejection); the searches repair.
         let repair = self.opts.method != Method::Random;
-        let deadline = self
-            .opts
-            .time_limit
-            .map(|t| self.start + std::time::Duration::from_secs_f64(t));
-        let results: Vec<_> = xs
+        // (A limit beyond what an Instant can hold is no deadline at all.)
+        let deadline = self.opts.time_limit.and_then(|t| {
+            std::time::Duration::try_from_secs_f64(t)
+                .ok()
+                .and_then(|d| self.start.checked_add(d))
+        });
+        // Only as many as the budget has left are evaluated (the search ends with this
+        // generation; the others score +inf, never the best).
+        let rest = self.opts.budget.saturating_sub(self.candidates()) as usize;
+        let results: Vec<_> = xs[..xs.len().min(rest)]
             .par_iter()
             .map(|x| evaluate(space, x, property, stop, repair, deadline))
             .collect();
-        let mut out = Vec::with_capacity(results.len());
+        let mut out = Vec::with_capacity(xs.len());
+        let evaluated = results.len();
         for (x, (score, verdict, repaired, others)) in xs.iter().zip(results) {
             // A repaired candidate is recorded as the point that was simulated.
             let x = repaired.as_deref().unwrap_or(x);
@@ -431,6 +448,9 @@ impl Tally<'_> {
                 self.infeasible += 1;
             } else {
                 self.sims += 1;
+            }
+            if score.breakdown {
+                self.breakdowns += 1;
             }
             for v in others {
                 match self.others.iter_mut().find(|o| o.first.kind == v.kind) {
@@ -470,6 +490,7 @@ impl Tally<'_> {
                 });
             }
         }
+        out.resize(xs.len().max(evaluated), f64::INFINITY);
         out
     }
 
@@ -589,6 +610,7 @@ pub fn falsify(
         best: None,
         found: None,
         others: Vec::new(),
+        breakdowns: 0,
     };
     // The methods other than random sampling search with the shard's own seed.
     let seed = if sn == 1 {
@@ -797,6 +819,7 @@ pub fn falsify(
         best: t.best,
         found: t.found,
         others: t.others,
+        breakdowns: t.breakdowns,
         stopped_by,
     })
 }
@@ -937,6 +960,7 @@ pub fn merge(parts: &[Outcome], partial: bool) -> Result<Merged, MergeError> {
         m.simulations += p.simulations;
         m.infeasible += p.infeasible;
         m.unconfirmed += p.unconfirmed;
+        m.breakdowns += p.breakdowns;
         m.restarts += p.restarts;
         m.wall_seconds = m.wall_seconds.max(p.wall_seconds);
         if let Some(b) = &p.best {

@@ -79,16 +79,18 @@ pub enum SpaceError {
 
 fn check(field: &'static str, x: Option<f64>, positive: bool) -> Result<(), SpaceError> {
     if let Some(v) = x {
-        let ok = v.is_finite() && if positive { v > 0.0 } else { v >= 0.0 };
+        let ok = v.is_finite()
+            && v.abs() <= crate::scenario::MAX_MAGNITUDE
+            && if positive { v > 0.0 } else { v >= 0.0 };
         if !ok {
             return Err(SpaceError::Invalid {
                 field,
                 constraint: if positive {
-                    "a finite number > 0"
+                    "a finite number in (0, 1e100]"
                 } else {
-                    "a finite number >= 0"
+                    "a finite number in [0, 1e100]"
                 },
-                got: v.to_string(),
+                got: crate::scenario::num(v),
             });
         }
     }
