@@ -162,14 +162,17 @@ fn class_5_undefined_formulas_give_verdicts_not_panics() {
     }
     let mut huge_r = designed();
     huge_r["detection_radius"] = serde_json::json!(1e15);
+    // (Delta = 1e-300 is refused at validation since the hardening issue: Delta is 0 or at least
+    // 1e-100, so that L_bar = eps / ((N - 1) Delta) stays finite. The smallest accepted Delta
+    // still gets a verdict per condition.)
     let mut tiny_delta = designed();
-    tiny_delta["sensing_error_bound"] = serde_json::json!(1e-300);
+    tiny_delta["sensing_error_bound"] = serde_json::json!(1e-100);
     for (what, v) in [
         ("eps = 0 with Delta > 0", eps_zero),
         ("h < r - Delta", h_below),
         ("Example A design lifted to n = 3", n3),
         ("R = 1e15", huge_r),
-        ("Delta = 1e-300", tiny_delta),
+        ("Delta = 1e-100", tiny_delta),
     ] {
         let (code, rep) = certify(&v);
         assert!(code == Some(0) || code == Some(1), "{what}: exit {code:?}");
