@@ -53,13 +53,14 @@ pub struct FalsifyArgs {
     /// reported and do not stop it (see --stop-on-any). `any`: the least of the three.
     #[arg(long, value_enum, default_value = "auto")]
     pub property: PropertyArg,
-    /// Number of simulations (candidates) at most.
+    /// Number of candidates at most, simulated or not (a candidate outside the initial
+    /// hypotheses counts but is not simulated; a box almost all outside them is refused).
     #[arg(long, default_value_t = 1000)]
     pub budget: u64,
     /// Seed of the search, 0..=2^64-1 (shards derive theirs from it).
     #[arg(long, default_value_t = 0, allow_hyphen_values = true, value_parser = super::parse_seed)]
     pub seed: u64,
-    /// Stop after this many seconds (checked between generations).
+    /// Stop after this many seconds (checked between generations and inside each simulation).
     #[arg(long, value_name = "SECONDS")]
     pub time_limit: Option<f64>,
     /// Run shard i of N (0-based), e.g. `--shard 3/16` in a Slurm array; merge with `cavoid merge`.
