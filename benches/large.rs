@@ -25,7 +25,11 @@ fn large(c: &mut Criterion) {
     }
     for &na in &[10_000usize, 1_000_000] {
         let s = crowd(na, 2, 6.0, 1);
-        let q: Vec<Vec<f64>> = s.agents.iter().map(|a| a.initial_position.clone()).collect();
+        let q: Vec<Vec<f64>> = s
+            .agents
+            .iter()
+            .map(|a| a.initial_position.clone())
+            .collect();
         g.bench_with_input(BenchmarkId::new("closest_pair", na), &q, |b, q| {
             b.iter(|| cavoid::vecops::closest_pair(q.len(), |i| &q[i]))
         });

@@ -37,7 +37,9 @@ pub enum Destination {
     /// Opened and written in place (devices, FIFOs, /dev/*, /proc/*).
     WriteThrough(PathBuf),
     /// Temporary file in `dir`, renamed to `path` (the real path, symlinks resolved).
-    Replace { path: PathBuf },
+    Replace {
+        path: PathBuf,
+    },
 }
 
 /// Whether `p` names a device or kernel file (under /dev or /proc, e.g. /dev/stdout, which
@@ -270,7 +272,10 @@ mod tests {
         let link = dir.path().join("link.json");
         std::os::unix::fs::symlink("a.json", &link).unwrap();
         write_atomic(&link, b"three").unwrap();
-        assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+        assert!(std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink());
         assert_eq!(std::fs::read(&f).unwrap(), b"three");
         // A dangling symlink creates its target.
         let dangling = dir.path().join("d.json");
@@ -290,11 +295,17 @@ mod tests {
         let dn = dir.path().join("null-link");
         std::os::unix::fs::symlink("/dev/null", &dn).unwrap();
         write_atomic(&dn, b"x").unwrap();
-        assert!(std::fs::symlink_metadata(&dn).unwrap().file_type().is_symlink());
+        assert!(std::fs::symlink_metadata(&dn)
+            .unwrap()
+            .file_type()
+            .is_symlink());
         use std::os::unix::fs::PermissionsExt;
         std::fs::set_permissions(&f, std::fs::Permissions::from_mode(0o600)).unwrap();
         write_atomic(&f, b"five").unwrap();
-        assert_eq!(std::fs::metadata(&f).unwrap().permissions().mode() & 0o777, 0o600);
+        assert_eq!(
+            std::fs::metadata(&f).unwrap().permissions().mode() & 0o777,
+            0o600
+        );
         // No temporary file is left behind.
         let left: Vec<_> = std::fs::read_dir(dir.path())
             .unwrap()

@@ -3,7 +3,8 @@ use clap::Parser;
 /// The message of a panic of `print!`/`println!` ("failed printing to stdout: <error>"): a full
 /// disk or a closed descriptor behind `> file`, reported as an error instead of a crash.
 fn stdout_failure(msg: Option<&str>) -> Option<String> {
-    msg?.strip_prefix("failed printing to stdout: ").map(String::from)
+    msg?.strip_prefix("failed printing to stdout: ")
+        .map(String::from)
 }
 
 fn main() {

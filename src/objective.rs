@@ -126,7 +126,11 @@ impl Objective {
             static CACHE: std::cell::RefCell<std::collections::HashMap<[u64; 3], BetaEstimate>> =
                 std::cell::RefCell::new(std::collections::HashMap::new());
         }
-        let key = [self.alpha.to_bits(), self.sigma.to_bits(), self.delta.to_bits()];
+        let key = [
+            self.alpha.to_bits(),
+            self.sigma.to_bits(),
+            self.delta.to_bits(),
+        ];
         if let Some(b) = CACHE.with(|c| c.borrow().get(&key).copied()) {
             return b;
         }

@@ -278,7 +278,10 @@ impl System {
 /// Parse a JSON document that must be an object (`what`, e.g. "a scenario"), with errors that
 /// name the field path (`agents[2].mu: invalid type: ...`): a leading UTF-8 byte-order mark is
 /// skipped, and any other top-level value is refused as such.
-pub fn from_json_object<T: serde::de::DeserializeOwned>(text: &str, what: &str) -> Result<T, String> {
+pub fn from_json_object<T: serde::de::DeserializeOwned>(
+    text: &str,
+    what: &str,
+) -> Result<T, String> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let first = text.trim_start().chars().next();
     if first != Some('{') {

@@ -34,7 +34,11 @@ pub fn norm(a: &[f64]) -> f64 {
 fn scaled_norm(len: usize, x: impl Fn(usize) -> f64) -> f64 {
     let m = (0..len).map(|k| x(k).abs()).fold(0.0, f64::max);
     if m == 0.0 || !m.is_finite() {
-        return if (0..len).any(|k| x(k).is_nan()) { f64::NAN } else { m };
+        return if (0..len).any(|k| x(k).is_nan()) {
+            f64::NAN
+        } else {
+            m
+        };
     }
     let s: f64 = (0..len).map(|k| (x(k) / m) * (x(k) / m)).sum();
     m * s.sqrt()
@@ -110,7 +114,10 @@ fn better(best: &mut (f64, [usize; 2]), d: f64, i: usize, j: usize) {
     }
 }
 
-fn closest_pair_grid<'a>(count: usize, p: &impl Fn(usize) -> &'a [f64]) -> Option<(f64, [usize; 2])> {
+fn closest_pair_grid<'a>(
+    count: usize,
+    p: &impl Fn(usize) -> &'a [f64],
+) -> Option<(f64, [usize; 2])> {
     let n = p(0).len();
     let (mut lo, mut hi) = (vec![f64::INFINITY; n], vec![f64::NEG_INFINITY; n]);
     for i in 0..count {
@@ -187,11 +194,26 @@ mod tests {
     fn closest_pair_is_the_all_pairs_minimum() {
         let mut s = 12345u64;
         let mut r = || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (s >> 11) as f64 / (1u64 << 53) as f64
         };
-        for (count, n) in [(2, 1), (3, 2), (50, 2), (200, 3), (300, 1), (100, 5), (2000, 2), (1500, 3), (600, 7), (3000, 1)] {
-            let pts: Vec<Vec<f64>> = (0..count).map(|_| (0..n).map(|_| 100.0 * r()).collect()).collect();
+        for (count, n) in [
+            (2, 1),
+            (3, 2),
+            (50, 2),
+            (200, 3),
+            (300, 1),
+            (100, 5),
+            (2000, 2),
+            (1500, 3),
+            (600, 7),
+            (3000, 1),
+        ] {
+            let pts: Vec<Vec<f64>> = (0..count)
+                .map(|_| (0..n).map(|_| 100.0 * r()).collect())
+                .collect();
             let (d, [i, j]) = closest_pair(count, |i| &pts[i]).unwrap();
             let mut brute = f64::INFINITY;
             for a in 0..count {
@@ -210,7 +232,9 @@ mod tests {
         let clustered: Vec<Vec<f64>> = (0..1000)
             .map(|k| vec![if k < 500 { 1e-3 * r() } else { 1e6 + r() }, r()])
             .collect();
-        let far: Vec<Vec<f64>> = (0..2000).map(|_| vec![1e13 + 1e3 * r(), -1e13 + 1e3 * r()]).collect();
+        let far: Vec<Vec<f64>> = (0..2000)
+            .map(|_| vec![1e13 + 1e3 * r(), -1e13 + 1e3 * r()])
+            .collect();
         for pts in [&lattice, &clustered, &far] {
             let got = closest_pair(pts.len(), |i| &pts[i]).unwrap();
             let sweep = closest_pair_sweep(pts.len(), &|i| &pts[i][..]);

@@ -457,7 +457,6 @@ fn falsify_finds_a_planted_defect_saves_it_and_exits_1() {
     assert!(err.contains("shard 0/1 is given twice"), "{err}");
 }
 
-
 #[test]
 fn falsify_without_a_violation_exits_0_and_bad_flags_exit_2() {
     let out = cavoid()
@@ -486,7 +485,10 @@ fn falsify_without_a_violation_exits_0_and_bad_flags_exit_2() {
         (vec!["--position-box=-1"], "position_box must be"),
         (vec!["--knots", "0"], "knots must be"),
         (vec!["--time-limit", "nan"], "time_limit must be"),
-        (vec!["--threads", "0"], "--threads must be in 1..=1024, got 0"),
+        (
+            vec!["--threads", "0"],
+            "--threads must be in 1..=1024, got 0",
+        ),
     ] {
         let out = cavoid()
             .args(["falsify", "example-b", "--no-save"])

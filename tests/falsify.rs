@@ -333,7 +333,10 @@ fn the_requirement_searched_is_the_one_that_stops_the_search() {
     let o = falsify(&space, &opts, &|_| {}).unwrap();
     if let Some(f) = &o.found {
         assert!(
-            matches!(f.violation.kind, ViolationKind::Separation | ViolationKind::Collision),
+            matches!(
+                f.violation.kind,
+                ViolationKind::Separation | ViolationKind::Collision
+            ),
             "{:?}",
             f.violation
         );
@@ -354,5 +357,10 @@ fn the_requirement_searched_is_the_one_that_stops_the_search() {
     )
     .unwrap();
     let f = any.found.expect("some violation stops an any search");
-    assert!(f.simulations <= lyap.simulation.max(1) + 64, "{} vs {}", f.simulations, lyap.simulation);
+    assert!(
+        f.simulations <= lyap.simulation.max(1) + 64,
+        "{} vs {}",
+        f.simulations,
+        lyap.simulation
+    );
 }

@@ -2,7 +2,9 @@
 //! failed before the fix. Shard merging, numbers the arithmetic cannot carry, the falsifier's
 //! budget and time limit, output files, large scenarios and messages.
 
-use cavoid::falsify::{self, merge, MergeError, Method, Options, Property, SearchSpace, SpaceOptions};
+use cavoid::falsify::{
+    self, merge, MergeError, Method, Options, Property, SearchSpace, SpaceOptions,
+};
 use cavoid::fuzzing::{Case, Stress, Target};
 use cavoid::scenario::Scenario;
 use std::path::Path;
@@ -74,7 +76,12 @@ fn merge_accepts_exactly_the_shards_of_one_sweep() {
     // The same shard twice is not two shards.
     assert!(matches!(
         merge(&[s0.clone(), s0.clone()], false),
-        Err(MergeError::Duplicate { shard: 0, of: 2, first: 1, second: 2 })
+        Err(MergeError::Duplicate {
+            shard: 0,
+            of: 2,
+            first: 1,
+            second: 2
+        })
     ));
     // A lone shard of two is incomplete; with `partial` it is merged and says so.
     assert!(matches!(
@@ -88,10 +95,29 @@ fn merge_accepts_exactly_the_shards_of_one_sweep() {
     // Another seed, budget, method, or scenario is another sweep.
     let other_seed = shard(&space, 1, 2, 4, 3);
     let e = merge(&[s0.clone(), other_seed], false).unwrap_err();
-    assert!(matches!(e, MergeError::Mismatch { index: 2, field: "seed", .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            MergeError::Mismatch {
+                index: 2,
+                field: "seed",
+                ..
+            }
+        ),
+        "{e}"
+    );
     let other_budget = shard(&space, 1, 2, 3, 4);
     let e = merge(&[s0.clone(), other_budget], false).unwrap_err();
-    assert!(matches!(e, MergeError::Mismatch { field: "budget", .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            MergeError::Mismatch {
+                field: "budget",
+                ..
+            }
+        ),
+        "{e}"
+    );
     let mut b = short_b();
     b["agents"][0]["mu"] = serde_json::json!(0.31);
     let other = SearchSpace::new(case_of(&b), &SpaceOptions::default()).unwrap();
@@ -100,7 +126,16 @@ fn merge_accepts_exactly_the_shards_of_one_sweep() {
     assert!(e.to_string().contains("search-space fingerprint"), "{e}");
     let three = shard(&space, 1, 3, 3, 3);
     let e = merge(&[s0, three], false).unwrap_err();
-    assert!(matches!(e, MergeError::Mismatch { field: "shard count", .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            MergeError::Mismatch {
+                field: "shard count",
+                ..
+            }
+        ),
+        "{e}"
+    );
 }
 
 #[test]
@@ -109,16 +144,47 @@ fn merge_cli_refuses_foreign_shards_and_reports_partial_sets() {
     let b = write(dir.path(), "b.json", &short_b());
     let run = |shard: &str, seed: &str, out: &str| {
         let o = cavoid()
-            .args(["falsify", &b, "--method", "random", "--budget", "2", "--no-save"])
-            .args(["--property", "separation", "--shard", shard, "--seed", seed, "--out"])
+            .args([
+                "falsify",
+                &b,
+                "--method",
+                "random",
+                "--budget",
+                "2",
+                "--no-save",
+            ])
+            .args([
+                "--property",
+                "separation",
+                "--shard",
+                shard,
+                "--seed",
+                seed,
+                "--out",
+            ])
             .arg(dir.path().join(out))
             .output()
             .unwrap();
-        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
         dir.path().join(out)
     };
-    let (a0, a1, c1) = (run("0/2", "1", "a0"), run("1/2", "1", "a1"), run("1/2", "2", "c1"));
-    let ok = cavoid().arg("merge").arg(&a0).arg(&a1).arg("--json").output().unwrap();
+    let (a0, a1, c1) = (
+        run("0/2", "1", "a0"),
+        run("1/2", "1", "a1"),
+        run("1/2", "2", "c1"),
+    );
+    let ok = cavoid()
+        .arg("merge")
+        .arg(&a0)
+        .arg(&a1)
+        .arg("--json")
+        .output()
+        .unwrap();
     assert_eq!(ok.status.code(), Some(0));
     let v: serde_json::Value = serde_json::from_slice(&ok.stdout).unwrap();
     assert_eq!(v["complete"], true);
@@ -131,10 +197,18 @@ fn merge_cli_refuses_foreign_shards_and_reports_partial_sets() {
     let lone = cavoid().arg("merge").arg(&a0).output().unwrap();
     assert_eq!(lone.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&lone.stderr).contains("--partial"));
-    let part = cavoid().arg("merge").arg(&a0).arg("--partial").output().unwrap();
+    let part = cavoid()
+        .arg("merge")
+        .arg(&a0)
+        .arg("--partial")
+        .output()
+        .unwrap();
     assert_eq!(part.status.code(), Some(0));
     let text = String::from_utf8_lossy(&part.stdout);
-    assert!(text.contains("PARTIAL: merged 1 of 2 shards; missing [1]"), "{text}");
+    assert!(
+        text.contains("PARTIAL: merged 1 of 2 shards; missing [1]"),
+        "{text}"
+    );
 }
 
 // ------------------------------------------------------------------ 2. numbers
@@ -146,7 +220,10 @@ fn expect_exit(args: &[&str], code: i32, needle: &str) {
         String::from_utf8_lossy(&out.stderr),
     );
     assert_eq!(out.status.code(), Some(code), "{args:?}: {so} {se}");
-    assert!(se.contains(needle) || so.contains(needle), "{args:?}: expected {needle:?} in {so} {se}");
+    assert!(
+        se.contains(needle) || so.contains(needle),
+        "{args:?}: expected {needle:?} in {so} {se}"
+    );
     for bad in ["NaN", "inf", "null"] {
         assert!(!so.contains(bad), "{args:?} printed {bad}: {so}");
     }
@@ -160,17 +237,29 @@ fn numbers_the_arithmetic_cannot_carry_are_rejected_with_the_limit() {
         a[field] = serde_json::json!(value);
         let p = write(dir.path(), "r.json", &a);
         for cmd in ["simulate", "check", "falsify"] {
-            expect_exit(&[cmd, &p, "--json"], 2, "detection_radius must be at most 1e100 in magnitude");
+            expect_exit(
+                &[cmd, &p, "--json"],
+                2,
+                "detection_radius must be at most 1e100 in magnitude",
+            );
         }
     }
     let mut a = example("a");
     a["agents"][1]["initial_position"] = serde_json::json!([1e300, -1e300]);
     let p = write(dir.path(), "q.json", &a);
-    expect_exit(&["simulate", &p], 2, "agents[1].initial_position[0] must be at most 1e100");
+    expect_exit(
+        &["simulate", &p],
+        2,
+        "agents[1].initial_position[0] must be at most 1e100",
+    );
     let mut a = example("a");
     a["agents"][0]["dynamics"]["mass"] = serde_json::json!(1e-300);
     let p = write(dir.path(), "m.json", &a);
-    expect_exit(&["simulate", &p], 2, "agents[0].dynamics.mass must be at least 1e-100");
+    expect_exit(
+        &["simulate", &p],
+        2,
+        "agents[0].dynamics.mass must be at least 1e-100",
+    );
 }
 
 #[test]
@@ -209,7 +298,10 @@ fn norms_are_scaled() {
     let close = |a: f64, b: f64| assert!((a - b).abs() <= 4.0 * f64::EPSILON * b, "{a} vs {b}");
     close(cavoid::vecops::dist(&[1e300, 0.0], &[-1e300, 0.0]), 2e300);
     close(cavoid::vecops::norm(&[3e-200, 4e-200]), 5e-200);
-    close(cavoid::vecops::dist(&[1e200, 0.0], &[0.0, 1e200]), 2f64.sqrt() * 1e200);
+    close(
+        cavoid::vecops::dist(&[1e200, 0.0], &[0.0, 1e200]),
+        2f64.sqrt() * 1e200,
+    );
 }
 
 // ------------------------------------------------------------------ 3. falsify budget, time
@@ -236,7 +328,17 @@ fn every_candidate_counts_and_a_box_outside_the_hypotheses_is_refused() {
         &|_| {},
     )
     .unwrap_err();
-    assert!(matches!(e, falsify::FalsifyError::MostlyInfeasible { infeasible: 5, candidates: 5, .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            falsify::FalsifyError::MostlyInfeasible {
+                infeasible: 5,
+                candidates: 5,
+                ..
+            }
+        ),
+        "{e}"
+    );
     // A feasible box: simulations + infeasible == budget, never more.
     let space = SearchSpace::new(case_of(&short_b()), &SpaceOptions::default()).unwrap();
     for method in [Method::Random, Method::Local, Method::Cmaes] {
@@ -285,7 +387,11 @@ fn a_delay_longer_than_the_horizon_is_rejected() {
     let mut a = example("a");
     a["sensing"] = serde_json::json!({"model": "delay", "samples": 1_000_000});
     let p = write(dir.path(), "d.json", &a);
-    expect_exit(&["simulate", &p], 2, "sensing.samples must be <= the number of steps of the horizon (12000");
+    expect_exit(
+        &["simulate", &p],
+        2,
+        "sensing.samples must be <= the number of steps of the horizon (12000",
+    );
 }
 
 // ------------------------------------------------------------------ 4. output files
@@ -298,24 +404,60 @@ fn outputs_follow_symlinks_write_through_devices_and_accept_stdout() {
     let link = dir.path().join("link.json");
     std::os::unix::fs::symlink(&real, &link).unwrap();
     let out = cavoid()
-        .args(["falsify", "example-b", "--budget", "2", "--horizon", "3", "--no-save", "--out"])
+        .args([
+            "falsify",
+            "example-b",
+            "--budget",
+            "2",
+            "--horizon",
+            "3",
+            "--no-save",
+            "--out",
+        ])
         .arg(&link)
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
-    assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&real).unwrap()).unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(std::fs::symlink_metadata(&link)
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&real).unwrap()).unwrap();
     assert!(v["outcome"]["simulations"].is_u64());
     // A device is written through, never replaced by a regular file.
     let out = cavoid()
-        .args(["simulate", "example-b", "--horizon", "2", "--trace", "/dev/null"])
+        .args([
+            "simulate",
+            "example-b",
+            "--horizon",
+            "2",
+            "--trace",
+            "/dev/null",
+        ])
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(0));
     assert!(!std::fs::metadata("/dev/null").unwrap().is_file());
-    if std::fs::OpenOptions::new().write(true).open("/dev/full").is_ok() {
+    if std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .is_ok()
+    {
         let out = cavoid()
-            .args(["simulate", "example-b", "--horizon", "2", "--trace", "/dev/full"])
+            .args([
+                "simulate",
+                "example-b",
+                "--horizon",
+                "2",
+                "--trace",
+                "/dev/full",
+            ])
             .output()
             .unwrap();
         assert_eq!(out.status.code(), Some(2));
@@ -332,7 +474,11 @@ fn outputs_follow_symlinks_write_through_devices_and_accept_stdout() {
     assert!(!Path::new("-").exists());
     // A FIFO stays a FIFO and receives the trace.
     let fifo = dir.path().join("trace.fifo");
-    assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    assert!(Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
     let reader = {
         let fifo = fifo.clone();
         std::thread::spawn(move || std::fs::read(fifo).unwrap().len())
@@ -352,7 +498,14 @@ fn outputs_follow_symlinks_write_through_devices_and_accept_stdout() {
 fn a_bad_out_path_is_refused_before_the_search() {
     let t = std::time::Instant::now();
     let out = cavoid()
-        .args(["falsify", "example-a", "--budget", "100000", "--out", "/nonexistent/dir/r.json"])
+        .args([
+            "falsify",
+            "example-a",
+            "--budget",
+            "100000",
+            "--out",
+            "/nonexistent/dir/r.json",
+        ])
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
@@ -376,7 +529,15 @@ fn sigint_removes_the_temporary_trace() {
     let dir = tempfile::tempdir().unwrap();
     let trace = dir.path().join("x.csv");
     let mut child = cavoid()
-        .args(["simulate", "example-a", "--mode", "sampled", "--horizon", "1e6", "--trace"])
+        .args([
+            "simulate",
+            "example-a",
+            "--mode",
+            "sampled",
+            "--horizon",
+            "1e6",
+            "--trace",
+        ])
         .arg(&trace)
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::null())
@@ -394,9 +555,17 @@ fn sigint_removes_the_temporary_trace() {
     while tmp(dir.path()) == 0 && start.elapsed().as_secs() < 30 {
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    assert_eq!(tmp(dir.path()), 1, "the trace is written to a temporary file");
+    assert_eq!(
+        tmp(dir.path()),
+        1,
+        "the trace is written to a temporary file"
+    );
     std::thread::sleep(std::time::Duration::from_millis(300));
-    assert!(Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap().success());
+    assert!(Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap()
+        .success());
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(130));
     assert_eq!(tmp(dir.path()), 0, "temporary file left behind");
@@ -422,7 +591,10 @@ fn agents_at(positions: &[[f64; 2]]) -> serde_json::Value {
 }
 
 fn certified_separation(v: &serde_json::Value) -> (String, [f64; 2]) {
-    let sys = serde_json::from_value::<Scenario>(v.clone()).unwrap().validate().unwrap();
+    let sys = serde_json::from_value::<Scenario>(v.clone())
+        .unwrap()
+        .validate()
+        .unwrap();
     let rep = cavoid::certify::certify(&sys, cavoid_proofs::Variant::Paper);
     let j = serde_json::to_value(&rep).unwrap();
     let c = j["ledger"]
@@ -435,7 +607,10 @@ fn certified_separation(v: &serde_json::Value) -> (String, [f64; 2]) {
     let m = c["margin"].as_array().unwrap();
     (
         c["verdict"].as_str().unwrap().to_string(),
-        [m[0].as_f64().unwrap_or(f64::INFINITY), m[1].as_f64().unwrap_or(f64::INFINITY)],
+        [
+            m[0].as_f64().unwrap_or(f64::INFINITY),
+            m[1].as_f64().unwrap_or(f64::INFINITY),
+        ],
     )
 }
 
@@ -454,14 +629,19 @@ fn certified_initial_separation_by_sweep_agrees_with_all_pairs_and_rejects_the_c
     // Pairs the sweep prunes still get a finite enclosure (never null in the JSON).
     let (v, m) = certified_separation(&agents_at(&[[0.0, 0.0], [100.0, 0.0]]));
     assert_eq!(v, "holds");
-    assert!(m.iter().all(|x| x.is_finite()) && m[0] <= 80.0 && 80.0 <= m[1], "{m:?}");
+    assert!(
+        m.iter().all(|x| x.is_finite()) && m[0] <= 80.0 && 80.0 <= m[1],
+        "{m:?}"
+    );
     // The sweep's pruned pairs count too: two agents far apart along the sorted axis only.
     let (v, _) = certified_separation(&agents_at(&[[0.0, 0.0], [0.0, 19.0], [50.0, 0.0]]));
     assert_eq!(v, "fails");
     // Random clouds: the certified margin encloses the f64 all-pairs minimum - R.
     let mut s = 7u64;
     let mut rnd = || {
-        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (s >> 11) as f64 / (1u64 << 53) as f64
     };
     for count in [3usize, 40, 300] {
@@ -475,8 +655,20 @@ fn certified_initial_separation_by_sweep_agrees_with_all_pairs_and_rejects_the_c
         let (v, m) = certified_separation(&agents_at(&pts));
         let want = least - r;
         let tol = 1e-12 * want.abs() + 1e-12;
-        assert!(m[0] <= want + tol && want <= m[1] + tol, "{count}: {m:?} vs {want}");
-        assert_eq!(v, if m[0] >= 0.0 { "holds" } else if m[1] < 0.0 { "fails" } else { "undecided" });
+        assert!(
+            m[0] <= want + tol && want <= m[1] + tol,
+            "{count}: {m:?} vs {want}"
+        );
+        assert_eq!(
+            v,
+            if m[0] >= 0.0 {
+                "holds"
+            } else if m[1] < 0.0 {
+                "fails"
+            } else {
+                "undecided"
+            }
+        );
     }
 }
 
@@ -487,20 +679,35 @@ fn agents_and_threads_have_enforced_limits() {
     a["agents"] = serde_json::Value::Array(vec![proto; cavoid::scenario::MAX_AGENTS + 1]);
     let s: Scenario = serde_json::from_value(a).unwrap();
     let e = s.validate().unwrap_err().to_string();
-    assert!(e.contains("agents must be a list of at most 1000000 agents"), "{e}");
+    assert!(
+        e.contains("agents must be a list of at most 1000000 agents"),
+        "{e}"
+    );
     let out = cavoid()
-        .args(["falsify", "example-b", "--budget", "1", "--threads", "100000"])
+        .args([
+            "falsify",
+            "example-b",
+            "--budget",
+            "1",
+            "--threads",
+            "100000",
+        ])
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--threads must be in 1..=1024, got 100000"));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("--threads must be in 1..=1024, got 100000")
+    );
 }
 
 // ------------------------------------------------------------------ 6. messages
 
 fn stderr_of(args: &[&str]) -> (Option<i32>, String) {
     let out = cavoid().args(args).output().unwrap();
-    (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned())
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 #[test]
@@ -511,16 +718,26 @@ fn json_errors_name_the_field_path_and_the_document_shape() {
     let p = write(dir.path(), "m.json", &a);
     let (code, e) = stderr_of(&["check", &p]);
     assert_eq!(code, Some(2));
-    assert!(e.contains("agents[2].mu: invalid type: string \"x\", expected f64"), "{e}");
+    assert!(
+        e.contains("agents[2].mu: invalid type: string \"x\", expected f64"),
+        "{e}"
+    );
     let p = write(dir.path(), "arr.json", &serde_json::json!([1, 2]));
     for cmd in ["check", "falsify", "certify"] {
         let (code, e) = stderr_of(&[cmd, &p]);
         assert_eq!(code, Some(2));
-        assert!(e.contains("must be a JSON object { ... }, got an array"), "{cmd}: {e}");
+        assert!(
+            e.contains("must be a JSON object { ... }, got an array"),
+            "{cmd}: {e}"
+        );
     }
     // A UTF-8 byte-order mark (as some editors write) is not an error.
     let bom = dir.path().join("bom.json");
-    std::fs::write(&bom, format!("\u{feff}{}", serde_json::to_string(&example("a")).unwrap())).unwrap();
+    std::fs::write(
+        &bom,
+        format!("\u{feff}{}", serde_json::to_string(&example("a")).unwrap()),
+    )
+    .unwrap();
     let (code, e) = stderr_of(&["check", bom.to_str().unwrap()]);
     assert_eq!(code, Some(0), "{e}");
     // Unknown keys of a planted case are refused like those of a scenario.
@@ -543,11 +760,17 @@ fn json_errors_name_the_field_path_and_the_document_shape() {
 fn flag_errors_say_what_is_allowed() {
     let (code, e) = stderr_of(&["simulate", "example-a", "--seed", "-1"]);
     assert_eq!(code, Some(2));
-    assert!(e.contains("a seed must be an integer in 0..=18446744073709551615, got -1"), "{e}");
+    assert!(
+        e.contains("a seed must be an integer in 0..=18446744073709551615, got -1"),
+        "{e}"
+    );
     assert!(!e.contains("-- -1"), "{e}");
     let (code, e) = stderr_of(&["corpus", "add", "x.bin", "--target", "planted"]);
     assert_eq!(code, Some(2));
-    assert!(e.contains("planted:<stress mode>") && e.contains("planted:theta_wrong_sign"), "{e}");
+    assert!(
+        e.contains("planted:<stress mode>") && e.contains("planted:theta_wrong_sign"),
+        "{e}"
+    );
     let dir = tempfile::tempdir().unwrap();
     let mut spec: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(format!(
@@ -570,29 +793,67 @@ fn flag_errors_say_what_is_allowed() {
 fn review_findings_stay_fixed() {
     let dir = tempfile::tempdir().unwrap();
     // A full disk behind stdout is an error, not a panic (exit 101).
-    if std::fs::OpenOptions::new().write(true).open("/dev/full").is_ok() {
+    if std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .is_ok()
+    {
         let out = cavoid()
             .args(["simulate", "example-b", "--horizon", "1", "--json"])
-            .stdout(std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap())
+            .stdout(
+                std::fs::OpenOptions::new()
+                    .write(true)
+                    .open("/dev/full")
+                    .unwrap(),
+            )
             .output()
             .unwrap();
-        assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         assert!(String::from_utf8_lossy(&out.stderr).contains("cannot write to standard output"));
     }
     // A time limit beyond what an Instant holds is no deadline, not a panic.
-    let (code, e) = stderr_of(&["falsify", "example-b", "--time-limit", "1e20", "--budget", "2", "--horizon", "2", "--no-save"]);
+    let (code, e) = stderr_of(&[
+        "falsify",
+        "example-b",
+        "--time-limit",
+        "1e20",
+        "--budget",
+        "2",
+        "--horizon",
+        "2",
+        "--no-save",
+    ]);
     assert_eq!(code, Some(0), "{e}");
     // Box options beyond the magnitude limit are named as such.
-    let (code, e) = stderr_of(&["falsify", "example-b", "--speed", "1e101", "--budget", "1", "--no-save"]);
+    let (code, e) = stderr_of(&[
+        "falsify",
+        "example-b",
+        "--speed",
+        "1e101",
+        "--budget",
+        "1",
+        "--no-save",
+    ]);
     assert_eq!(code, Some(2));
-    assert!(e.contains("speed must be a finite number in [0, 1e100]"), "{e}");
+    assert!(
+        e.contains("speed must be a finite number in [0, 1e100]"),
+        "{e}"
+    );
     // A tiny nonzero Delta would make L_bar overflow.
     let mut a = example("a");
     a["sensing_error_bound"] = serde_json::json!(5e-324);
     let p = write(dir.path(), "tiny.json", &a);
     let (code, e) = stderr_of(&["check", &p]);
     assert_eq!(code, Some(2));
-    assert!(e.contains("sensing_error_bound must be 0 or at least 1e-100"), "{e}");
+    assert!(
+        e.contains("sensing_error_bound must be 0 or at least 1e-100"),
+        "{e}"
+    );
     // eps = 0 with Delta > 0: the bounds of (i) are undefined, said in words, never inf/null.
     let mut a = example("a");
     a["epsilon"] = serde_json::json!(0.0);
@@ -601,13 +862,27 @@ fn review_findings_stay_fixed() {
         let out = cavoid().args(&args).output().unwrap();
         let text = String::from_utf8_lossy(&out.stdout);
         assert!(text.contains("undefined"), "{text}");
-        assert!(!text.contains("null") && !text.contains("= inf") && !text.contains("NaN"), "{text}");
+        assert!(
+            !text.contains("null") && !text.contains("= inf") && !text.contains("NaN"),
+            "{text}"
+        );
     }
     // The output of a merge is not a shard.
     let b = write(dir.path(), "b.json", &short_b());
     let shard = |i: &str, out: &str| {
         let o = cavoid()
-            .args(["falsify", &b, "--method", "random", "--budget", "2", "--no-save", "--shard", i, "--out"])
+            .args([
+                "falsify",
+                &b,
+                "--method",
+                "random",
+                "--budget",
+                "2",
+                "--no-save",
+                "--shard",
+                i,
+                "--out",
+            ])
             .arg(dir.path().join(out))
             .output()
             .unwrap();
@@ -615,10 +890,22 @@ fn review_findings_stay_fixed() {
         dir.path().join(out)
     };
     let (s0, s1) = (shard("0/3", "s0.json"), shard("1/3", "s1.json"));
-    let merged = cavoid().arg("merge").arg(&s0).arg("--partial").arg("--json").output().unwrap();
+    let merged = cavoid()
+        .arg("merge")
+        .arg(&s0)
+        .arg("--partial")
+        .arg("--json")
+        .output()
+        .unwrap();
     let m = dir.path().join("m.json");
     std::fs::write(&m, &merged.stdout).unwrap();
-    let out = cavoid().arg("merge").arg(&m).arg(&s1).arg("--partial").output().unwrap();
+    let out = cavoid()
+        .arg("merge")
+        .arg(&m)
+        .arg(&s1)
+        .arg("--partial")
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("is the output of `cavoid merge`"));
     // A search in which every simulation breaks down decides nothing: exit 3, not 0.
@@ -636,7 +923,17 @@ fn review_findings_stay_fixed() {
         ag["objective"]["sigma"] = serde_json::json!(1.0);
     }
     let p = write(dir.path(), "broken.json", &a);
-    let (code, e) = stderr_of(&["falsify", &p, "--method", "random", "--budget", "4", "--no-save", "--min-separation", "0"]);
+    let (code, e) = stderr_of(&[
+        "falsify",
+        &p,
+        "--method",
+        "random",
+        "--budget",
+        "4",
+        "--no-save",
+        "--min-separation",
+        "0",
+    ]);
     assert_eq!(code, Some(3), "{e}");
     assert!(e.contains("broke down numerically"), "{e}");
 }

@@ -169,7 +169,8 @@ fn parse_shard(s: &str) -> Result<(u64, u64), Failure> {
     }
     if n > falsify::MAX_SHARDS {
         return Err(bad_input(format!(
-            "--shard N must be <= {}, got {n}", falsify::MAX_SHARDS
+            "--shard N must be <= {}, got {n}",
+            falsify::MAX_SHARDS
         )));
     }
     Ok((i, n))
@@ -237,13 +238,12 @@ pub fn falsify_command(a: FalsifyArgs) -> Result<i32, Failure> {
             .map_err(|e| bad_input(format!("cannot write {}: {e}", p.display())))?;
     }
     if !a.no_save {
-        crate::atomic::check_dir_writable(&a.corpus)
-            .map_err(|e| {
-                bad_input(format!(
-                    "cannot write into {} (--corpus; or --no-save): {e}",
-                    a.corpus.display()
-                ))
-            })?;
+        crate::atomic::check_dir_writable(&a.corpus).map_err(|e| {
+            bad_input(format!(
+                "cannot write into {} (--corpus; or --no-save): {e}",
+                a.corpus.display()
+            ))
+        })?;
     }
     let show = std::io::stderr().is_terminal();
     let bar = show.then(|| {
@@ -297,7 +297,10 @@ pub fn falsify_command(a: FalsifyArgs) -> Result<i32, Failure> {
     } else {
         print_outcome(&source, &outcome, saved.as_deref());
     }
-    if outcome.found.is_none() && outcome.simulations > 0 && outcome.breakdowns == outcome.simulations {
+    if outcome.found.is_none()
+        && outcome.simulations > 0
+        && outcome.breakdowns == outcome.simulations
+    {
         return Err(Failure {
             code: crate::error::EXIT_BREAKDOWN,
             message: format!(
@@ -417,7 +420,11 @@ pub fn merge_command(files: &[PathBuf], partial: bool, json: bool) -> Result<i32
                 m.shards.len(),
                 m.of,
                 shown.join(", "),
-                if more > 0 { format!(" and {more} more") } else { String::new() }
+                if more > 0 {
+                    format!(" and {more} more")
+                } else {
+                    String::new()
+                }
             );
         }
     }

@@ -1152,8 +1152,15 @@ mod tests {
         assert!(none.frames.frames.is_empty());
         let v = run(&sys, None, true).unwrap();
         assert!(!v.frames.frames.is_empty());
-        assert!(v.frames.frames.iter().all(|f| f.q.is_empty() && f.u.is_empty()));
-        assert_eq!(none.summary.lyapunov.last.to_bits(), v.summary.lyapunov.last.to_bits());
+        assert!(v
+            .frames
+            .frames
+            .iter()
+            .all(|f| f.q.is_empty() && f.u.is_empty()));
+        assert_eq!(
+            none.summary.lyapunov.last.to_bits(),
+            v.summary.lyapunov.last.to_bits()
+        );
         let mut s = crate::generators::crowd(10, 2, 6.0, 1);
         s.simulation.horizon = 0.5;
         let sys = s.validate().unwrap();

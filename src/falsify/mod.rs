@@ -335,7 +335,12 @@ fn evaluate(
         },
     };
     let Some((sys, result, violations)) = run_until(&case, deadline) else {
-        return (Score::unsimulated(NO_INFORMATION), Ok(None), repaired, Vec::new());
+        return (
+            Score::unsimulated(NO_INFORMATION),
+            Ok(None),
+            repaired,
+            Vec::new(),
+        );
     };
     let mut score = Score {
         robustness: -1.0,
@@ -919,11 +924,7 @@ pub fn merge(parts: &[Outcome], partial: bool) -> Result<Merged, MergeError> {
             );
         }
         if p.shard.1 != of {
-            return mismatch(
-                "shard count",
-                p.shard.1.to_string(),
-                of.to_string(),
-            );
+            return mismatch("shard count", p.shard.1.to_string(), of.to_string());
         }
         let i = p.shard.0;
         if i >= of {
@@ -1267,8 +1268,14 @@ mod tests {
             let (sys, result, _) = crate::fuzzing::run(&case).expect("the planted case builds");
             let sum = result.expect("the run completes");
             let allow = crate::fuzzing::oracle::lyapunov_allowance(&sys, &sum);
-            let (score, _, _, _) =
-                evaluate(&space, &x, Property::Lyapunov, Property::Lyapunov, false, None);
+            let (score, _, _, _) = evaluate(
+                &space,
+                &x,
+                Property::Lyapunov,
+                Property::Lyapunov,
+                false,
+                None,
+            );
             let rho = score.robustness;
             let d = sum.min_distance.expect("all pairs are tracked");
             if sum.lyapunov_max_increase > 0.0 {
