@@ -64,6 +64,24 @@ fn shard(space: &SearchSpace, i: u64, n: u64, seed: u64, budget: u64) -> falsify
 
 // ------------------------------------------------------------------ 1. merge
 
+/// `cavoid falsify` of one shard (random, budget 2, separation), its result at `out`.
+fn falsify_shard(scenario: &str, shard: &str, seed: &str, out: &Path) -> std::path::PathBuf {
+    let o = cavoid()
+        .args(["falsify", scenario, "--method", "random", "--budget", "2"])
+        .args(["--no-save", "--property", "separation", "--shard", shard])
+        .args(["--seed", seed, "--out"])
+        .arg(out)
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    out.to_path_buf()
+}
+
 #[test]
 fn merge_accepts_exactly_the_shards_of_one_sweep() {
     let space = SearchSpace::new(case_of(&short_b()), &SpaceOptions::default()).unwrap();
@@ -142,37 +160,8 @@ fn merge_accepts_exactly_the_shards_of_one_sweep() {
 fn merge_cli_refuses_foreign_shards_and_reports_partial_sets() {
     let dir = tempfile::tempdir().unwrap();
     let b = write(dir.path(), "b.json", &short_b());
-    let run = |shard: &str, seed: &str, out: &str| {
-        let o = cavoid()
-            .args([
-                "falsify",
-                &b,
-                "--method",
-                "random",
-                "--budget",
-                "2",
-                "--no-save",
-            ])
-            .args([
-                "--property",
-                "separation",
-                "--shard",
-                shard,
-                "--seed",
-                seed,
-                "--out",
-            ])
-            .arg(dir.path().join(out))
-            .output()
-            .unwrap();
-        assert_eq!(
-            o.status.code(),
-            Some(0),
-            "{}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-        dir.path().join(out)
-    };
+    let run =
+        |shard: &str, seed: &str, out: &str| falsify_shard(&b, shard, seed, &dir.path().join(out));
     let (a0, a1, c1) = (
         run("0/2", "1", "a0"),
         run("1/2", "1", "a1"),
@@ -869,26 +858,7 @@ fn review_findings_stay_fixed() {
     }
     // The output of a merge is not a shard.
     let b = write(dir.path(), "b.json", &short_b());
-    let shard = |i: &str, out: &str| {
-        let o = cavoid()
-            .args([
-                "falsify",
-                &b,
-                "--method",
-                "random",
-                "--budget",
-                "2",
-                "--no-save",
-                "--shard",
-                i,
-                "--out",
-            ])
-            .arg(dir.path().join(out))
-            .output()
-            .unwrap();
-        assert_eq!(o.status.code(), Some(0));
-        dir.path().join(out)
-    };
+    let shard = |i: &str, out: &str| falsify_shard(&b, i, "0", &dir.path().join(out));
     let (s0, s1) = (shard("0/3", "s0.json"), shard("1/3", "s1.json"));
     let merged = cavoid()
         .arg("merge")
