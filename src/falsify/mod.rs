@@ -438,7 +438,6 @@ impl Tally<'_> {
             .map(|x| evaluate(space, x, property, stop, repair, deadline))
             .collect();
         let mut out = Vec::with_capacity(xs.len());
-        let evaluated = results.len();
         for (x, (score, verdict, repaired, others)) in xs.iter().zip(results) {
             // A repaired candidate is recorded as the point that was simulated.
             let x = repaired.as_deref().unwrap_or(x);
@@ -495,7 +494,7 @@ impl Tally<'_> {
                 });
             }
         }
-        out.resize(xs.len().max(evaluated), f64::INFINITY);
+        out.resize(xs.len(), f64::INFINITY);
         out
     }
 
