@@ -208,6 +208,7 @@ fn space_options(scenario: &Scenario, noise: NoiseChoice) -> Result<SpaceOptions
         min_separation: Some(scenario.detection_radius),
         noise,
         knots: KNOTS,
+        noise_radius: None,
     })
 }
 

@@ -49,6 +49,8 @@ pub mod atomic;
 #[cfg(feature = "cli")]
 pub mod attack;
 #[cfg(feature = "cli")]
+pub mod bracket;
+#[cfg(feature = "cli")]
 pub mod certify;
 pub mod check;
 #[cfg(feature = "cli")]

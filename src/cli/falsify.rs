@@ -90,6 +90,10 @@ pub struct FalsifyArgs {
     /// Knots per ordered pair for the sensing-error search.
     #[arg(long, default_value_t = 3)]
     pub knots: usize,
+    /// Radius of the searched sensing errors (knots and adversaries) [m] (default: Delta, the
+    /// hypothesis; above it the cases exceed the bound on purpose).
+    #[arg(long, value_name = "METRES")]
+    pub noise_radius: Option<f64>,
     /// Override the simulated horizon [s].
     #[arg(long)]
     pub horizon: Option<f64>,
@@ -209,6 +213,7 @@ pub fn falsify_command(a: FalsifyArgs) -> Result<i32, Failure> {
                 NoiseArg::LyapunovAscent => NoiseChoice::LyapunovAscent,
             },
             knots: a.knots,
+            noise_radius: a.noise_radius,
         },
     )
     .map_err(|e| bad_input(format!("{source}: {e}")))?;

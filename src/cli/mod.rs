@@ -1,5 +1,6 @@
 //! The `cavoid` command-line tool. Exit codes: 0 ok, 1 a checked property failed, 2 bad input.
 
+pub mod bracket;
 pub mod falsify;
 pub mod figures;
 pub mod output;
@@ -122,6 +123,13 @@ pub enum Command {
     /// none is found within the budget, 1 if a confirmed violation is found (and saved to the
     /// corpus), 2 on bad input.
     Falsify(falsify::FalsifyArgs),
+    /// Bracket one hypothesis of Theorem 5.1 between its certified bound (bisection on certify
+    /// verdicts) and the first confirmed separation / collision violation the falsifier finds
+    /// (scan + bisection over values, a stated budget and seed per value; the counterexample is
+    /// saved to --corpus and replayed by cargo test). Text table, --json, --svg. Exit 0 when the
+    /// bracket is computed (whether or not a violation was found), 1 on a confirmed violation
+    /// at a certified value (a contradiction), 2 on bad input or an inapplicable hypothesis.
+    Bracket(bracket::BracketArgs),
     /// Merge the JSON results (`falsify --out`) of the shards of one sweep. The files must be
     /// shards of one sweep (same scenario and box, method, property, budget, seed, time limit,
     /// shard count N), each shard once; exit 2 otherwise. Exit 1 if a shard found a confirmed
@@ -166,7 +174,7 @@ pub enum VariantArg {
 }
 
 impl VariantArg {
-    fn variant(self) -> cavoid_proofs::Variant {
+    pub(crate) fn variant(self) -> cavoid_proofs::Variant {
         match self {
             VariantArg::Paper => cavoid_proofs::Variant::Paper,
             VariantArg::Tight => cavoid_proofs::Variant::Tight,
@@ -1119,6 +1127,7 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
         }
         Command::Corpus(c) => corpus_command(c),
         Command::Falsify(a) => falsify::falsify_command(a),
+        Command::Bracket(a) => bracket::bracket_command(a),
         Command::Merge {
             results,
             partial,

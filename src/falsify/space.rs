@@ -49,6 +49,11 @@ pub struct SpaceOptions {
     pub noise: NoiseChoice,
     /// Knots per ordered pair (sensing-error search).
     pub knots: usize,
+    /// Radius of the searched sensing errors [m]: of the knots' ball and the adversaries'
+    /// (default: Delta, the hypothesis; the knots stay at Delta (1 - 1e-12)). Above Delta the
+    /// cases allow exceeding the bound (`cavoid bracket --hypothesis noise`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise_radius: Option<f64>,
 }
 
 impl Default for SpaceOptions {
@@ -60,6 +65,7 @@ impl Default for SpaceOptions {
             min_separation: None,
             noise: NoiseChoice::Auto,
             knots: 3,
+            noise_radius: None,
         }
     }
 }
@@ -105,6 +111,7 @@ enum Noise {
         knots: usize,
         radius: f64,
         period: f64,
+        exceeding: bool,
     },
 }
 
@@ -163,6 +170,7 @@ impl SearchSpace {
         check("target_box", opts.target_box, false)?;
         check("speed", opts.speed, false)?;
         check("min_separation", opts.min_separation, false)?;
+        check("noise_radius", opts.noise_radius, false)?;
         if opts.knots == 0 || opts.knots > 64 {
             return Err(SpaceError::Invalid {
                 field: "knots",
@@ -192,17 +200,19 @@ impl SearchSpace {
             sc.sensing,
             SensingSpec::Adversary { .. } | SensingSpec::Delay { .. }
         ) || base.stress == Stress::NoiseAboveDelta;
+        let exceeding = opts.noise_radius.is_some_and(|r| r > delta);
         let adversary = |kind| {
             Noise::Replace(SensingSpec::Adversary {
                 kind,
-                radius: None,
-                allow_exceeding_bound: false,
+                radius: opts.noise_radius,
+                allow_exceeding_bound: exceeding,
             })
         };
         let knots = Noise::Knots {
             knots: opts.knots,
-            radius: delta * (1.0 - 1e-12),
+            radius: opts.noise_radius.unwrap_or(delta * (1.0 - 1e-12)),
             period: sc.simulation.horizon / opts.knots as f64,
+            exceeding,
         };
         let noise = match opts.noise {
             NoiseChoice::Scenario => Noise::Keep,
@@ -430,6 +440,7 @@ impl SearchSpace {
                 knots,
                 radius,
                 period,
+                exceeding,
             } => {
                 let mut off = 3 * n * na;
                 let mut pairs = Vec::with_capacity(na * (na - 1));
@@ -451,7 +462,7 @@ impl SearchSpace {
                 case.scenario.sensing = SensingSpec::Sequence {
                     period: *period,
                     pairs,
-                    allow_exceeding_bound: false,
+                    allow_exceeding_bound: *exceeding,
                 };
             }
         }

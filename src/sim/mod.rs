@@ -1004,7 +1004,19 @@ impl<'s> Engine<'s> {
             let mut shortenings = 0u32;
             let mut locate_iters = 0u32;
             let mut h_smooth = h;
+            let mut inner = 0u32;
             while t < t_end {
+                // A chattering interval can take many steps: the deadline is checked inside it
+                // too (every 1024 attempts).
+                inner = inner.wrapping_add(1);
+                if inner.is_multiple_of(1024) {
+                    if let Some(d) = opts.deadline {
+                        if std::time::Instant::now() >= d {
+                            self.interrupted = Some(t);
+                            return Ok(());
+                        }
+                    }
+                }
                 let remaining = t_end - t;
                 let last = h >= remaining;
                 let hh = if last { remaining } else { h };
