@@ -338,7 +338,10 @@ fn rederive_gains(sc: &mut Scenario, stated_l_bar: bool) {
             });
         }
     }
-    if stated_l_bar && sc.sensing_error_bound > 0.0 {
+    if stated_l_bar && eps == 0.0 {
+        // L_bar in (0, eps/((N-1) Delta)] is empty: leave it to the validator's default.
+        sc.l_bar = None;
+    } else if stated_l_bar && sc.sensing_error_bound > 0.0 {
         sc.l_bar = Some(crate::theory::l_bar_max(eps, na, sc.sensing_error_bound) * (1.0 - 1e-9));
     }
 }
@@ -430,7 +433,15 @@ impl Base {
                 d / sc.detection_radius
             }
             Hypothesis::Radius => sc.avoidance_radius,
-            Hypothesis::Epsilon => sc.epsilon,
+            Hypothesis::Epsilon => {
+                if sc.epsilon == 0.0 {
+                    return Err(Self::inapplicable(
+                        h,
+                        "epsilon is already 0 (Corollary 5.1's design, no theta damping): nothing lies below it",
+                    ));
+                }
+                sc.epsilon
+            }
             Hypothesis::Gamma => {
                 if sys.agents.iter().all(|a| a.gains.gamma == 0.0) {
                     return Err(Self::inapplicable(
