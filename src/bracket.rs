@@ -5,13 +5,16 @@
 //!   the ledger, [`crate::certify`]), found by a scan and a bisection on certified verdicts;
 //! - the **falsified side**: the nearest value (from the certified one, in the harsh direction)
 //!   at which the falsifier ([`crate::falsify`], CMA-ES) finds a *confirmed separation or
-//!   collision violation* with the property set to separation. A scan (the distance from the
-//!   start doubled per probe) and a bisection between the last clean and the first violating
-//!   probe; each probe is one falsifier run per attack with a stated budget and seed.
+//!   collision violation* with the property set to separation. A scan (going up the value
+//!   doubles per probe, from 0 the first step doubles; going down the distance to the limit
+//!   halves) and a bisection between the last clean and the first violating probe; each probe
+//!   is one falsifier run per attack with a stated budget and seed.
 //!
-//! The falsified side is an upper bound on where the first real collision sits (a replayable
-//! counterexample, saved to the corpus); "no violation found up to X in B simulations" is a lower
-//! bound only, not a proof. Neither side assumes monotonicity: the reported values are probes.
+//! The falsified side bounds where the first real collision sits from the harsh side (a
+//! replayable counterexample, saved to the corpus); "no violation found at the values probed up to
+//! X in B simulations" bounds it from the other side only statistically, not a proof. Neither
+//! side assumes monotonicity: the reported values are probes. A probe where no simulation
+//! completed (time limit, breakdowns) is neither clean nor violated.
 //!
 //! ## The parameters ([`Hypothesis`])
 //!
@@ -27,7 +30,7 @@
 //! | `delay`      | measurement delay [samples]            | up    | sensing = delay                            | the delay itself              |
 //! | `period`     | T of the zero-order-hold loop [s]      | up    | sampled loop, step T (0: continuous)       | knots in the Delta ball       |
 //! | `alpha`      | c = alpha_i / alpha_i(file), all i     | up    | alpha_i c, gains re-derived                | knots                         |
-//! | `speed`      | k = initial speed / eta                | up    | eta_i k and q_dot_i(0) k                   | knots, speed ball k eta_i     |
+//! | `speed`      | k = eta_i / eta_i(file)                | up    | eta_i k and q_dot_i(0) k                   | knots (speed ball k eta_i)    |
 //! | `separation` | s = least initial separation / R       | down  | positions scaled about their centroid     | knots, least separation s R   |
 //! | `radius`     | r [m] (r* lowered with it)             | down  | avoidance_radius r, safe_distance min(r*, r)| knots                        |
 //! | `epsilon`    | eps                                    | down  | epsilon eps, gains re-derived              | knots                         |
@@ -104,7 +107,7 @@ impl Hypothesis {
             Hypothesis::Delay => "delay [samples]",
             Hypothesis::Period => "T [s] (zero-order hold)",
             Hypothesis::Alpha => "c = alpha_i / alpha_i(file)",
-            Hypothesis::Speed => "k = |q_dot_i(0)| / eta_i",
+            Hypothesis::Speed => "k = eta_i / eta_i(file), q_dot_i(0) scaled with it",
             Hypothesis::Separation => "s = min |q_i(0) - q_j(0)| / R",
             Hypothesis::Radius => "r [m]",
             Hypothesis::Epsilon => "epsilon",
@@ -194,8 +197,8 @@ pub enum BracketError {
 /// How a bracket is searched.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Options {
-    /// The certify route (paper constants, tight, or either).
-    #[serde(skip)]
+    /// The certify route (paper constants, tight, or either; None: either).
+    #[serde(skip_deserializing)]
     pub variant: Option<Variant>,
     /// Falsifier candidates per probe (split evenly over its attacks).
     pub budget: u64,
@@ -312,11 +315,13 @@ pub struct Bracket {
     pub certified: Certified,
     pub falsified: Falsified,
     /// falsified / certified (Up) or certified / falsified (Down); None if a side is missing or
-    /// the certified value is 0.
+    /// one of the values is 0.
     pub ratio: Option<f64>,
     pub probes: Vec<Probe>,
     pub options: Options,
     pub wall_seconds: f64,
+    /// A confirmed violation at a certified value (exit 1 of `cavoid bracket`).
+    pub contradiction: bool,
 }
 
 /// The scenario's law-(4) gains re-derived for its (eps, beta) where the base states them, with
@@ -430,7 +435,14 @@ impl Base {
                         format!("the least initial separation is {d} m (positions are scaled about their centroid)"),
                     ));
                 }
-                d / sc.detection_radius
+                let s = d / sc.detection_radius;
+                if s <= sc.avoidance_radius / sc.detection_radius {
+                    return Err(Self::inapplicable(
+                        h,
+                        format!("the least initial separation {d} m is already <= r = {} m (the violation would be the initial state)", sc.avoidance_radius),
+                    ));
+                }
+                s
             }
             Hypothesis::Radius => sc.avoidance_radius,
             Hypothesis::Epsilon => {
@@ -564,7 +576,9 @@ impl Base {
                 NoiseChoice::Farther,
                 NoiseChoice::LyapunovAscent,
             ]
-            .map(|c| space(c, Some(v * delta)))
+            // Within the bound the searches keep their own margins (knots at Delta (1 - 1e-12)):
+            // a radius of exactly Delta would put rounded knots a hair outside it.
+            .map(|c| space(c, (v * delta > delta).then_some(v * delta)))
             .to_vec(),
             Hypothesis::Delay => vec![space(NoiseChoice::Scenario, None)],
             Hypothesis::Separation => vec![SpaceOptions {
@@ -632,6 +646,16 @@ fn close_enough(h: Hypothesis, a: f64, b: f64, tol: f64) -> bool {
     } else {
         (b - a).abs() <= tol * a.abs().max(b.abs())
     }
+}
+
+/// What a probe of the falsified side showed.
+enum Verdict {
+    Violated,
+    Clean,
+    /// No simulation completed (time limit, numerical breakdowns): neither clean nor violated.
+    NoInformation,
+    /// The value is not a valid scenario or search space.
+    Invalid,
 }
 
 /// Relative width of the certified side's bisection.
@@ -773,7 +797,12 @@ fn probe(
             value: v,
             source: e,
         })?;
-        let least = o.best.as_ref().map(|b| b.score.robustness);
+        // Only a simulated, informative candidate has a separation robustness.
+        let least = o
+            .best
+            .as_ref()
+            .filter(|b| b.score.feasible && b.score.robustness < falsify::NO_INFORMATION)
+            .map(|b| b.score.robustness);
         out.simulations += o.simulations;
         out.least_robustness = match (out.least_robustness, least) {
             (Some(a), Some(b)) => Some(a.min(b)),
@@ -809,6 +838,9 @@ fn check_options(opts: &Options) -> Result<(), BracketError> {
     };
     if opts.budget == 0 {
         return invalid("budget", ">= 1", "0".into());
+    }
+    if !(1..=64).contains(&opts.knots) {
+        return invalid("knots", "in 1..=64", opts.knots.to_string());
     }
     if !(1..=40).contains(&opts.scan) {
         return invalid("scan", "in 1..=40", opts.scan.to_string());
@@ -852,16 +884,29 @@ pub fn bracket(
     let mut probes: Vec<Probe> = Vec::new();
     let mut founds: Vec<(f64, Found)> = Vec::new();
     let mut clean: Option<f64> = None;
-    let mut run = |v: f64, probes: &mut Vec<Probe>| -> Result<Option<bool>, BracketError> {
+    let mut skipped: Vec<f64> = Vec::new();
+    let mut run = |v: f64, probes: &mut Vec<Probe>| -> Result<Verdict, BracketError> {
         match probe(&base, h, v, opts, progress)? {
-            None => Ok(None),
+            None => Ok(Verdict::Invalid),
             Some((p, f)) => {
-                let violated = f.is_some();
-                if let Some(f) = f {
-                    founds.push((v, f));
-                }
+                let informative = p
+                    .attacks
+                    .iter()
+                    .any(|a| a.simulations > a.breakdowns && a.least_robustness.is_some());
+                let verdict = match f {
+                    Some(f) => {
+                        founds.push((v, f));
+                        Verdict::Violated
+                    }
+                    // Nothing simulated to the end (time limit, breakdowns): not clean.
+                    None if !informative => {
+                        skipped.push(v);
+                        Verdict::NoInformation
+                    }
+                    None => Verdict::Clean,
+                };
                 probes.push(p);
-                Ok(Some(violated))
+                Ok(verdict)
             }
         }
     };
@@ -869,9 +914,9 @@ pub fn bracket(
     let mut falsified_at: Option<f64> = None;
     let mut limit_note = None;
     match run(from, &mut probes)? {
-        Some(true) => falsified_at = Some(from),
-        Some(false) => clean = Some(from),
-        None => {}
+        Verdict::Violated => falsified_at = Some(from),
+        Verdict::Clean => clean = Some(from),
+        Verdict::NoInformation | Verdict::Invalid => {}
     }
     if falsified_at.is_none() {
         for k in 1..=opts.scan {
@@ -880,12 +925,13 @@ pub fn bracket(
                 continue;
             }
             match run(v, &mut probes)? {
-                Some(true) => {
+                Verdict::Violated => {
                     falsified_at = Some(v);
                     break;
                 }
-                Some(false) => clean = Some(v),
-                None => {
+                Verdict::Clean => clean = Some(v),
+                Verdict::NoInformation => {}
+                Verdict::Invalid => {
                     limit_note = Some(format!(
                         "the scan stopped at {} = {v}: {}",
                         h.name(),
@@ -903,9 +949,18 @@ pub fn bracket(
         let l = base.limit(h);
         if clean != Some(l) {
             match run(l, &mut probes)? {
-                Some(true) => falsified_at = Some(l),
-                Some(false) => clean = Some(l),
-                None => {}
+                Verdict::Violated => falsified_at = Some(l),
+                Verdict::Clean => clean = Some(l),
+                Verdict::NoInformation => {}
+                Verdict::Invalid => {
+                    limit_note = Some(format!(
+                        "the limit {} = {l} was not probed: {}",
+                        h.name(),
+                        base.apply(h, l)
+                            .err()
+                            .unwrap_or_else(|| "no search space".into())
+                    ))
+                }
             }
         }
     }
@@ -920,9 +975,9 @@ pub fn bracket(
                 break;
             }
             match run(m, &mut probes)? {
-                Some(true) => b = m,
-                Some(false) => a = m,
-                None => break,
+                Verdict::Violated => b = m,
+                Verdict::Clean => a = m,
+                Verdict::NoInformation | Verdict::Invalid => break,
             }
         }
         falsified_at = Some(b);
@@ -942,12 +997,12 @@ pub fn bracket(
     let per = opts.budget;
     let status = match (falsified_at, clean) {
         (Some(v), Some(c)) => format!(
-            "confirmed violation at {} = {v}; none found at {c} in {per} candidates (the first collision lies in between or below, not proved absent at {c})",
+            "confirmed violation at {} = {v}; none found at {c} in {per} candidates (the first collision lies between {c} and {v}, or nearer the certified side: it is not proved absent at {c})",
             h.name()
         ),
         (Some(v), None) => format!("confirmed violation at {} = {v}, the first value probed", h.name()),
         (None, Some(c)) => format!(
-            "no violation found up to {} = {c} in {simulations} simulations ({per} candidates per value): a lower bound on the first collision, not a proof{}",
+            "no violation found at any value probed from {from} to {} = {c} in {simulations} simulations ({per} candidates per value): a bound on where the first collision can start, not a proof{}",
             h.name(),
             limit_note.map(|n| format!("; {n}")).unwrap_or_default()
         ),
@@ -961,6 +1016,14 @@ pub fn bracket(
         .flat_map(|p| &p.attacks)
         .filter(|a| a.stopped_by == falsify::Stop::TimeLimit)
         .count();
+    let status = if skipped.is_empty() {
+        status
+    } else {
+        format!(
+            "{status}; no simulation completed at {:?} (time limit or numerical breakdown): not counted as clean",
+            skipped
+        )
+    };
     let status = if cut > 0 {
         format!(
             "{status}; {cut} falsifier run(s) were cut short by the time limit ({} s) and searched less than their budget",
@@ -976,7 +1039,7 @@ pub fn bracket(
         }),
         _ => None,
     };
-    Ok(Bracket {
+    let mut b = Bracket {
         scenario: source.to_string(),
         hypothesis: h,
         parameter: h.parameter().to_string(),
@@ -995,5 +1058,23 @@ pub fn bracket(
         probes,
         options: opts.clone(),
         wall_seconds: start.elapsed().as_secs_f64(),
+        contradiction: false,
+    };
+    b.contradiction = contradiction(&b);
+    Ok(b)
+}
+
+/// A confirmed violation at a value on the certified side: the certificate or the simulator is
+/// wrong.
+pub fn contradiction(b: &Bracket) -> bool {
+    let Some(c) = b.certified.value else {
+        return false;
+    };
+    b.probes.iter().any(|p| {
+        p.violation.is_some()
+            && match b.direction {
+                Direction::Up => p.value <= c,
+                Direction::Down => p.value >= c,
+            }
     })
 }

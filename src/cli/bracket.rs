@@ -167,23 +167,10 @@ pub fn bracket_command(a: BracketArgs) -> Result<i32, Failure> {
     } else {
         print_bracket(&b);
     }
-    Ok(if contradiction(&b) { 1 } else { 0 })
+    Ok(if b.contradiction { 1 } else { 0 })
 }
 
-/// A confirmed violation at a value on the certified side: the certificate or the simulator is
-/// wrong.
-pub fn contradiction(b: &Bracket) -> bool {
-    let Some(c) = b.certified.value else {
-        return false;
-    };
-    b.probes.iter().any(|p| {
-        p.violation.is_some()
-            && match b.direction {
-                Direction::Up => p.value <= c,
-                Direction::Down => p.value >= c,
-            }
-    })
-}
+pub use crate::bracket::contradiction;
 
 fn cmp_word(d: Direction) -> (&'static str, &'static str) {
     match d {
@@ -246,7 +233,7 @@ fn print_bracket(b: &Bracket) {
         Some(r) => println!("  ratio       {r:.4}"),
         None => println!("  ratio       -"),
     }
-    if contradiction(b) {
+    if b.contradiction {
         println!("  CONTRADICTION: a confirmed violation on the certified side (the certificate or the simulator is wrong)");
     }
     println!(
@@ -262,7 +249,11 @@ fn print_bracket(b: &Bracket) {
     for p in ps {
         println!(
             "  {:>14}  {:>7}  {:>16}  {}",
-            format!("{:.6}", p.value),
+            if p.value == 0.0 || p.value.abs() >= 1e-3 {
+                format!("{:.6}", p.value)
+            } else {
+                format!("{:.4e}", p.value)
+            },
             p.simulations,
             p.least_robustness
                 .map_or("-".into(), |r| format!("{r:.6e}")),
