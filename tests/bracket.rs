@@ -78,7 +78,7 @@ fn alpha_bracket_is_tight_below_and_replays_above() {
         .value
         .expect("a collision well above the budget");
     assert!(f > c);
-    assert!(!cavoid::cli::bracket::contradiction(&b));
+    assert!(!b.contradiction && !cavoid::bracket::contradiction(&b));
     let saved = b.falsified.saved.as_ref().unwrap();
     let entry: CorpusEntry =
         serde_json::from_str(&std::fs::read_to_string(saved).unwrap()).unwrap();
@@ -199,6 +199,20 @@ fn inapplicable_hypotheses_and_bad_options_are_refused() {
     .unwrap_err()
     .to_string();
     assert!(e.starts_with("tolerance must be in (0, 1)"), "{e}");
+    let e = bracket(
+        case(PAPER),
+        "a",
+        Hypothesis::Alpha,
+        &Options {
+            knots: 0,
+            ..quick()
+        },
+        None,
+        &|_| {},
+    )
+    .unwrap_err()
+    .to_string();
+    assert_eq!(e, "knots must be in 1..=64, got 0");
 }
 
 #[test]
