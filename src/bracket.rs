@@ -214,6 +214,15 @@ pub struct Options {
     pub tolerance: f64,
     /// Wall-clock limit per falsifier run [s].
     pub time_limit: Option<f64>,
+    /// (i, N): this job is shard i of N. With N > 1 the falsified side probes a fixed grid (the
+    /// start and every scan value, no early stop and no bisection) and every falsifier run is
+    /// shard i of N of its sweep; [`merge`] combines the N results.
+    #[serde(default = "one_shard")]
+    pub shard: (u64, u64),
+}
+
+fn one_shard() -> (u64, u64) {
+    (0, 1)
 }
 
 impl Default for Options {
@@ -228,6 +237,7 @@ impl Default for Options {
             refine: 6,
             tolerance: 0.05,
             time_limit: Some(DEFAULT_TIME_LIMIT),
+            shard: (0, 1),
         }
     }
 }
@@ -250,6 +260,8 @@ pub struct AttackSummary {
     /// min distance - r [m] at that candidate.
     pub least_separation: Option<f64>,
     pub violation: Option<Violation>,
+    /// The falsifier's own result (shards of a bracket merge through it).
+    pub outcome: falsify::Outcome,
 }
 
 /// One value the falsified side probed.
@@ -298,8 +310,11 @@ pub struct Falsified {
     pub saved: Option<PathBuf>,
     /// The furthest value probed without a violation, below the falsified one.
     pub clean_up_to: Option<f64>,
-    /// What the upper end means, in words.
+    /// What the far end means, in words.
     pub status: String,
+    /// Why the scan stopped before its last value, if it did.
+    #[serde(default)]
+    pub limit_note: Option<String>,
     pub simulations: u64,
 }
 
@@ -783,7 +798,7 @@ fn probe(
             budget,
             seed: opts.seed,
             time_limit: opts.time_limit,
-            shard: (0, 1),
+            shard: opts.shard,
             keep_going: false,
             stop_on_any: false,
         };
@@ -817,6 +832,7 @@ fn probe(
             least_robustness: least,
             least_separation: o.best.as_ref().and_then(|b| b.score.separation),
             violation: o.found.as_ref().map(|f| f.violation.clone()),
+            outcome: o.clone(),
         });
         if let Some(f) = o.found {
             out.violation = Some(f.violation.clone());
@@ -884,7 +900,6 @@ pub fn bracket(
     let mut probes: Vec<Probe> = Vec::new();
     let mut founds: Vec<(f64, Found)> = Vec::new();
     let mut clean: Option<f64> = None;
-    let mut skipped: Vec<f64> = Vec::new();
     let mut run = |v: f64, probes: &mut Vec<Probe>| -> Result<Verdict, BracketError> {
         match probe(&base, h, v, opts, progress)? {
             None => Ok(Verdict::Invalid),
@@ -899,10 +914,7 @@ pub fn bracket(
                         Verdict::Violated
                     }
                     // Nothing simulated to the end (time limit, breakdowns): not clean.
-                    None if !informative => {
-                        skipped.push(v);
-                        Verdict::NoInformation
-                    }
+                    None if !informative => Verdict::NoInformation,
                     None => Verdict::Clean,
                 };
                 probes.push(p);
@@ -918,7 +930,9 @@ pub fn bracket(
         Verdict::Clean => clean = Some(from),
         Verdict::NoInformation | Verdict::Invalid => {}
     }
-    if falsified_at.is_none() {
+    // Shards probe a fixed grid: every value, whatever the others found.
+    let grid = opts.shard.1 > 1;
+    if falsified_at.is_none() || grid {
         for k in 1..=opts.scan {
             let v = scan_value(h, base.limit(h), from, first_step, k);
             if h.integer() && v != v.floor() {
@@ -926,10 +940,13 @@ pub fn bracket(
             }
             match run(v, &mut probes)? {
                 Verdict::Violated => {
-                    falsified_at = Some(v);
-                    break;
+                    falsified_at = falsified_at.or(Some(v));
+                    if !grid {
+                        break;
+                    }
                 }
-                Verdict::Clean => clean = Some(v),
+                Verdict::Clean if falsified_at.is_none() => clean = Some(v),
+                Verdict::Clean => {}
                 Verdict::NoInformation => {}
                 Verdict::Invalid => {
                     limit_note = Some(format!(
@@ -945,12 +962,13 @@ pub fn bracket(
         }
     }
     // A reachable limit (eps = 0, gamma = 0) is probed itself after a clean scan.
-    if falsified_at.is_none() && limit_note.is_none() && h.limit_reachable() {
+    if (falsified_at.is_none() || grid) && limit_note.is_none() && h.limit_reachable() {
         let l = base.limit(h);
         if clean != Some(l) {
             match run(l, &mut probes)? {
-                Verdict::Violated => falsified_at = Some(l),
-                Verdict::Clean => clean = Some(l),
+                Verdict::Violated => falsified_at = falsified_at.or(Some(l)),
+                Verdict::Clean if falsified_at.is_none() => clean = Some(l),
+                Verdict::Clean => {}
                 Verdict::NoInformation => {}
                 Verdict::Invalid => {
                     limit_note = Some(format!(
@@ -965,7 +983,7 @@ pub fn bracket(
         }
     }
     // Bisect between the last clean probe and the first violating one.
-    if let (Some(mut b), Some(mut a)) = (falsified_at, clean) {
+    if let (Some(mut b), Some(mut a), false) = (falsified_at, clean, grid) {
         for _ in 0..opts.refine {
             if close_enough(h, a, b, opts.tolerance) {
                 break;
@@ -994,44 +1012,15 @@ pub fn bracket(
         }
         _ => None,
     };
-    let per = opts.budget;
-    let status = match (falsified_at, clean) {
-        (Some(v), Some(c)) => format!(
-            "confirmed violation at {} = {v}; none found at {c} in {per} candidates (the first collision lies between {c} and {v}, or nearer the certified side: it is not proved absent at {c})",
-            h.name()
-        ),
-        (Some(v), None) => format!("confirmed violation at {} = {v}, the first value probed", h.name()),
-        (None, Some(c)) => format!(
-            "no violation found at any value probed from {from} to {} = {c} in {simulations} simulations ({per} candidates per value): a bound on where the first collision can start, not a proof{}",
-            h.name(),
-            limit_note.map(|n| format!("; {n}")).unwrap_or_default()
-        ),
-        (None, None) => format!(
-            "nothing probed{}",
-            limit_note.map(|n| format!(": {n}")).unwrap_or_default()
-        ),
-    };
-    let cut = probes
-        .iter()
-        .flat_map(|p| &p.attacks)
-        .filter(|a| a.stopped_by == falsify::Stop::TimeLimit)
-        .count();
-    let status = if skipped.is_empty() {
-        status
-    } else {
-        format!(
-            "{status}; no simulation completed at {:?} (time limit or numerical breakdown): not counted as clean",
-            skipped
-        )
-    };
-    let status = if cut > 0 {
-        format!(
-            "{status}; {cut} falsifier run(s) were cut short by the time limit ({} s) and searched less than their budget",
-            crate::scenario::num(opts.time_limit.unwrap_or(f64::INFINITY))
-        )
-    } else {
-        status
-    };
+    let status = status_of(
+        h,
+        opts,
+        from,
+        falsified_at,
+        clean,
+        &probes,
+        limit_note.as_deref(),
+    );
     let ratio = match (certified.value, falsified_at) {
         (Some(c), Some(f)) if c != 0.0 && f != 0.0 => Some(match h.direction() {
             Direction::Up => f / c,
@@ -1052,6 +1041,7 @@ pub fn bracket(
             saved,
             clean_up_to: clean,
             status,
+            limit_note,
             simulations,
         },
         ratio,
@@ -1062,6 +1052,71 @@ pub fn bracket(
     };
     b.contradiction = contradiction(&b);
     Ok(b)
+}
+
+/// A probe where no simulation completed (and nothing was found).
+fn uninformative(p: &Probe) -> bool {
+    p.violation.is_none()
+        && !p
+            .attacks
+            .iter()
+            .any(|a| a.simulations > a.breakdowns && a.least_robustness.is_some())
+}
+
+/// What the far end of a bracket means, in words.
+fn status_of(
+    h: Hypothesis,
+    opts: &Options,
+    from: f64,
+    falsified_at: Option<f64>,
+    clean: Option<f64>,
+    probes: &[Probe],
+    limit_note: Option<&str>,
+) -> String {
+    let per = opts.budget;
+    let simulations: u64 = probes.iter().map(|p| p.simulations).sum();
+    let status = match (falsified_at, clean) {
+        (Some(v), Some(c)) => format!(
+            "confirmed violation at {} = {v}; none found at {c} in {per} candidates (the first collision lies between {c} and {v}, or nearer the certified side: it is not proved absent at {c})",
+            h.name()
+        ),
+        (Some(v), None) => format!("confirmed violation at {} = {v}, the first value probed", h.name()),
+        (None, Some(c)) => format!(
+            "no violation found at any value probed from {from} to {} = {c} in {simulations} simulations ({per} candidates per value): a bound on where the first collision can start, not a proof{}",
+            h.name(),
+            limit_note.map(|n| format!("; {n}")).unwrap_or_default()
+        ),
+        (None, None) => format!(
+            "nothing probed{}",
+            limit_note.map(|n| format!(": {n}")).unwrap_or_default()
+        ),
+    };
+    let skipped: Vec<f64> = probes
+        .iter()
+        .filter(|p| uninformative(p))
+        .map(|p| p.value)
+        .collect();
+    let status = if skipped.is_empty() {
+        status
+    } else {
+        format!(
+            "{status}; no simulation completed at {:?} (time limit or numerical breakdown): not counted as clean",
+            skipped
+        )
+    };
+    let cut = probes
+        .iter()
+        .flat_map(|p| &p.attacks)
+        .filter(|a| a.stopped_by == falsify::Stop::TimeLimit)
+        .count();
+    if cut > 0 {
+        format!(
+            "{status}; {cut} falsifier run(s) were cut short by the time limit ({} s) and searched less than their budget",
+            crate::scenario::num(opts.time_limit.unwrap_or(f64::INFINITY))
+        )
+    } else {
+        status
+    }
 }
 
 /// A confirmed violation at a value on the certified side: the certificate or the simulator is
@@ -1077,4 +1132,166 @@ pub fn contradiction(b: &Bracket) -> bool {
                 Direction::Down => p.value >= c,
             }
     })
+}
+
+/// Combine the results of the N shards of one bracket (`cavoid bracket --shard i/N`): the same
+/// scenario, hypothesis, options and certified side, the same grid of values, each shard once.
+/// Each (value, attack) merges with [`falsify::merge`] (which checks that the runs are shards of
+/// one sweep); the sides are then read off the merged grid. The counterexample is the first
+/// shard's that confirmed a violation at the falsified value.
+pub fn merge(parts: &[Bracket]) -> Result<Bracket, String> {
+    let first = parts.first().ok_or("nothing to merge")?;
+    let n = first.options.shard.1;
+    if n < 2 {
+        return Err("result 1 is not a shard of a bracket (run with --shard i/N, N >= 2)".into());
+    }
+    let mut seen = vec![false; n as usize];
+    for (k, b) in parts.iter().enumerate() {
+        let mut o = b.options.clone();
+        o.shard.0 = first.options.shard.0;
+        let same = b.scenario == first.scenario
+            && b.hypothesis == first.hypothesis
+            && o == first.options
+            && b.certified == first.certified
+            && b.probes.len() == first.probes.len()
+            && b.probes
+                .iter()
+                .zip(&first.probes)
+                .all(|(p, q)| p.value == q.value && p.attacks.len() == q.attacks.len());
+        if !same {
+            return Err(format!(
+                "result {} is not a shard of the same bracket as result 1 (scenario, hypothesis, options, certified side and probed values must agree)",
+                k + 1
+            ));
+        }
+        let i = b.options.shard.0 as usize;
+        if i >= seen.len() || std::mem::replace(&mut seen[i], true) {
+            return Err(format!(
+                "result {}: shard {i} of {n} given twice or out of range",
+                k + 1
+            ));
+        }
+    }
+    let missing: Vec<usize> = (0..n as usize).filter(|&i| !seen[i]).collect();
+    if !missing.is_empty() {
+        return Err(format!(
+            "shards {missing:?} of {n} are missing: a bracket merges only whole"
+        ));
+    }
+    let mut probes = Vec::with_capacity(first.probes.len());
+    for (pi, p0) in first.probes.iter().enumerate() {
+        let mut attacks = Vec::with_capacity(p0.attacks.len());
+        for (ai, a0) in p0.attacks.iter().enumerate() {
+            let outs: Vec<falsify::Outcome> = parts
+                .iter()
+                .map(|b| b.probes[pi].attacks[ai].outcome.clone())
+                .collect();
+            let m = falsify::merge(&outs, false)
+                .map_err(|e| format!("at {} = {}: {e}", first.hypothesis.name(), p0.value))?;
+            let o = m.outcome;
+            let least = o
+                .best
+                .as_ref()
+                .filter(|b| b.score.feasible && b.score.robustness < falsify::NO_INFORMATION)
+                .map(|b| b.score.robustness);
+            attacks.push(AttackSummary {
+                noise: a0.noise,
+                budget: o.budget,
+                simulations: o.simulations,
+                breakdowns: o.breakdowns,
+                stopped_by: o.stopped_by,
+                least_robustness: least,
+                least_separation: o.best.as_ref().and_then(|b| b.score.separation),
+                violation: o.found.as_ref().map(|f| f.violation.clone()),
+                outcome: o,
+            });
+        }
+        let least = attacks
+            .iter()
+            .filter_map(|a| a.least_robustness)
+            .fold(None, |m: Option<f64>, r| Some(m.map_or(r, |m| m.min(r))));
+        probes.push(Probe {
+            value: p0.value,
+            simulations: attacks.iter().map(|a| a.simulations).sum(),
+            least_robustness: least,
+            violation: attacks.iter().find_map(|a| a.violation.clone()),
+            wall_seconds: parts.iter().map(|b| b.probes[pi].wall_seconds).sum(),
+            attacks,
+        });
+    }
+    // The grid in probe order: the start, the scan, the reachable limit.
+    let mut falsified_at = None;
+    let mut clean = None;
+    for p in &probes {
+        if p.violation.is_some() {
+            falsified_at = Some(p.value);
+            break;
+        }
+        if !uninformative(p) {
+            clean = Some(p.value);
+        }
+    }
+    // The counterexample: the shard whose own violation at that value the merge reports (its
+    // saved file is that violation's case), else any shard that saved one there.
+    let (saved, violation) = match falsified_at {
+        Some(v) => {
+            let merged = probes
+                .iter()
+                .find(|p| p.value == v)
+                .and_then(|p| p.violation.clone());
+            let at_v = |b: &&Bracket| b.falsified.value == Some(v);
+            parts
+                .iter()
+                .filter(at_v)
+                .find(|b| b.falsified.violation == merged)
+                .or_else(|| parts.iter().find(at_v))
+                .map(|b| (b.falsified.saved.clone(), b.falsified.violation.clone()))
+                .unwrap_or((None, None))
+        }
+        None => (None, None),
+    };
+    let h = first.hypothesis;
+    let from = first.certified.value.unwrap_or(first.nominal);
+    let mut options = first.options.clone();
+    options.shard = (0, n);
+    let status = status_of(
+        h,
+        &options,
+        from,
+        falsified_at,
+        clean,
+        &probes,
+        first.falsified.limit_note.as_deref(),
+    );
+    let ratio = match (first.certified.value, falsified_at) {
+        (Some(c), Some(f)) if c != 0.0 && f != 0.0 => Some(match h.direction() {
+            Direction::Up => f / c,
+            Direction::Down => c / f,
+        }),
+        _ => None,
+    };
+    let mut b = Bracket {
+        scenario: first.scenario.clone(),
+        hypothesis: h,
+        parameter: first.parameter.clone(),
+        direction: first.direction,
+        nominal: first.nominal,
+        certified: first.certified.clone(),
+        falsified: Falsified {
+            value: falsified_at,
+            violation,
+            saved,
+            clean_up_to: clean,
+            status,
+            limit_note: first.falsified.limit_note.clone(),
+            simulations: probes.iter().map(|p| p.simulations).sum(),
+        },
+        ratio,
+        probes,
+        options,
+        wall_seconds: parts.iter().map(|b| b.wall_seconds).fold(0.0, f64::max),
+        contradiction: false,
+    };
+    b.contradiction = contradiction(&b);
+    Ok(b)
 }

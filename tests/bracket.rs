@@ -277,3 +277,42 @@ fn cli_writes_json_and_svg() {
     let figure = std::fs::read_to_string(&svg).unwrap();
     assert!(figure.starts_with("<svg") && figure.contains("certified bound"));
 }
+
+/// Shards probe one fixed grid; their merge adds up the simulations per value, reads the sides
+/// off the merged grid, and refuses a shard given twice or a missing one.
+#[test]
+fn shards_merge_into_one_bracket() {
+    let opts = |i| Options {
+        method: cavoid::falsify::Method::Random,
+        budget: 12,
+        scan: 3,
+        shard: (i, 2),
+        ..quick()
+    };
+    let parts: Vec<Bracket> = (0..2)
+        .map(|i| run(PAPER, Hypothesis::Alpha, &opts(i), None))
+        .collect();
+    // A fixed grid: the start and every scan value, whatever was found.
+    for b in &parts {
+        assert_eq!(b.probes.len(), 4);
+        assert_eq!(b.certified, parts[0].certified);
+    }
+    let m = cavoid::bracket::merge(&parts).unwrap();
+    assert_eq!(m.options.shard, (0, 2));
+    for (k, p) in m.probes.iter().enumerate() {
+        assert_eq!(
+            p.simulations,
+            parts[0].probes[k].simulations + parts[1].probes[k].simulations
+        );
+    }
+    let first_violation = m
+        .probes
+        .iter()
+        .find(|p| p.violation.is_some())
+        .map(|p| p.value);
+    assert_eq!(m.falsified.value, first_violation);
+    let e = cavoid::bracket::merge(&[parts[0].clone(), parts[0].clone()]).unwrap_err();
+    assert!(e.contains("given twice"), "{e}");
+    let e = cavoid::bracket::merge(&parts[..1]).unwrap_err();
+    assert!(e.contains("missing"), "{e}");
+}

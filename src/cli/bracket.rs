@@ -48,6 +48,11 @@ pub struct BracketArgs {
     /// The certify route of the certified side.
     #[arg(long, value_enum, default_value = "both")]
     pub variant: VariantArg,
+    /// Run shard i of N (0-based) of every falsifier run, on a fixed grid of values (the start
+    /// and every scan value; no early stop, no bisection); combine the N `--out` files with
+    /// `cavoid merge`.
+    #[arg(long, value_name = "i/N")]
+    pub shard: Option<String>,
     /// Worker threads, 1..=1024 (default: all cores). Results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
@@ -120,6 +125,12 @@ pub fn bracket_command(a: BracketArgs) -> Result<i32, Failure> {
         refine: a.refine,
         tolerance: a.tolerance,
         time_limit: Some(a.time_limit),
+        shard: a
+            .shard
+            .as_deref()
+            .map(super::falsify::parse_shard)
+            .transpose()?
+            .unwrap_or((0, 1)),
     };
     let bar = std::io::stderr().is_terminal().then(|| {
         let b = indicatif::ProgressBar::new_spinner();
@@ -171,6 +182,34 @@ pub fn bracket_command(a: BracketArgs) -> Result<i32, Failure> {
 }
 
 pub use crate::bracket::contradiction;
+
+/// `cavoid merge` of bracket shards: the files' JSON values (already read).
+pub fn merge_brackets(
+    values: Vec<(PathBuf, serde_json::Value)>,
+    json: bool,
+) -> Result<i32, Failure> {
+    let mut parts = Vec::with_capacity(values.len());
+    for (f, v) in values {
+        let b: Bracket = serde_json::from_value(v).map_err(|e| {
+            bad_input(format!(
+                "{}: not a `cavoid bracket --out` result of this version: {e}",
+                f.display()
+            ))
+        })?;
+        parts.push(b);
+    }
+    let b = bracket::merge(&parts).map_err(bad_input)?;
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&b).expect("serializable")
+        );
+    } else {
+        print_bracket(&b);
+        println!("  merged all {} shards", b.options.shard.1);
+    }
+    Ok(if b.contradiction { 1 } else { 0 })
+}
 
 fn cmp_word(d: Direction) -> (&'static str, &'static str) {
     match d {

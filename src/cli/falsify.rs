@@ -161,7 +161,7 @@ pub(crate) fn read_case(arg: &str) -> Result<(Case, String), Failure> {
 /// Most worker threads (`--threads`).
 pub const MAX_THREADS: usize = 1024;
 
-fn parse_shard(s: &str) -> Result<(u64, u64), Failure> {
+pub(crate) fn parse_shard(s: &str) -> Result<(u64, u64), Failure> {
     let err = || bad_input(format!("--shard must be i/N with 0 <= i < N, got {s}"));
     let (a, b) = s.split_once('/').ok_or_else(err)?;
     let (i, n) = (
@@ -376,13 +376,22 @@ pub fn merge_command(files: &[PathBuf], partial: bool, json: bool) -> Result<i32
     if files.is_empty() {
         return Err(bad_input("merge needs at least one result file"));
     }
-    let mut parts = Vec::new();
-    let mut source = String::new();
+    let mut values = Vec::new();
     for f in files {
         let text = std::fs::read_to_string(f)
             .map_err(|e| bad_input(format!("cannot read {}: {e}", f.display())))?;
         let v: serde_json::Value = serde_json::from_str(&text)
             .map_err(|e| bad_input(format!("{}: JSON: {e}", f.display())))?;
+        values.push((f.clone(), v));
+    }
+    // Shards of `cavoid bracket --shard i/N`.
+    if values.iter().all(|(_, v)| v.get("hypothesis").is_some()) {
+        return super::bracket::merge_brackets(values, json);
+    }
+    let mut parts = Vec::new();
+    let mut source = String::new();
+    for (f, v) in values {
+        let f = &f;
         if v.get("shards").is_some() || v.get("complete").is_some() {
             return Err(bad_input(format!(
                 "{} is the output of `cavoid merge`, not a shard's result: merge the shards' own `falsify --out` files",
