@@ -264,6 +264,48 @@ pub struct AttackSummary {
     pub outcome: falsify::Outcome,
 }
 
+impl AttackSummary {
+    /// The summary of one falsifier run (its outcome kept for merging shards).
+    fn of(noise: NoiseChoice, o: falsify::Outcome) -> AttackSummary {
+        // Only a simulated, informative candidate has a separation robustness.
+        let best = o
+            .best
+            .as_ref()
+            .filter(|b| b.score.feasible && b.score.robustness < falsify::NO_INFORMATION);
+        AttackSummary {
+            noise,
+            budget: o.budget,
+            simulations: o.simulations,
+            breakdowns: o.breakdowns,
+            stopped_by: o.stopped_by,
+            least_robustness: best.map(|b| b.score.robustness),
+            least_separation: best.and_then(|b| b.score.separation),
+            violation: o.found.as_ref().map(|f| f.violation.clone()),
+            outcome: o,
+        }
+    }
+}
+
+/// The least of the attacks' separation robustness.
+fn least_of(attacks: &[AttackSummary]) -> Option<f64> {
+    attacks
+        .iter()
+        .filter_map(|a| a.least_robustness)
+        .reduce(f64::min)
+}
+
+/// falsified / certified going up, certified / falsified going down (None without both sides or
+/// with a 0).
+fn ratio_of(h: Hypothesis, certified: Option<f64>, falsified: Option<f64>) -> Option<f64> {
+    match (certified, falsified) {
+        (Some(c), Some(f)) if c != 0.0 && f != 0.0 => Some(match h.direction() {
+            Direction::Up => f / c,
+            Direction::Down => c / f,
+        }),
+        _ => None,
+    }
+}
+
 /// One value the falsified side probed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Probe {
@@ -812,34 +854,16 @@ fn probe(
             value: v,
             source: e,
         })?;
-        // Only a simulated, informative candidate has a separation robustness.
-        let least = o
-            .best
-            .as_ref()
-            .filter(|b| b.score.feasible && b.score.robustness < falsify::NO_INFORMATION)
-            .map(|b| b.score.robustness);
         out.simulations += o.simulations;
-        out.least_robustness = match (out.least_robustness, least) {
-            (Some(a), Some(b)) => Some(a.min(b)),
-            (a, b) => a.or(b),
-        };
-        out.attacks.push(AttackSummary {
-            noise: space_opts.noise,
-            budget,
-            simulations: o.simulations,
-            breakdowns: o.breakdowns,
-            stopped_by: o.stopped_by,
-            least_robustness: least,
-            least_separation: o.best.as_ref().and_then(|b| b.score.separation),
-            violation: o.found.as_ref().map(|f| f.violation.clone()),
-            outcome: o.clone(),
-        });
-        if let Some(f) = o.found {
+        let stop = o.found.clone();
+        out.attacks.push(AttackSummary::of(space_opts.noise, o));
+        if let Some(f) = stop {
             out.violation = Some(f.violation.clone());
             found = Some(f);
             break;
         }
     }
+    out.least_robustness = least_of(&out.attacks);
     out.wall_seconds = start.elapsed().as_secs_f64();
     Ok(Some((out, found)))
 }
@@ -904,17 +928,13 @@ pub fn bracket(
         match probe(&base, h, v, opts, progress)? {
             None => Ok(Verdict::Invalid),
             Some((p, f)) => {
-                let informative = p
-                    .attacks
-                    .iter()
-                    .any(|a| a.simulations > a.breakdowns && a.least_robustness.is_some());
                 let verdict = match f {
                     Some(f) => {
                         founds.push((v, f));
                         Verdict::Violated
                     }
                     // Nothing simulated to the end (time limit, breakdowns): not clean.
-                    None if !informative => Verdict::NoInformation,
+                    None if uninformative(&p) => Verdict::NoInformation,
                     None => Verdict::Clean,
                 };
                 probes.push(p);
@@ -1021,13 +1041,7 @@ pub fn bracket(
         &probes,
         limit_note.as_deref(),
     );
-    let ratio = match (certified.value, falsified_at) {
-        (Some(c), Some(f)) if c != 0.0 && f != 0.0 => Some(match h.direction() {
-            Direction::Up => f / c,
-            Direction::Down => c / f,
-        }),
-        _ => None,
-    };
+    let ratio = ratio_of(h, certified.value, falsified_at);
     let mut b = Bracket {
         scenario: source.to_string(),
         hypothesis: h,
@@ -1188,28 +1202,9 @@ pub fn merge(parts: &[Bracket]) -> Result<Bracket, String> {
                 .collect();
             let m = falsify::merge(&outs, false)
                 .map_err(|e| format!("at {} = {}: {e}", first.hypothesis.name(), p0.value))?;
-            let o = m.outcome;
-            let least = o
-                .best
-                .as_ref()
-                .filter(|b| b.score.feasible && b.score.robustness < falsify::NO_INFORMATION)
-                .map(|b| b.score.robustness);
-            attacks.push(AttackSummary {
-                noise: a0.noise,
-                budget: o.budget,
-                simulations: o.simulations,
-                breakdowns: o.breakdowns,
-                stopped_by: o.stopped_by,
-                least_robustness: least,
-                least_separation: o.best.as_ref().and_then(|b| b.score.separation),
-                violation: o.found.as_ref().map(|f| f.violation.clone()),
-                outcome: o,
-            });
+            attacks.push(AttackSummary::of(a0.noise, m.outcome));
         }
-        let least = attacks
-            .iter()
-            .filter_map(|a| a.least_robustness)
-            .fold(None, |m: Option<f64>, r| Some(m.map_or(r, |m| m.min(r))));
+        let least = least_of(&attacks);
         probes.push(Probe {
             value: p0.value,
             simulations: attacks.iter().map(|a| a.simulations).sum(),
@@ -1263,13 +1258,7 @@ pub fn merge(parts: &[Bracket]) -> Result<Bracket, String> {
         &probes,
         first.falsified.limit_note.as_deref(),
     );
-    let ratio = match (first.certified.value, falsified_at) {
-        (Some(c), Some(f)) if c != 0.0 && f != 0.0 => Some(match h.direction() {
-            Direction::Up => f / c,
-            Direction::Down => c / f,
-        }),
-        _ => None,
-    };
+    let ratio = ratio_of(h, first.certified.value, falsified_at);
     let mut b = Bracket {
         scenario: first.scenario.clone(),
         hypothesis: h,
