@@ -1091,8 +1091,13 @@ fn status_of(
     let simulations: u64 = probes.iter().map(|p| p.simulations).sum();
     let status = match (falsified_at, clean) {
         (Some(v), Some(c)) => format!(
-            "confirmed violation at {} = {v}; none found at {c} in {per} candidates (the first collision lies between {c} and {v}, or nearer the certified side: it is not proved absent at {c})",
-            h.name()
+            "confirmed violation at {} = {v}; none found at {c} in {} simulations (the first collision lies between {c} and {v}, or nearer the certified side: it is not proved absent at {c})",
+            h.name(),
+            probes
+                .iter()
+                .filter(|p| p.value == c)
+                .map(|p| p.simulations)
+                .sum::<u64>()
         ),
         (Some(v), None) => format!("confirmed violation at {} = {v}, the first value probed", h.name()),
         (None, Some(c)) => format!(
