@@ -307,3 +307,41 @@ fn lyapunov_rate_away_from_others_is_minus_the_friction_dissipation() {
         -least_d
     );
 }
+
+/// Chattering at a theta switching surface (relative degree 2: the switch acts on
+/// accelerations, and here the switching rate vanishes on the surface): agent 1 rests next to
+/// agent 2, which passes at distance ~R, so theta switches back and forth with ever shorter
+/// intervals (a Zeno accumulation) near t = 8.8 s. Locating every switch never reached the next
+/// sample instant (one simulation ran for minutes, stalling `tests/certify_attack.rs`); after
+/// `MAX_LOCATED_SWITCHES` located switches in a period the loop switches at step ends. The run
+/// reaches the horizon in a few thousand steps, says so in its counts, and V (14) still does not
+/// rise beyond the oracle's allowance (no energy is injected), in both the full and the
+/// verdict-only run.
+#[test]
+fn zeno_chattering_at_a_theta_switching_surface_reaches_the_horizon() {
+    let text = std::fs::read_to_string("tests/data/zeno_theta_chatter.json").unwrap();
+    let case: cavoid::fuzzing::Case = serde_json::from_str(&text).unwrap();
+    let sys = case.system().expect("the case validates");
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    for verdict_only in [false, true] {
+        let s = simulate_with(
+            &sys,
+            RunOptions {
+                verdict_only,
+                deadline: Some(deadline),
+                ..Default::default()
+            },
+        )
+        .expect("reaches the horizon");
+        let it = &s.integrator;
+        assert!(it.theta_chatter_periods >= 1, "{it:?}");
+        assert!(it.accepted_steps + it.rejected_steps < 200_000, "{it:?}");
+        let v = cavoid::fuzzing::oracle::violations(&sys, &Ok(s.clone()));
+        assert!(v.is_empty(), "{v:?}");
+        assert!(
+            s.lyapunov_max_increase <= cavoid::fuzzing::oracle::lyapunov_allowance(&sys, &s),
+            "V rose by {}",
+            s.lyapunov_max_increase
+        );
+    }
+}

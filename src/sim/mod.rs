@@ -34,9 +34,20 @@
 //! state at every sample instant and after every switch), checks them at the end of every trial
 //! step, and when one has switched shortens the step to end just past the switching point
 //! (linear interpolation of the switching function, repeated until the point lies in the last
-//! 1e-6 T_s of the step), then switches. Within a step the right-hand side is smooth. A position
-//! surface is crossed transversally (the velocity is continuous), so there is no sliding mode on
-//! it. The counts are in the summary (`theta_switches`, `theta_switch_locations`).
+//! 1e-6 T_s of the step), then switches. Within a step the right-hand side is smooth. The
+//! switching surfaces are surfaces in position (|z| = R, |z^| = R), and the velocity is
+//! continuous, so a surface is crossed transversally wherever its rate z . z_dot / |z| is not 0.
+//! Where that rate vanishes on the surface (the switch acts on accelerations only: relative
+//! degree 2) the solution can switch back and forth with ever shorter intervals (twisting, a
+//! Zeno accumulation towards a second-order sliding motion): e.g. an agent at rest next to a
+//! neighbour that passes tangentially at distance R, held by theta inside R and pulled towards
+//! it outside. Locating every switch would then never reach the next sample instant. So after
+//! [`MAX_LOCATED_SWITCHES`] located switches within one sampling period the rest of that period
+//! switches modes at the ends of accepted steps instead (time stepping: the frozen-mode right-hand
+//! side is smooth, its error control sets the steps, and the chattering has amplitude of order
+//! |z_ddot| h^2; first-order accurate for the Filippov solution). Such periods are counted
+//! (`theta_chatter_periods`). The counts are in the summary (`theta_switches`,
+//! `theta_switch_locations`, `theta_chatter_periods`).
 //!
 //! **Minimum distances between samples.** Safety is a continuous-time property. After every
 //! step the distance of each pair is checked at the step's end and, when the pair's radial
@@ -59,6 +70,11 @@ use dp54::Dp54;
 use neighbors::Grid;
 use rhs::{ContinuousRhs, HeldErrors};
 pub use summary::{AgentStats, IntegratorStats, LyapunovStats, PairStats, Summary};
+
+/// Located theta-mode switches per sampling period in the continuous loop beyond which the rest
+/// of the period switches modes at step ends (see the module docs: chattering at a surface
+/// where the switching rate vanishes). An ordinary crossing takes 1-8 locations.
+pub const MAX_LOCATED_SWITCHES: u32 = 256;
 
 /// One recorded instant.
 #[derive(Debug, Clone, Copy)]
@@ -1023,6 +1039,7 @@ impl<'s> Engine<'s> {
             let mut t = t0;
             let mut shortenings = 0u32;
             let mut locate_iters = 0u32;
+            let mut located_in_period = 0u32;
             let mut h_smooth = h;
             let mut inner = 0u32;
             while t < t_end {
@@ -1067,11 +1084,16 @@ impl<'s> Engine<'s> {
                 let mut switch_now = false;
                 if has_theta {
                     if let Some(tau) = rhs.first_switch(&y, &dp.y_new, &errs) {
-                        if (1.0 - tau) * hh > 1e-6 * ts && locate_iters < 40 {
+                        let chattering = located_in_period >= MAX_LOCATED_SWITCHES;
+                        if (1.0 - tau) * hh > 1e-6 * ts && locate_iters < 40 && !chattering {
                             if locate_iters == 0 {
                                 h_smooth = h;
                             }
                             locate_iters += 1;
+                            located_in_period += 1;
+                            if located_in_period == MAX_LOCATED_SWITCHES {
+                                self.integ.theta_chatter_periods += 1;
+                            }
                             self.integ.rejected_steps += 1;
                             self.integ.theta_switch_locations += 1;
                             let h_new = (tau * hh * (1.0 + 1e-7)).max(1e-15 * ts);
