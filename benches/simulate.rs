@@ -2,6 +2,10 @@
 //!
 //! * `example_a_sampled`: the paper's Example A in sampled mode (T_s = 0.01 s, 120 s, uniform
 //!   noise), throughput in agent-steps (noise generation included).
+//! * `example_a_continuous/120s`: Example A in its own continuous loop (the paper's setting:
+//!   adaptive RK with Filippov stick/slip, theta switches located, sensing errors resampled every
+//!   T_s = 0.01 s), run to the horizon as `cavoid simulate` runs it; throughput in agent-periods
+//!   (horizon / T_s x N, the same count as the sampled group).
 //! * `crowd_2d/N`: N agents in 2-D with about 10 neighbours within R, uniform-grid neighbour
 //!   search, 100 sampled steps per iteration (setup included); throughput in steps (so "elem/s" = steps/s).
 //!
@@ -35,6 +39,22 @@ fn example_a(c: &mut Criterion) {
     g.finish();
 }
 
+fn example_a_continuous(c: &mut Criterion) {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/paper_example_a.json"
+    ))
+    .unwrap();
+    let mut s = Scenario::from_json(&text).unwrap();
+    s.simulation.mode = Mode::Continuous;
+    let sys = s.validate().unwrap();
+    let mut g = c.benchmark_group("example_a_continuous");
+    g.throughput(Throughput::Elements(sys.steps * sys.n_agents() as u64));
+    g.sample_size(10);
+    g.bench_function("120s", |b| b.iter(|| simulate(&sys).unwrap()));
+    g.finish();
+}
+
 fn crowd_scaling(c: &mut Criterion) {
     let mut g = c.benchmark_group("crowd_2d");
     g.sample_size(10);
@@ -50,5 +70,5 @@ fn crowd_scaling(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, example_a, crowd_scaling);
+criterion_group!(benches, example_a, example_a_continuous, crowd_scaling);
 criterion_main!(benches);

@@ -157,7 +157,7 @@ pub fn numeric_checks(sys: &System) -> Vec<Check> {
         out.push(check("theorem_5_1_ii", format!("r < h_lower <= h = {h} <= h_upper < R_Delta, printed (h_lower, h_upper) = {hb}, L_bar = {l_bar:.6}"), m, None));
         for (i, a) in sys.agents.iter().enumerate() {
             let k = i + 1;
-            let l1 = theory::c_n(n) / (4.0 * (r - delta));
+            let l1 = theory::l1_paper(n, r, delta);
             out.push(check(
                 "theta_dominance",
                 format!(

@@ -8,7 +8,7 @@ use crate::scenario::{
     AgentSpec, DynamicsSpec, InitialVelocity, ObjectiveSpec, Scenario, SensingSpec, SimulationSpec,
 };
 use crate::theory;
-use cavoid_proofs::objective::ObjectiveParams;
+use cavoid_proofs::objective::{BetaEnclosure, ObjectiveParams};
 use cavoid_proofs::quantities as q;
 use cavoid_proofs::theorem::Variant;
 use serde::{Deserialize, Serialize};
@@ -85,7 +85,7 @@ fn build(
     r: f64,
     h: f64,
     alpha: f64,
-    betas: &[f64],
+    units: &[BetaEnclosure],
 ) -> Scenario {
     Scenario {
         name: spec.name.clone(),
@@ -102,10 +102,12 @@ fn build(
         agents: spec
             .agents
             .iter()
-            .zip(betas)
-            .map(|(a, &b1)| {
-                let beta = b1 * alpha;
-                let beta = next_up(next_up(beta));
+            .zip(units)
+            .map(|(a, unit)| {
+                // The certified upper end of sup |grad V^o| for this alpha, computed as `certify`
+                // computes it (the unit enclosure scaled by alpha / sigma), plus two ulps.
+                let objective = ObjectiveParams { alpha, sigma: a.sigma, delta: a.delta };
+                let beta = next_up(next_up(objective.scale_beta(unit).hi));
                 // Rounded down by two ulps so that mu_bar (N - 1 + eps + beta) <= mu survives rounding.
                 // Law (4)'s gains, from their certified enclosures: the f64 just below the lower
                 // end, so mu_bar <= mu/(N-1+eps+beta) and gamma <= eps mu_bar hold for the reals.
@@ -145,23 +147,50 @@ fn build(
 pub fn synthesize(spec: &DesignSpec, variant: Variant) -> Result<Synthesis, DesignError> {
     let na = spec.agents.len();
     // Validate the physical part by building a provisional scenario.
-    let provisional =
-        |eps: f64, r: f64, h: f64, alpha: f64| build(spec, eps, None, r, h, alpha, &vec![1.0; na]);
+    // (beta is a placeholder there: sup |grad V^o| for alpha = sigma = 1 taken as 1.)
+    let placeholder = BetaEnclosure {
+        lo: 1.0,
+        hi: 1.0,
+        argmax_x: 0.0,
+        tail_bound: 0.0,
+        converged: true,
+        work: Default::default(),
+    };
+    let provisional = |eps: f64, r: f64, h: f64, alpha: f64| {
+        build(spec, eps, None, r, h, alpha, &vec![placeholder; na])
+    };
     let big_r = spec.detection_radius;
     let delta = spec.sensing_error_bound;
     let r_star = spec.safe_distance;
     provisional(0.0, r_star, 0.5 * (r_star + big_r - delta).max(r_star), 1.0).validate()?;
-    // beta for alpha = 1 (beta scales linearly with alpha): certified upper ends.
+    // sup |grad V^o| for alpha = sigma = 1, once per distinct delta (it scales with alpha /
+    // sigma: `ObjectiveParams::beta_enclosure`); beta for alpha = 1 from it, certified upper ends.
+    let mut by_delta: Vec<(u64, BetaEnclosure)> = Vec::new();
+    let units: Vec<BetaEnclosure> = spec
+        .agents
+        .iter()
+        .map(
+            |a| match by_delta.iter().find(|(d, _)| *d == a.delta.to_bits()) {
+                Some((_, u)) => *u,
+                None => {
+                    let u = ObjectiveParams::unit_beta_enclosure(a.delta);
+                    by_delta.push((a.delta.to_bits(), u));
+                    u
+                }
+            },
+        )
+        .collect();
     let betas1: Vec<f64> = spec
         .agents
         .iter()
-        .map(|a| {
+        .zip(&units)
+        .map(|(a, u)| {
             ObjectiveParams {
                 alpha: 1.0,
                 sigma: a.sigma,
                 delta: a.delta,
             }
-            .beta_enclosure()
+            .scale_beta(u)
             .hi
         })
         .collect();
@@ -262,7 +291,7 @@ pub fn synthesize(spec: &DesignSpec, variant: Variant) -> Result<Synthesis, Desi
             "for no epsilon in (0, 1) do r, h exist with r* = {r_star} <= r < h < R - Delta = {rd} and a positive alpha budget (try a larger R or smaller Delta, eta)"
         )));
     };
-    let scenario = build(spec, eps, l_bar, r, h, alpha, &betas1);
+    let scenario = build(spec, eps, l_bar, r, h, alpha, &units);
     let sys = scenario.validate()?;
     let report = certify(
         &sys,

@@ -43,6 +43,32 @@ pub fn c_n(n: usize) -> f64 {
     3.0 + 2.0 * (n as f64 - 1.0).sqrt()
 }
 
+/// L1 = c(n) / (4 (r - Delta)), the first term of Lemma 4.1's (7).
+pub fn l1_paper(n: usize, r: f64, delta: f64) -> f64 {
+    c_n(n) / (4.0 * (r - delta))
+}
+
+/// Lemma 4.1's constants (8)-(10) and (7): [L1, L2a, L2b, L], L = max(L1, min(L2a, L2b))
+/// (`cavoid_proofs::quantities::lemma_4_1_paper` in intervals).
+pub fn lemma_4_1_paper(n: usize, r: f64, delta: f64, h: f64, r_delta: f64) -> [f64; 4] {
+    let rd = r_delta;
+    let sn = (n as f64).sqrt();
+    let l1 = l1_paper(n, r, delta);
+    let l2a = 1.0 / h + rd * sn / (h * (rd - h));
+    let l2b = 1.0 / (rd - h) + c_n(n) * rd / (4.0 * h * (rd - h));
+    [l1, l2a, l2b, l1.max(l2a.min(l2b))]
+}
+
+/// L* = max(1/(r - Delta), 1/h, 1/(R_Delta - h)) for n >= 2 (1/(R_Delta - h) for n = 1).
+pub fn lemma_4_1_tight(n: usize, r: f64, delta: f64, h: f64, r_delta: f64) -> f64 {
+    let c = 1.0 / (r_delta - h);
+    if n >= 2 {
+        (1.0 / (r - delta)).max(1.0 / h).max(c)
+    } else {
+        c
+    }
+}
+
 /// The largest L_bar Theorem 5.1 allows: eps / ((N - 1) Delta).
 pub fn l_bar_max(epsilon: f64, n_agents: usize, delta: f64) -> f64 {
     epsilon / ((n_agents as f64 - 1.0) * delta)

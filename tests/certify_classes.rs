@@ -258,3 +258,223 @@ fn class_6_derivation_steps_do_not_decide_an_n_3_certificate() {
         .unwrap();
     assert_eq!(m["verdict"], "fails", "the printed step is false for n = 3");
 }
+
+/// The class-5 inputs of `certify`, as scenarios (eps = 0 with noise, h < r - Delta, the design
+/// lifted to n = 3, R = 1e15, the smallest accepted Delta).
+fn class_5_scenarios() -> Vec<(&'static str, serde_json::Value)> {
+    let planted: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string("scenarios/planted/eps_zero_with_noise.json").unwrap(),
+    )
+    .unwrap();
+    let mut h_below = designed();
+    h_below["h"] = serde_json::json!(1.5);
+    let mut n3 = designed();
+    n3["dimension"] = serde_json::json!(3);
+    for a in n3["agents"].as_array_mut().unwrap() {
+        for k in ["initial_position", "initial_velocity"] {
+            a[k].as_array_mut().unwrap().push(serde_json::json!(0.0));
+        }
+        a["objective"]["target"]
+            .as_array_mut()
+            .unwrap()
+            .push(serde_json::json!(0.0));
+    }
+    let mut huge_r = designed();
+    huge_r["detection_radius"] = serde_json::json!(1e15);
+    let mut tiny_delta = designed();
+    tiny_delta["sensing_error_bound"] = serde_json::json!(1e-100);
+    vec![
+        ("eps = 0 with Delta > 0", planted["scenario"].clone()),
+        ("h < r - Delta", h_below),
+        ("Example A design lifted to n = 3", n3),
+        ("R = 1e15", huge_r),
+        ("Delta = 1e-100", tiny_delta),
+    ]
+}
+
+/// Class 5 through `audit` (which simulates, then writes the ledger to certificate.json): a
+/// verdict per condition, never a panic.
+#[test]
+fn class_5_audit_gives_verdicts_not_panics() {
+    for (what, v) in class_5_scenarios() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = write(dir.path(), "s.json", &v);
+        let out_dir = dir.path().join("out");
+        let out = cavoid()
+            .args(["audit", &p, "--horizon", "2", "--out"])
+            .arg(&out_dir)
+            .output()
+            .unwrap();
+        let code = out.status.code();
+        assert!(
+            matches!(code, Some(0 | 1 | 3)),
+            "{what}: exit {code:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        if code == Some(3) {
+            continue; // a numerical breakdown of the simulation, reported as such
+        }
+        let cert: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out_dir.join("certificate.json")).unwrap(),
+        )
+        .unwrap();
+        let ledger = cert["ledger"].as_array().unwrap();
+        assert!(ledger.len() > 20, "{what}");
+        for c in ledger {
+            assert!(
+                ["holds", "fails", "undecided"].contains(&c["verdict"].as_str().unwrap()),
+                "{what}: {c}"
+            );
+        }
+    }
+}
+
+/// Class 5 through `design`: specifications whose formulas are undefined somewhere (R = 1e15,
+/// the smallest accepted Delta, n = 3) get a design or "no design", never a panic.
+#[test]
+fn class_5_design_gives_an_answer_not_a_panic() {
+    let base: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string("scenarios/design_spec_example_a.json").unwrap(),
+    )
+    .unwrap();
+    let mut huge_r = base.clone();
+    huge_r["detection_radius"] = serde_json::json!(1e15);
+    let mut tiny_delta = base.clone();
+    tiny_delta["sensing_error_bound"] = serde_json::json!(1e-100);
+    let mut n3 = base.clone();
+    n3["dimension"] = serde_json::json!(3);
+    for a in n3["agents"].as_array_mut().unwrap() {
+        for k in ["target", "initial_position"] {
+            a[k].as_array_mut().unwrap().push(serde_json::json!(0.0));
+        }
+    }
+    for (what, spec) in [
+        ("R = 1e15", huge_r),
+        ("Delta = 1e-100", tiny_delta),
+        ("n = 3", n3),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let sp = write(dir.path(), "spec.json", &spec);
+        for variant in ["paper", "tight", "both"] {
+            let out = cavoid()
+                .args(["design", &sp, "--variant", variant])
+                .output()
+                .unwrap();
+            assert!(
+                matches!(out.status.code(), Some(0 | 1)),
+                "{what} ({variant}): exit {:?}: {}",
+                out.status.code(),
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+    }
+}
+
+/// `certify --json` lists the ledger as the README describes it: per entry an id, a paper
+/// reference, a claim, a verdict and a two-sided margin; `about` says what a certificate covers.
+#[test]
+fn certify_json_lists_the_ledger_with_references_and_says_what_it_is_about() {
+    let (_, rep) = certify(&designed());
+    assert!(
+        rep["about"].as_str().is_some_and(|s| s.contains("design")),
+        "about: {}",
+        rep["about"]
+    );
+    let ledger = rep["ledger"].as_array().unwrap();
+    assert!(ledger.len() > 20);
+    let mut ids = std::collections::BTreeSet::new();
+    for c in ledger {
+        for key in ["id", "paper_ref", "claim"] {
+            assert!(
+                c[key].as_str().is_some_and(|s| !s.trim().is_empty()),
+                "{key} missing or empty: {c}"
+            );
+        }
+        assert_eq!(c["role"], "hypothesis", "{c}");
+        assert!(
+            ["design", "scenario"].contains(&c["scope"].as_str().unwrap()),
+            "{c}"
+        );
+        assert_eq!(c["verdict"], "holds", "{c}");
+        assert_eq!(c["margin"].as_array().map(|m| m.len()), Some(2), "{c}");
+        ids.insert(c["id"].as_str().unwrap().to_string());
+    }
+    // The hypotheses the issue named by name are in it.
+    for id in [
+        "theta_dominance",
+        "mu_bar_law_4",
+        "gamma_law_4",
+        "sensing_bound",
+        "continuous_loop",
+        "input_bound",
+        "lemma_4_1_domain",
+        "property_2_2",
+        "theorem_5_1_i",
+        "theorem_5_1_ii",
+        "theorem_5_1_iii",
+    ] {
+        assert!(ids.contains(id), "{id} not in the ledger");
+    }
+    for c in rep["derivation_steps"].as_array().unwrap() {
+        assert_eq!(c["role"], "derivation_step", "{c}");
+    }
+}
+
+/// `certify --attack`: a certified design is attacked (report under "attack", exit 0 when no
+/// contradiction), an uncertified one is not (exit 1, "attack": null), and a budget of 0 is bad
+/// input (exit 2) before any work.
+#[test]
+fn certify_attack_attacks_only_a_certified_design() {
+    let dir = tempfile::tempdir().unwrap();
+    let corpus = dir.path().join("corpus");
+    std::fs::create_dir(&corpus).unwrap();
+    let run = |v: &serde_json::Value, budget: &str| {
+        let p = write(dir.path(), "s.json", v);
+        let out = cavoid()
+            .args([
+                "certify", &p, "--json", "--attack", budget, "--seed", "3", "--corpus",
+            ])
+            .arg(&corpus)
+            .output()
+            .unwrap();
+        let rep = serde_json::from_slice(&out.stdout).unwrap_or(serde_json::Value::Null);
+        (
+            out.status.code(),
+            rep,
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let mut short = designed();
+    short["simulation"]["horizon"] = serde_json::json!(5.0);
+    let (code, rep, err) = run(&short, "9");
+    assert_eq!(code, Some(0), "{err}");
+    let a = &rep["attack"];
+    assert_eq!(a["contradictions"], 0, "{a}");
+    assert_eq!(
+        a["runs"].as_array().unwrap().len(),
+        9,
+        "9 runs: 3 properties x 3 noises"
+    );
+    assert!(a["simulations"].as_u64().unwrap() >= 9);
+
+    let mut gamma0 = short.clone();
+    for ag in gamma0["agents"].as_array_mut().unwrap() {
+        ag["gamma"] = serde_json::json!(0.0);
+    }
+    let (code, rep, err) = run(&gamma0, "9");
+    assert_eq!(code, Some(1), "{err}");
+    assert_eq!(rep["all_hold"], false);
+    assert!(
+        rep["attack"].is_null(),
+        "an uncertified design is not attacked"
+    );
+
+    let (code, _, err) = run(&short, "0");
+    assert_eq!(code, Some(2));
+    assert!(err.contains("--attack must be >= 1"), "{err}");
+    assert_eq!(
+        std::fs::read_dir(&corpus).unwrap().count(),
+        0,
+        "nothing saved"
+    );
+}

@@ -133,6 +133,22 @@ fn theory_f64_twins_lie_in_the_certified_quantities() {
                 "quantity {i} at k = {k}: {x} not in {e:?}"
             );
         }
+        // Lemma 4.1's constants, on a design with r - Delta > 0 and 0 < h < R_Delta.
+        let (r, rd) = (delta + 0.5 + 5.0 * u(4), 30.0 + 20.0 * u(5));
+        let h = rd * (0.1 + 0.8 * u(6).min(1.0));
+        let f = t::lemma_4_1_paper(n, r, delta, h, rd);
+        let e = q::lemma_4_1_paper(n, r, delta, h, pt(rd));
+        for (j, (x, e)) in f.iter().zip(e).enumerate() {
+            assert!(
+                contains_f64(e, *x),
+                "L constant {j} at k = {k}: {x} not in {e:?}"
+            );
+        }
+        let (x, e) = (
+            t::lemma_4_1_tight(n, r, delta, h, rd),
+            q::lemma_4_1_tight(n, r, delta, h, pt(rd)),
+        );
+        assert!(contains_f64(e, x), "L* at k = {k}: {x} not in {e:?}");
     }
 }
 

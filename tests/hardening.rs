@@ -144,7 +144,7 @@ fn merge_accepts_exactly_the_shards_of_one_sweep() {
     let e = merge(&[s0.clone(), shard(&other, 1, 2, 3, 3)], false).unwrap_err();
     assert!(e.to_string().contains("search-space fingerprint"), "{e}");
     let three = shard(&space, 1, 3, 3, 3);
-    let e = merge(&[s0, three], false).unwrap_err();
+    let e = merge(&[s0.clone(), three], false).unwrap_err();
     assert!(
         matches!(
             e,
@@ -155,6 +155,47 @@ fn merge_accepts_exactly_the_shards_of_one_sweep() {
         ),
         "{e}"
     );
+    // Another method or property is another sweep too.
+    let mut other_method = s1.clone();
+    other_method.method = Method::Cmaes;
+    let e = merge(&[s0.clone(), other_method], false).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            MergeError::Mismatch {
+                field: "method",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let mut other_property = s1.clone();
+    other_property.property = Property::InputBound;
+    let e = merge(&[s0.clone(), other_property], false).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            MergeError::Mismatch {
+                field: "property",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    // A shard cut short by its time limit: the merged sweep says so (its budget was not spent),
+    // whichever shard it was.
+    for cut in [0, 1] {
+        let (mut a, mut b) = (s0.clone(), s1.clone());
+        a.stopped_by = falsify::Stop::Budget;
+        b.stopped_by = falsify::Stop::Budget;
+        if cut == 0 { &mut a } else { &mut b }.stopped_by = falsify::Stop::TimeLimit;
+        let m = merge(&[a, b], false).unwrap();
+        assert_eq!(
+            m.outcome.stopped_by,
+            falsify::Stop::TimeLimit,
+            "shard {cut} cut short"
+        );
+    }
 }
 
 #[test]
@@ -369,6 +410,29 @@ fn the_time_limit_cuts_a_long_simulation_short() {
     assert_eq!(o.stopped_by, falsify::Stop::TimeLimit);
     assert_eq!(o.simulations, 0, "a simulation cut short is not accounted");
     assert!(took < 30.0, "took {took} s");
+}
+
+/// The confirming re-simulation (tolerance / 1000) keeps the falsifier's deadline too: past it
+/// a candidate is not confirmed (counted as unconfirmed) instead of running on.
+#[test]
+fn the_time_limit_holds_for_the_confirming_re_simulation() {
+    // A committed counterexample (confirmed when it was saved).
+    let name = std::fs::read_dir("corpus/counterexamples")
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| {
+            let f = p.file_name().unwrap().to_string_lossy().into_owned();
+            f.starts_with("planted-separation_below_r-") && f.ends_with(".json")
+        })
+        .expect("the separation_below_r counterexample is committed");
+    let entry: cavoid::fuzzing::CorpusEntry =
+        serde_json::from_str(&std::fs::read_to_string(name).unwrap()).unwrap();
+    let case = entry.case;
+    let (_, _, found) = cavoid::fuzzing::oracle::run(&case).expect("the case validates");
+    let v = found.first().expect("the counterexample violates");
+    assert!(cavoid::fuzzing::oracle::confirm_until(&case, v, None).is_some());
+    let past = std::time::Instant::now();
+    assert!(cavoid::fuzzing::oracle::confirm_until(&case, v, Some(past)).is_none());
 }
 
 #[test]
@@ -905,6 +969,33 @@ fn review_findings_stay_fixed() {
         "--min-separation",
         "0",
     ]);
+    assert_eq!(code, Some(3), "{e}");
+    assert!(e.contains("broke down numerically"), "{e}");
+    // ... and so does a merge of such shards (the shards exit 3 and still write their result).
+    let mut shards = Vec::new();
+    for k in 0..2 {
+        let out = dir.path().join(format!("broken-{k}.json"));
+        let (code, e) = stderr_of(&[
+            "falsify",
+            &p,
+            "--method",
+            "random",
+            "--budget",
+            "2",
+            "--no-save",
+            "--min-separation",
+            "0",
+            "--shard",
+            &format!("{k}/2"),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, Some(3), "{e}");
+        shards.push(out.to_string_lossy().into_owned());
+    }
+    let mut args = vec!["merge"];
+    args.extend(shards.iter().map(String::as_str));
+    let (code, e) = stderr_of(&args);
     assert_eq!(code, Some(3), "{e}");
     assert!(e.contains("broke down numerically"), "{e}");
 }

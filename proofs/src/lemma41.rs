@@ -99,30 +99,14 @@ impl LemmaParams {
 
     /// (8)-(10) and (7).
     pub fn paper_constants(&self) -> PaperConstants {
-        let (rd, h) = (self.r_delta(), pt(self.h));
-        let sn = pt(self.n as f64).sqrt();
-        let l1 = c_n(self.n) / (pt(4.0) * (pt(self.r) - pt(self.delta)));
-        let l2a = h.recip() + rd * sn / (h * (rd - h));
-        let l2b = (rd - h).recip() + c_n(self.n) * rd / (pt(4.0) * h * (rd - h));
-        PaperConstants {
-            l1,
-            l2a,
-            l2b,
-            l: l1.max(l2a.min(l2b)),
-        }
+        let [l1, l2a, l2b, l] =
+            crate::quantities::lemma_4_1_paper(self.n, self.r, self.delta, self.h, self.r_delta());
+        PaperConstants { l1, l2a, l2b, l }
     }
 
     /// L* = max(1/(r - Delta), 1/h, 1/(R_Delta - h)) (n >= 2).
     pub fn tight_closed_form(&self) -> Interval {
-        let rd = self.r_delta();
-        let a = (pt(self.r) - pt(self.delta)).recip();
-        let b = pt(self.h).recip();
-        let c = (rd - pt(self.h)).recip();
-        if self.n >= 2 {
-            a.max(b).max(c)
-        } else {
-            c
-        }
+        crate::quantities::lemma_4_1_tight(self.n, self.r, self.delta, self.h, self.r_delta())
     }
 
     fn domain(&self) -> IBox {

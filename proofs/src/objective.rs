@@ -101,7 +101,43 @@ impl ObjectiveParams {
     }
 
     /// Certified enclosure of beta* = sup_q |grad V^o(q)|, in the same units as q.
+    ///
+    /// g(x) = (alpha / sigma) g_1(x), with g_1 the gradient norm of the same delta at alpha =
+    /// sigma = 1, so sup g = (alpha / sigma) sup g_1 exactly: the branch and bound runs once per
+    /// delta ([`ObjectiveParams::unit_beta_enclosure`]) and its enclosure is scaled by the
+    /// interval alpha / sigma ([`ObjectiveParams::scale_beta`]).
     pub fn beta_enclosure(&self) -> BetaEnclosure {
+        self.scale_beta(&Self::unit_beta_enclosure(self.delta))
+    }
+
+    /// The enclosure of sup g_1 for alpha = sigma = 1 (branch and bound over x in [0, X] and the
+    /// tail bound beyond).
+    pub fn unit_beta_enclosure(delta: f64) -> BetaEnclosure {
+        ObjectiveParams {
+            alpha: 1.0,
+            sigma: 1.0,
+            delta,
+        }
+        .direct_beta_enclosure()
+    }
+
+    /// `unit` (the enclosure of sup g_1 for this delta) times alpha / sigma, rounded outward:
+    /// lo stays a lower and hi an upper bound of sup g.
+    pub fn scale_beta(&self, unit: &BetaEnclosure) -> BetaEnclosure {
+        let s = pt(self.alpha) / pt(self.sigma);
+        BetaEnclosure {
+            lo: (s * pt(unit.lo)).inf(),
+            hi: (s * pt(unit.hi)).sup(),
+            argmax_x: unit.argmax_x,
+            tail_bound: (s * pt(unit.tail_bound)).sup(),
+            converged: unit.converged,
+            work: unit.work,
+        }
+    }
+
+    /// The enclosure of sup g by branch and bound on g itself (no scaling; kept to test the
+    /// scaling against).
+    pub fn direct_beta_enclosure(&self) -> BetaEnclosure {
         let f = |b: &IBox| Some(self.gradient_norm_mv(b[0]));
         // Seed with a coarse f64 scan for the maximizer.
         let mut best = (0.0, 0.0);

@@ -29,6 +29,31 @@ pub fn gamma_law_4(epsilon: f64, mu_bar: f64) -> Interval {
     pt(epsilon) * pt(mu_bar)
 }
 
+/// Lemma 4.1's constants (8)-(10) and (7): [L1, L2a, L2b, L] with L1 = c(n) / (4 (r - Delta)),
+/// L2a = 1/h + R_Delta sqrt(n) / (h (R_Delta - h)), L2b = 1/(R_Delta - h) + c(n) R_Delta /
+/// (4 h (R_Delta - h)) and L = max(L1, min(L2a, L2b)).
+pub fn lemma_4_1_paper(n: usize, r: f64, delta: f64, h: f64, r_delta: Interval) -> [Interval; 4] {
+    let (rd, h) = (r_delta, pt(h));
+    let sn = pt(n as f64).sqrt();
+    let l1 = c_n(n) / (pt(4.0) * (pt(r) - pt(delta)));
+    let l2a = h.recip() + rd * sn / (h * (rd - h));
+    let l2b = (rd - h).recip() + c_n(n) * rd / (pt(4.0) * h * (rd - h));
+    [l1, l2a, l2b, l1.max(l2a.min(l2b))]
+}
+
+/// The tight constant in closed form, L* = max(1/(r - Delta), 1/h, 1/(R_Delta - h)) for n >= 2
+/// (1/(R_Delta - h) for n = 1).
+pub fn lemma_4_1_tight(n: usize, r: f64, delta: f64, h: f64, r_delta: Interval) -> Interval {
+    let a = (pt(r) - pt(delta)).recip();
+    let b = pt(h).recip();
+    let c = (r_delta - pt(h)).recip();
+    if n >= 2 {
+        a.max(b).max(c)
+    } else {
+        c
+    }
+}
+
 /// The smallest r of condition (i): (3 + 2 sqrt(n - 1)) / (4 L_bar) + Delta.
 pub fn r_min_paper(n: usize, l_bar: Interval, delta: f64) -> Interval {
     c_n(n) / (pt(4.0) * l_bar) + pt(delta)

@@ -506,17 +506,25 @@ impl Design {
     fn gain_entries(&self, out: &mut Vec<Certificate>) -> Vec<BetaEntry> {
         let na = self.n_agents();
         let mut beta_entries = Vec::new();
-        // sup |grad V^o| and Property 4.1 depend on (alpha, sigma, delta) only, not on the
-        // target: certified once per distinct objective shape (a crowd of 10k agents usually has
-        // one), the certificate repeated for every agent that has it.
-        let mut shapes: std::collections::HashMap<[u64; 3], (BetaEnclosure, Certificate)> =
+        // sup |grad V^o| and Property 4.1 do not depend on the target: sup |grad V^o| is
+        // (alpha / sigma) times the sup for alpha = sigma = 1 ([`ObjectiveParams::beta_enclosure`]),
+        // so its branch and bound runs once per distinct delta and is scaled per agent;
+        // Property 4.1 (one box) once per (alpha, delta). A crowd of 10k agents with 10k
+        // different alphas and sigmas costs one branch and bound per delta.
+        let mut units: std::collections::HashMap<u64, BetaEnclosure> =
+            std::collections::HashMap::new();
+        let mut p41s: std::collections::HashMap<[u64; 2], Certificate> =
             std::collections::HashMap::new();
         for (i, a) in self.agents.iter().enumerate() {
             let k = i + 1;
             let o = &a.objective;
-            let (enc, p41) = shapes
-                .entry([o.alpha.to_bits(), o.sigma.to_bits(), o.delta.to_bits()])
-                .or_insert_with(|| (o.beta_enclosure(), o.certify_property_4_1()))
+            let unit = *units
+                .entry(o.delta.to_bits())
+                .or_insert_with(|| ObjectiveParams::unit_beta_enclosure(o.delta));
+            let enc = o.scale_beta(&unit);
+            let p41 = p41s
+                .entry([o.alpha.to_bits(), o.delta.to_bits()])
+                .or_insert_with(|| o.certify_property_4_1())
                 .clone();
             out.push(a.objective.certify_beta(a.beta, &enc).for_agent(i));
             out.push(p41.for_agent(i));

@@ -16,6 +16,10 @@ fn next_down(x: f64) -> f64 {
     f64::from_bits(x.to_bits() - 1)
 }
 
+fn next_up(x: f64) -> f64 {
+    f64::from_bits(x.to_bits() + 1)
+}
+
 /// A certified Corollary 5.1 design (Delta = 0): two agents 20 m apart, R = 10.
 fn corollary_design() -> Design {
     let objective = ObjectiveParams {
@@ -94,31 +98,49 @@ fn canaries() -> Vec<(&'static str, fn() -> Design, Variant, Mutation)> {
         ("objective_gradient_bound", p, Paper, |d| {
             d.agents[0].beta *= 0.5
         }),
-        ("mu_bar_law_4", p, Paper, |d| d.agents[0].mu_bar *= 1.001),
-        ("gamma_law_4", p, Paper, |d| d.agents[0].gamma *= 1.001),
+        // A larger stated beta lowers law (4)'s mu_bar below the stated one, while the input
+        // bound (which uses the certified sup |grad V^o|) still holds.
+        ("mu_bar_law_4", p, Paper, |d| d.agents[0].beta *= 1.01),
+        // A smaller mu_bar puts gamma above eps mu_bar and spends less input.
+        ("gamma_law_4", p, Paper, |d| d.agents[0].mu_bar *= 0.999),
         ("input_bound", p, Paper, |d| d.agents[0].mu *= 0.99),
-        ("epsilon_range", p, Paper, |d| d.epsilon = 1.0),
+        // eps = 1 with law (4)'s mu_bar for it (the tight design's eps = 0.98 is close).
+        ("epsilon_range", t, Tight, |d| {
+            d.epsilon = 1.0;
+            let na = d.agents.len();
+            for a in &mut d.agents {
+                a.mu_bar = next_down(q::mu_bar_law_4(a.mu, na, 1.0, a.beta).inf());
+            }
+        }),
         ("lemma_4_1_domain", p, Paper, |d| d.r = d.delta),
         ("theta_covers_avoidance", p, Paper, |d| {
             d.r_delta = f64::from_bits((d.big_r - d.delta).to_bits() + 1)
         }),
-        ("l_bar_range", p, Paper, |d| {
-            d.l_bar = d.l_bar.map(|l| l * 2.0)
+        // Two ulps above eps / ((N - 1) Delta) (the tight route: the paper's (i) also needs
+        // r* <= c(n) / (4 L_bar) + Delta, which a larger L_bar breaks in the paper design).
+        ("l_bar_range", t, Tight, |d| {
+            let max = q::l_bar_max(d.epsilon, d.agents.len(), d.delta).sup();
+            d.l_bar = Some(next_up(next_up(max)))
         }),
         ("theorem_5_1_i", p, Paper, |d| d.r_star = d.r * 1.01),
         ("theorem_5_1_ii", p, Paper, |d| d.h = d.r_delta - 1e-3),
         ("lipschitz_bound", p, Paper, |d| d.h = d.r_delta - 1e-3),
         ("theta_dominance", p, Paper, |d| d.agents[0].gamma *= 0.5),
-        ("theorem_5_1_iii", p, Paper, |d| {
-            d.agents[0].objective.alpha *= 1.5
-        }),
+        // A larger eta_0 (the initial speed still within it) raises the kinetic term of (iii).
+        ("theorem_5_1_iii", p, Paper, |d| d.agents[0].eta *= 10.0),
         ("theorem_5_1_i_tight", t, Tight, |d| d.r = d.r * 0.999),
         ("theorem_5_1_ii_tight", t, Tight, |d| d.h = d.r_delta - 0.1),
         ("lipschitz_bound_tight", t, Tight, |d| d.h = d.r_delta - 0.1),
         ("theta_dominance_tight", t, Tight, |d| {
             d.agents[2].gamma *= 0.9
         }),
-        ("corollary_5_1_epsilon", c, Paper, |d| d.epsilon = 0.1),
+        ("corollary_5_1_epsilon", c, Paper, |d| {
+            d.epsilon = 0.1;
+            let na = d.agents.len();
+            for a in &mut d.agents {
+                a.mu_bar = next_down(q::mu_bar_law_4(a.mu, na, 0.1, a.beta).inf());
+            }
+        }),
         ("corollary_5_1_r", c, Paper, |d| d.r_star = 2.5),
         ("corollary_5_1_h", c, Paper, |d| d.h = d.big_r),
         ("corollary_5_1", c, Paper, |d| d.agents[0].eta = 40.0),
@@ -160,6 +182,74 @@ fn a_design_that_breaks_one_hypothesis_is_never_certified() {
             "{id}: the mutated hypothesis still holds"
         );
     }
+}
+
+/// Hypotheses that a canary's mutation cannot help breaking along with its own, and why. Every
+/// other canary breaks exactly one hypothesis: its design would be certified if that one entry
+/// were missing from the ledger, so each entry is needed, not only present.
+const CO_BREAKS: &[(&str, &[&str], &str)] = &[
+    (
+        "input_bound",
+        &["mu_bar_law_4"],
+        "implied by mu_bar_law_4, gamma_law_4 and objective_gradient_bound (mu_bar (beta + N - 1) + gamma <= mu_bar (N - 1 + eps + beta) <= mu), so it cannot break alone; it is checked because it is what (2) needs",
+    ),
+    (
+        "lemma_4_1_domain",
+        &["gradient_norm", "lemma_4_1", "lipschitz_bound", "theorem_5_1_i", "theta_dominance"],
+        "outside Lemma 4.1's domain (r <= Delta) L1 = c(n) / (4 (r - Delta)) and the bounds on Y are undefined, so every entry built on them cannot hold",
+    ),
+    (
+        "theorem_5_1_ii",
+        &["lipschitz_bound", "theta_dominance"],
+        "(ii) is the closed form of min(L2a, L2b) <= L_bar, so moving h across its bound moves L above L_bar; theta dominance uses L and the design has gamma / mu_bar = eps = (N - 1) Delta L_bar",
+    ),
+    (
+        "lipschitz_bound",
+        &["theorem_5_1_ii", "theta_dominance"],
+        "L <= L_bar is (i) and (ii) together; the same mutation as theorem_5_1_ii",
+    ),
+    (
+        "theorem_5_1_ii_tight",
+        &["lipschitz_bound_tight", "theta_dominance_tight"],
+        "as theorem_5_1_ii, for the tight constant",
+    ),
+    (
+        "lipschitz_bound_tight",
+        &["theorem_5_1_ii_tight", "theta_dominance_tight"],
+        "as lipschitz_bound, for the tight constant",
+    ),
+    (
+        "corollary_5_1_h",
+        &["gradient_norm", "lemma_4_1_domain"],
+        "with Delta = 0, R_Delta = R: h < R is also Lemma 4.1's domain condition h < R_Delta, on which the gradient bound of (6) is evaluated",
+    ),
+];
+
+/// The hypotheses of `rep` that do not hold.
+fn broken(rep: &CertifyReport) -> std::collections::BTreeSet<String> {
+    rep.ledger
+        .iter()
+        .filter(|c| c.verdict != Verdict::Holds)
+        .map(|c| c.id.clone())
+        .collect()
+}
+
+#[test]
+fn each_canary_breaks_only_its_hypothesis_or_a_stated_co_break() {
+    let mut wrong = Vec::new();
+    for (id, base, v, mutate) in canaries() {
+        let mut d = base();
+        mutate(&mut d);
+        let got = broken(&certify(&d, v));
+        let mut want: std::collections::BTreeSet<String> = [id.to_string()].into();
+        if let Some((_, co, _)) = CO_BREAKS.iter().find(|(i, _, _)| *i == id) {
+            want.extend(co.iter().map(|s| s.to_string()));
+        }
+        if got != want {
+            wrong.push(format!("{id}: breaks {got:?}, stated {want:?}"));
+        }
+    }
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
 }
 
 #[test]

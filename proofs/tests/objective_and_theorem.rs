@@ -93,3 +93,39 @@ fn no_certificate_from_f64_arithmetic() {
         Verdict::Undecided
     );
 }
+
+/// sup |grad V^o| = (alpha / sigma) sup |grad V^o|_(alpha = sigma = 1): the scaled unit
+/// enclosure (what `certify` uses, one branch and bound per delta) and the branch and bound on
+/// g itself enclose the same supremum (they overlap), both within the stated relative width.
+#[test]
+fn beta_scaled_from_the_unit_enclosure_agrees_with_direct_branch_and_bound() {
+    for (alpha, sigma, delta) in [
+        (3.0, 5.0, 7.0),
+        (2.12, 7.0, 2.0),
+        (1e-3, 0.05, 1.5),
+        (250.0, 3.3, 0.7),
+        (1.0, 1.0, 12.0),
+    ] {
+        let o = ObjectiveParams {
+            alpha,
+            sigma,
+            delta,
+        };
+        let scaled = o.beta_enclosure();
+        let direct = o.direct_beta_enclosure();
+        assert_eq!(
+            scaled.converged, direct.converged,
+            "{alpha} {sigma} {delta}"
+        );
+        assert!(
+            scaled.lo <= direct.hi && direct.lo <= scaled.hi,
+            "{alpha} {sigma} {delta}: {scaled:?} vs {direct:?}"
+        );
+        for e in [scaled, direct] {
+            assert!(e.lo <= e.hi, "{e:?}");
+            if e.converged {
+                assert!(e.hi - e.lo <= 2e-10 * e.hi, "{e:?}");
+            }
+        }
+    }
+}

@@ -1308,6 +1308,9 @@ fn threshold_corollary_5_1() {
 fn every_numeric_condition_id_has_a_threshold_test() {
     let src = include_str!("thresholds.rs");
     let mut seen = std::collections::BTreeSet::new();
+    // Every hypothesis id of the ledgers, numeric or not (a structural id, or one whose margin is
+    // not finite in these designs, still needs a threshold test or a stated reason).
+    let mut all = std::collections::BTreeSet::new();
     for (d, v) in [
         (paper(4), Variant::Paper),
         (tight(4), Variant::Tight),
@@ -1331,12 +1334,25 @@ fn every_numeric_condition_id_has_a_threshold_test() {
             "{v:?}: FAST changes the ledger"
         );
         for c in rep.conditions.iter().filter(|c| c.role == Role::Hypothesis) {
+            all.insert(c.id.clone());
             if c.margin.iter().all(|m| m.is_finite()) {
                 seen.insert(c.id.clone());
             }
         }
     }
     let reasons: Vec<&str> = NOT_THRESHOLD_TESTED.iter().map(|(id, _)| *id).collect();
+    for id in &all {
+        assert!(
+            TESTED_IDS.contains(&id.as_str()) || reasons.contains(&id.as_str()),
+            "hypothesis `{id}` has neither a threshold test nor a reason in NOT_THRESHOLD_TESTED"
+        );
+    }
+    for id in &reasons {
+        assert!(
+            all.contains(*id),
+            "{id} is listed in NOT_THRESHOLD_TESTED but no base design's ledger has it"
+        );
+    }
     for id in &seen {
         assert!(
             TESTED_IDS.contains(&id.as_str()) || reasons.contains(&id.as_str()),

@@ -458,5 +458,15 @@ pub fn merge_command(files: &[PathBuf], partial: bool, json: bool) -> Result<i32
             );
         }
     }
-    Ok(if m.outcome.found.is_some() { 1 } else { 0 })
+    let o = &m.outcome;
+    if o.found.is_none() && o.simulations > 0 && o.breakdowns == o.simulations {
+        return Err(Failure {
+            code: crate::error::EXIT_BREAKDOWN,
+            message: format!(
+                "every one of the {} simulations of the merged shards broke down numerically: nothing was searched",
+                o.simulations
+            ),
+        });
+    }
+    Ok(if o.found.is_some() { 1 } else { 0 })
 }

@@ -147,13 +147,18 @@ pub fn trajectories(sys: &System, frames: &[OwnedFrame], marker_every: f64) -> R
                 let last = in_window[in_window.len() - 1];
                 let p = (last.q[i * n + ax], last.q[i * n + ay]);
                 // Avoidance (bold), conflict (thin), detection (dashed) at the end of the window.
-                chart
-                    .draw_series(LineSeries::new(
-                        circle_points(p, sys.regions.r),
-                        c.stroke_width(3),
-                    ))
-                    .map_err(err)?;
-                if sys.regions.r_bar > sys.regions.r {
+                // A circle around a point of the window with a radius above 1.5 times the side
+                // lies wholly outside it (and its pixels would overflow): not drawn.
+                let shown = |radius: f64| radius <= 1.5 * side;
+                if shown(sys.regions.r) {
+                    chart
+                        .draw_series(LineSeries::new(
+                            circle_points(p, sys.regions.r),
+                            c.stroke_width(3),
+                        ))
+                        .map_err(err)?;
+                }
+                if sys.regions.r_bar > sys.regions.r && shown(sys.regions.r_bar) {
                     chart
                         .draw_series(LineSeries::new(
                             circle_points(p, sys.regions.r_bar),
@@ -161,14 +166,16 @@ pub fn trajectories(sys: &System, frames: &[OwnedFrame], marker_every: f64) -> R
                         ))
                         .map_err(err)?;
                 }
-                chart
-                    .draw_series(DashedLineSeries::new(
-                        circle_points(p, sys.regions.big_r),
-                        6,
-                        5,
-                        c.stroke_width(1),
-                    ))
-                    .map_err(err)?;
+                if shown(sys.regions.big_r) {
+                    chart
+                        .draw_series(DashedLineSeries::new(
+                            circle_points(p, sys.regions.big_r),
+                            6,
+                            5,
+                            c.stroke_width(1),
+                        ))
+                        .map_err(err)?;
+                }
                 if w == 0 {
                     let tg = &sys.agents[i].objective.target;
                     chart

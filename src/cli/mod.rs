@@ -1052,6 +1052,9 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
             seed,
             corpus,
         } => {
+            if attack == Some(0) {
+                return Err(bad_input("--attack must be >= 1 simulation, got 0"));
+            }
             let (case, _) = falsify::read_case(&scenario)?;
             case.scenario.validate().map_err(bad_input)?;
             let sys = case.system().ok_or_else(|| bad_input("invalid case"))?;
@@ -1076,9 +1079,6 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
                 }
                 return Ok(if rep.all_hold { 0 } else { 1 });
             };
-            if budget == 0 {
-                return Err(bad_input("--attack must be >= 1 simulation, got 0"));
-            }
             let report = if rep.all_hold {
                 Some(
                     crate::attack::attack(&case.scenario, budget, seed, Some(&corpus))

@@ -90,12 +90,12 @@ pub struct Gains {
 impl Gains {
     /// mu_bar = mu / (N - 1 + eps + beta), gamma = eps * mu_bar (the definitions under (4)).
     pub fn derived(mu: f64, beta: f64, n_agents: usize, epsilon: f64) -> Self {
-        let mu_bar = mu / ((n_agents as f64 - 1.0) + epsilon + beta);
+        let mu_bar = crate::theory::mu_bar_law_4(mu, n_agents, epsilon, beta);
         Gains {
             mu,
             beta,
             mu_bar,
-            gamma: epsilon * mu_bar,
+            gamma: crate::theory::gamma_law_4(epsilon, mu_bar),
         }
     }
 }

@@ -30,7 +30,7 @@ pub mod space;
 pub mod stats;
 
 use crate::fuzzing::oracle::run_until;
-use crate::fuzzing::{confirm, Case, Target, Violation};
+use crate::fuzzing::{Case, Target, Violation};
 use crate::scenario::Mode;
 use crate::sensing::PairRng;
 use nalgebra::DVector;
@@ -382,7 +382,7 @@ fn evaluate(
     }
     let verdict = match mine.first() {
         None => Ok(None),
-        Some(v) => match confirm(&case, v) {
+        Some(v) => match crate::fuzzing::oracle::confirm_until(&case, v, deadline) {
             Some(_) => Ok(Some((v.clone(), case))),
             None => Err(()),
         },
@@ -991,8 +991,12 @@ pub fn merge(parts: &[Outcome], partial: bool) -> Result<Merged, MergeError> {
                 None => m.others.push(o.clone()),
             }
         }
-        if p.stopped_by == Stop::Violation {
-            m.stopped_by = Stop::Violation;
+        // What stopped the sweep: a violation in any shard, else a time limit that cut any
+        // shard short (its budget was not spent), else the budget.
+        match (p.stopped_by, m.stopped_by) {
+            (Stop::Violation, _) => m.stopped_by = Stop::Violation,
+            (Stop::TimeLimit, Stop::Budget) => m.stopped_by = Stop::TimeLimit,
+            _ => {}
         }
     }
     let mut shards: Vec<u64> = parts.iter().map(|p| p.shard.0).collect();

@@ -441,9 +441,7 @@ pub fn decode(target: Target, data: &[u8]) -> Option<Case> {
         Stress::RBelowConditionI => {
             // The sensor is worse than the design assumed: Delta raised (declared and produced,
             // by the worst-case adversary) until r is well below what (i) requires for it.
-            let nf = n as f64;
-            let cn = 3.0 + 2.0 * (nf - 1.0).sqrt();
-            let factor = cn * (na as f64 - 1.0) / (4.0 * eps) + 1.0;
+            let factor = crate::theory::c_n(n) * (na as f64 - 1.0) / (4.0 * eps) + 1.0;
             // (i) needs r >= factor * Delta; take Delta = k r / factor with k in [2, 10], capped
             // so that r - Delta and R - Delta - h stay positive.
             let k = range(&mut u, 2.0, 10.0);
@@ -480,7 +478,7 @@ pub fn decode(target: Target, data: &[u8]) -> Option<Case> {
         .map(|i| {
             // beta scales with alpha (only (iii) is broken by AlphaAboveBudget).
             let beta = betas[i] * alphas[i] / alpha_design[i];
-            let mu_bar = p.mus[i] / ((na as f64 - 1.0) + eps + beta) * (1.0 - 1e-9);
+            let mu_bar = crate::theory::mu_bar_law_4(p.mus[i], na, eps, beta) * (1.0 - 1e-9);
             AgentSpec {
                 dynamics: DynamicsSpec::PointMass {
                     mass: p.masses[i],
@@ -496,7 +494,7 @@ pub fn decode(target: Target, data: &[u8]) -> Option<Case> {
                 },
                 beta: Some(beta),
                 mu_bar: Some(mu_bar),
-                gamma: Some(eps * mu_bar * (1.0 - 1e-9)),
+                gamma: Some(crate::theory::gamma_law_4(eps, mu_bar) * (1.0 - 1e-9)),
                 initial_position: q0[i].clone(),
                 initial_velocity: InitialVelocity::Vector(v0[i].clone()),
             }

@@ -161,11 +161,24 @@ pub fn run_until(
 /// sampled loop of (16): the zero-order-hold step is exact, so the re-run must reproduce it) and
 /// keep the violation only if it persists by more than the difference between the two runs.
 pub fn confirm(case: &Case, candidate: &Violation) -> Option<Violation> {
+    confirm_until(case, candidate, None)
+}
+
+/// [`confirm`] with a deadline (the falsifier's `--time-limit`): a re-simulation the deadline
+/// interrupts confirms nothing, so the candidate counts as unconfirmed.
+pub fn confirm_until(
+    case: &Case,
+    candidate: &Violation,
+    deadline: Option<std::time::Instant>,
+) -> Option<Violation> {
     let mut sys = case.system()?;
     if sys.mode == Mode::Continuous {
         sys.tolerance = (sys.tolerance * 1e-3).max(1e-14);
     }
-    let r = simulate(&sys);
+    let r = simulate_until(&sys, deadline);
+    if matches!(r, Err(SimError::Interrupted { .. })) {
+        return None;
+    }
     let again = violations(&sys, &r);
     let v = again.into_iter().find(|v| v.kind == candidate.kind)?;
     let change = (v.value - candidate.value).abs();

@@ -205,13 +205,8 @@ pub fn lipschitz(data: &[u8]) -> Result<(), String> {
             ));
         }
     }
-    let sn = (n as f64).sqrt();
-    let cn = 3.0 + 2.0 * (n as f64 - 1.0).sqrt();
-    let l1 = cn / (4.0 * (r - delta));
-    let l2a = 1.0 / h + rd * sn / (h * (rd - h));
-    let l2b = 1.0 / (rd - h) + cn * rd / (4.0 * h * (rd - h));
-    let paper = l1.max(l2a.min(l2b));
-    let tight = (1.0 / (r - delta)).max(1.0 / h).max(1.0 / (rd - h));
+    let paper = crate::theory::lemma_4_1_paper(n, r, delta, h, rd)[3];
+    let tight = crate::theory::lemma_4_1_tight(n, r, delta, h, rd);
     let lhs = vecops::dist(&g1, &g2);
     let dist = vecops::norm(&dz);
     for (name, l) in [("paper", paper), ("tight", tight)] {
