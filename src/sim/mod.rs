@@ -41,12 +41,14 @@
 //! degree 2) the solution can switch back and forth with ever shorter intervals (twisting, a
 //! Zeno accumulation towards a second-order sliding motion): e.g. an agent at rest next to a
 //! neighbour that passes tangentially at distance R, held by theta inside R and pulled towards
-//! it outside. Locating every switch would then never reach the next sample instant. So after
-//! [`MAX_LOCATED_SWITCHES`] located switches within one sampling period the rest of that period
-//! switches modes at the ends of accepted steps instead (time stepping: the frozen-mode right-hand
-//! side is smooth, its error control sets the steps, and the chattering has amplitude of order
-//! |z_ddot| h^2; first-order accurate for the Filippov solution). Such periods are counted
-//! (`theta_chatter_periods`). The counts are in the summary (`theta_switches`,
+//! it outside. Locating every switch would then never reach the next sample instant. So once one
+//! ordered pair has switched [`MAX_SWITCHES_PER_PAIR`] times within a sampling period, that pair's
+//! further switches in the period are applied at the ends of accepted steps instead of located
+//! (time stepping: the frozen-mode right-hand side is smooth, its error control sets the steps,
+//! and the chattering has amplitude of order |z_ddot| h^2; first-order accurate for the Filippov
+//! solution); other pairs are still located, unless a chattering pair's switch comes first in
+//! the same step, when both switch at its end. Each (pair, period) that reaches the limit is
+//! counted (`theta_chatter_periods`). The counts are in the summary (`theta_switches`,
 //! `theta_switch_locations`, `theta_chatter_periods`).
 //!
 //! **Minimum distances between samples.** Safety is a continuous-time property. After every
@@ -71,10 +73,11 @@ use neighbors::Grid;
 use rhs::{ContinuousRhs, HeldErrors};
 pub use summary::{AgentStats, IntegratorStats, LyapunovStats, PairStats, Summary};
 
-/// Located theta-mode switches per sampling period in the continuous loop beyond which the rest
-/// of the period switches modes at step ends (see the module docs: chattering at a surface
-/// where the switching rate vanishes). An ordinary crossing takes 1-8 locations.
-pub const MAX_LOCATED_SWITCHES: u32 = 256;
+/// Theta-mode switches of one ordered pair within one sampling period in the continuous loop
+/// after which that pair's further switches in the period are applied at step ends instead of
+/// located (see the module docs: chattering at a surface where the switching rate vanishes). A
+/// pair that crosses R ordinarily switches once or twice per period.
+pub const MAX_SWITCHES_PER_PAIR: u32 = 32;
 
 /// One recorded instant.
 #[derive(Debug, Clone, Copy)]
@@ -960,6 +963,7 @@ impl<'s> Engine<'s> {
         let mut wbuf = WindowBuffer::default();
         let mut k: u64 = 0;
         let mut next_exit_check: u64 = 0;
+        let mut period_switches: Vec<(usize, u32)> = Vec::new();
         while k <= steps {
             let t0 = k as f64 * ts;
             // Samples over which the held errors stay the same (static sensors: none, bias, a
@@ -1039,7 +1043,10 @@ impl<'s> Engine<'s> {
             let mut t = t0;
             let mut shortenings = 0u32;
             let mut locate_iters = 0u32;
-            let mut located_in_period = 0u32;
+            // Switches applied per ordered pair in the current sampling period (see
+            // `MAX_SWITCHES_PER_PAIR`), and the period they count for.
+            period_switches.clear();
+            let mut counted_period = 0u64;
             let mut h_smooth = h;
             let mut inner = 0u32;
             while t < t_end {
@@ -1081,19 +1088,23 @@ impl<'s> Engine<'s> {
                 // A theta mode switches inside the step (a pair's sensed or true distance crosses
                 // R): locate the switching point, stepping to just past it (the right-hand side is
                 // smooth within each step because the modes are frozen), then switch.
-                let mut switch_now = false;
+                let mut switch_now = None;
                 if has_theta {
-                    if let Some(tau) = rhs.first_switch(&y, &dp.y_new, &errs) {
-                        let chattering = located_in_period >= MAX_LOCATED_SWITCHES;
+                    if let Some((tau, pair)) = rhs.first_switch(&y, &dp.y_new, &errs) {
+                        // A new sampling period inside a hold: the counts start again.
+                        let period = ((t - t0) / ts) as u64;
+                        if period != counted_period {
+                            counted_period = period;
+                            period_switches.clear();
+                        }
+                        let chattering = period_switches
+                            .iter()
+                            .any(|&(p, c)| p == pair && c >= MAX_SWITCHES_PER_PAIR);
                         if (1.0 - tau) * hh > 1e-6 * ts && locate_iters < 40 && !chattering {
                             if locate_iters == 0 {
                                 h_smooth = h;
                             }
                             locate_iters += 1;
-                            located_in_period += 1;
-                            if located_in_period == MAX_LOCATED_SWITCHES {
-                                self.integ.theta_chatter_periods += 1;
-                            }
                             self.integ.rejected_steps += 1;
                             self.integ.theta_switch_locations += 1;
                             let h_new = (tau * hh * (1.0 + 1e-7)).max(1e-15 * ts);
@@ -1102,7 +1113,7 @@ impl<'s> Engine<'s> {
                                 continue;
                             }
                         }
-                        switch_now = true;
+                        switch_now = Some(pair);
                     }
                 }
                 // Velocity reversal inside the step: shorten it to end near the zero crossing.
@@ -1151,7 +1162,16 @@ impl<'s> Engine<'s> {
                 if snapped {
                     dp.invalidate();
                 }
-                if switch_now {
+                if let Some(pair) = switch_now {
+                    match period_switches.iter_mut().find(|(p, _)| *p == pair) {
+                        Some((_, c)) => {
+                            *c += 1;
+                            if *c == MAX_SWITCHES_PER_PAIR {
+                                self.integ.theta_chatter_periods += 1;
+                            }
+                        }
+                        None => period_switches.push((pair, 1)),
+                    }
                     // Switch, and evaluate the new right-hand side here: it is the next step's
                     // first stage, and its input is the one noted for this instant.
                     rhs.set_modes(&y, &errs);
@@ -1159,7 +1179,7 @@ impl<'s> Engine<'s> {
                     dp.set_first_derivative(&scratch);
                     self.integ.theta_switches += 1;
                 }
-                if locate_iters > 0 && (switch_now || locate_iters >= 40) {
+                if locate_iters > 0 && (switch_now.is_some() || locate_iters >= 40) {
                     // Back to the step size of the smooth stretch before the switch.
                     h = h.max(h_smooth);
                     locate_iters = 0;

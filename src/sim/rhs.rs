@@ -312,10 +312,16 @@ impl ContinuousRhs<'_> {
     }
 
     /// After a trial step y0 -> y1: None if no mode switches, else the fraction of the step at
-    /// which the first switch happens (linear interpolation of the switching function).
-    pub(super) fn first_switch(&self, y0: &[f64], y1: &[f64], errs: &HeldErrors) -> Option<f64> {
+    /// which the first switch happens (linear interpolation of the switching function) and the
+    /// ordered pair (index i * N + j) that switches there.
+    pub(super) fn first_switch(
+        &self,
+        y0: &[f64],
+        y1: &[f64],
+        errs: &HeldErrors,
+    ) -> Option<(f64, usize)> {
         let na = self.na;
-        let mut first: Option<f64> = None;
+        let mut first: Option<(f64, usize)> = None;
         for i in 0..na {
             for &j in &errs.near[errs.near_start[i]..errs.near_start[i + 1]] {
                 let j = j as usize;
@@ -331,7 +337,9 @@ impl ContinuousRhs<'_> {
                 } else {
                     1.0
                 };
-                first = Some(first.map_or(tau, |f: f64| f.min(tau)));
+                if first.is_none_or(|(f, _)| tau < f) {
+                    first = Some((tau, i * na + j));
+                }
             }
         }
         first

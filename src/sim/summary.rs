@@ -91,9 +91,9 @@ pub struct IntegratorStats {
     /// located by `theta_switch_locations` shortened trial steps (counted among the rejected).
     pub theta_switches: u64,
     pub theta_switch_locations: u64,
-    /// Continuous mode: sampling periods in which more than `sim::MAX_LOCATED_SWITCHES` theta
-    /// switches were located (chattering at a switching surface): the rest of such a period
-    /// switched modes at the ends of accepted steps.
+    /// Continuous mode: (pair, sampling period) in which a pair's theta mode switched
+    /// `sim::MAX_SWITCHES_PER_PAIR` times (chattering at a switching surface): its further
+    /// switches in that period were applied at the ends of accepted steps, not located.
     pub theta_chatter_periods: u64,
     pub tolerance: f64,
 }
