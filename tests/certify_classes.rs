@@ -142,38 +142,7 @@ fn class_4_a_sampled_loop_is_not_certified() {
 /// Class 5: every validated scenario gets a verdict per condition, never a panic.
 #[test]
 fn class_5_undefined_formulas_give_verdicts_not_panics() {
-    let planted: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string("scenarios/planted/eps_zero_with_noise.json").unwrap(),
-    )
-    .unwrap();
-    let eps_zero = planted["scenario"].clone();
-    let mut h_below = designed();
-    h_below["h"] = serde_json::json!(1.5); // h < r - Delta = 1.85
-    let mut n3 = designed();
-    n3["dimension"] = serde_json::json!(3);
-    for a in n3["agents"].as_array_mut().unwrap() {
-        for k in ["initial_position", "initial_velocity"] {
-            a[k].as_array_mut().unwrap().push(serde_json::json!(0.0));
-        }
-        a["objective"]["target"]
-            .as_array_mut()
-            .unwrap()
-            .push(serde_json::json!(0.0));
-    }
-    let mut huge_r = designed();
-    huge_r["detection_radius"] = serde_json::json!(1e15);
-    // (Delta = 1e-300 is refused at validation since the hardening issue: Delta is 0 or at least
-    // 1e-100, so that L_bar = eps / ((N - 1) Delta) stays finite. The smallest accepted Delta
-    // still gets a verdict per condition.)
-    let mut tiny_delta = designed();
-    tiny_delta["sensing_error_bound"] = serde_json::json!(1e-100);
-    for (what, v) in [
-        ("eps = 0 with Delta > 0", eps_zero),
-        ("h < r - Delta", h_below),
-        ("Example A design lifted to n = 3", n3),
-        ("R = 1e15", huge_r),
-        ("Delta = 1e-100", tiny_delta),
-    ] {
+    for (what, v) in class_5_scenarios() {
         let (code, rep) = certify(&v);
         assert!(code == Some(0) || code == Some(1), "{what}: exit {code:?}");
         let cs = rep["conditions"]
@@ -472,6 +441,13 @@ fn certify_attack_attacks_only_a_certified_design() {
     let (code, _, err) = run(&short, "0");
     assert_eq!(code, Some(2));
     assert!(err.contains("--attack must be >= 1"), "{err}");
+    // Refused before any work: before the scenario is even read.
+    let out = cavoid()
+        .args(["certify", "/nonexistent/s.json", "--attack", "0"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--attack must be >= 1"));
     assert_eq!(
         std::fs::read_dir(&corpus).unwrap().count(),
         0,
