@@ -7,6 +7,10 @@
 //! ```sh
 //! cargo run --release --example fingerprint > before.txt
 //! ```
+//!
+//! Each scenario run is also made without a recorder (`:summary`): the simulator then skips
+//! work that only frames need, and the line hashes the whole JSON summary (every statistic,
+//! bit for bit, wall-clock figures left out).
 use cavoid::scenario::{Mode, Scenario, System};
 use cavoid::sim::{simulate_with, MemoryTrace, RunOptions};
 use std::path::Path;
@@ -55,6 +59,32 @@ fn run(name: &str, sys: &System, verdict_only: bool) {
     }
 }
 
+/// The run without a recorder: an FNV-1a hash of its JSON summary without the wall-clock fields.
+fn run_summary(name: &str, sys: &System, verdict_only: bool) {
+    let res = simulate_with(
+        sys,
+        RunOptions {
+            verdict_only,
+            ..Default::default()
+        },
+    );
+    match res {
+        Ok(s) => {
+            let mut v = serde_json::to_value(&s).unwrap();
+            if let Some(o) = v.as_object_mut() {
+                o.retain(|k, _| !k.contains("second") && !k.contains("wall"));
+            }
+            let mut h = 0xcbf29ce484222325u64;
+            for b in v.to_string().bytes() {
+                h ^= b as u64;
+                h = h.wrapping_mul(0x100000001b3);
+            }
+            println!("{name}:summary {h:016x}");
+        }
+        Err(e) => println!("{name}:summary error: {e}"),
+    }
+}
+
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut files = Vec::new();
@@ -79,6 +109,7 @@ fn main() {
             let Ok(sys) = sc.validate() else { continue };
             let name = format!("{}:{mode:?}", p.strip_prefix(root).unwrap().display());
             run(&name, &sys, false);
+            run_summary(&name, &sys, false);
         }
     }
     let mut cx: Vec<_> = std::fs::read_dir(root.join("corpus/counterexamples"))
@@ -99,5 +130,7 @@ fn main() {
         let name = p.file_name().unwrap().to_string_lossy().to_string();
         run(&name, &sys, false);
         run(&format!("{name}:verdict"), &sys, true);
+        run_summary(&name, &sys, false);
+        run_summary(&format!("{name}:verdict"), &sys, true);
     }
 }

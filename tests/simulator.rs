@@ -345,3 +345,109 @@ fn zeno_chattering_at_a_theta_switching_surface_reaches_the_horizon() {
         );
     }
 }
+
+/// Windows in full runs: a continuous run without a recorder integrates interaction-free
+/// stretches across sample instants (`window_periods` > 0); a run that records every sample
+/// steps period by period. Both integrate the same ODE (no pair within R: the right-hand side
+/// depends neither on the held errors nor on t), so they must agree to integration accuracy:
+/// the same verdicts and events, and every statistic closer to the period-by-period value than
+/// a quarter of that value's own integration error (estimated against the same run at 1/1000 of
+/// the tolerance), or within 1e-9 relative.
+#[test]
+fn windows_in_full_runs_agree_with_period_by_period_integration() {
+    for file in [
+        "scenarios/paper_example_a.json",
+        "scenarios/paper_example_b.json",
+        "scenarios/designed_example_a_tight.json",
+    ] {
+        let mut sc = Scenario::from_json(&std::fs::read_to_string(file).unwrap()).unwrap();
+        assert_eq!(sc.simulation.mode, Mode::Continuous, "{file}");
+        let sys = sc.validate().unwrap();
+        let windowed = simulate(&sys).unwrap();
+        let (stepped, _) = traced(&sys, 1);
+        sc.simulation.tolerance /= 1000.0;
+        let (fine, _) = traced(&sc.validate().unwrap(), 1);
+        assert!(
+            windowed.integrator.window_periods >= sys.steps / 4,
+            "{file}: {} of {} periods in windows",
+            windowed.integrator.window_periods,
+            sys.steps
+        );
+        assert_eq!(stepped.integrator.window_periods, 0, "{file}");
+        assert!(windowed.integrator.accepted_steps < stepped.integrator.accepted_steps / 2);
+        let close = |what: &str, w: f64, p: f64, f: f64| {
+            assert!(
+                (w - p).abs() <= 0.25 * (p - f).abs() + 1e-9 * p.abs().max(1.0),
+                "{file}: {what}: {w} (windows) vs {p} (period by period; {f} at tolerance/1000)"
+            );
+        };
+        assert_eq!(windowed.separation_holds, stepped.separation_holds);
+        assert_eq!(windowed.collision_free, stepped.collision_free);
+        assert_eq!(windowed.input_bound_holds, stepped.input_bound_holds);
+        assert_eq!(windowed.min_distance_pair, stepped.min_distance_pair);
+        let opt = |x: Option<f64>| x.unwrap();
+        close(
+            "min distance",
+            opt(windowed.min_distance),
+            opt(stepped.min_distance),
+            opt(fine.min_distance),
+        );
+        close(
+            "its time",
+            opt(windowed.min_distance_time),
+            opt(stepped.min_distance_time),
+            opt(fine.min_distance_time),
+        );
+        close(
+            "max |u|/mu",
+            windowed.max_input_ratio,
+            stepped.max_input_ratio,
+            fine.max_input_ratio,
+        );
+        let (lw, lp, lf) = (&windowed.lyapunov, &stepped.lyapunov, &fine.lyapunov);
+        close("V(0)", lw.initial, lp.initial, lf.initial);
+        close("V(T)", lw.last, lp.last, lf.last);
+        close("max V", lw.max, lp.max, lf.max);
+        for s in [&windowed, &stepped] {
+            assert!(s.lyapunov_max_increase <= 1e-12 * (1.0 + s.lyapunov.initial));
+        }
+        let pairs = |s: &Summary| s.pairs.clone().unwrap();
+        let (pw, pp, pf) = (pairs(&windowed), pairs(&stepped), pairs(&fine));
+        for ((a, b), c) in pw.iter().zip(&pp).zip(&pf) {
+            assert_eq!(
+                a.detection_entries, b.detection_entries,
+                "{file} {:?}",
+                a.pair
+            );
+            for (x, y, z) in [
+                (a.first_detection, b.first_detection, c.first_detection),
+                (a.first_conflict, b.first_conflict, c.first_conflict),
+                (a.first_avoidance, b.first_avoidance, c.first_avoidance),
+            ] {
+                assert_eq!(x.is_some(), y.is_some(), "{file} {:?}", a.pair);
+                if let (Some(x), Some(y), Some(z)) = (x, y, z) {
+                    close("event time", x, y, z);
+                }
+            }
+            close(
+                "pair min distance",
+                a.min_distance,
+                b.min_distance,
+                c.min_distance,
+            );
+        }
+        for ((a, b), c) in windowed
+            .agents
+            .iter()
+            .zip(&stepped.agents)
+            .zip(&fine.agents)
+        {
+            close(
+                "distance to the target at T",
+                a.final_target_distance,
+                b.final_target_distance,
+                c.final_target_distance,
+            );
+        }
+    }
+}

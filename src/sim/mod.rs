@@ -8,7 +8,10 @@
 //!   Dormand-Prince 5(4) with the input held (the agents decouple when u is held).
 //! * **Continuous** (the paper's setting): the control is evaluated continuously along an
 //!   adaptive Dormand-Prince 5(4) solution of the full closed loop; sensing errors are sampled
-//!   every T_s and held (they are piecewise constant), and steps end at the sample instants.
+//!   every T_s and held (they are piecewise constant), and steps end at the sample instants,
+//!   except in stretches without interaction (no pair within R: the right-hand side depends
+//!   neither on the errors nor on t, so a sample instant is no discontinuity), which are
+//!   integrated in windows of up to 256 periods (`Engine::try_window`).
 //!
 //! **The theta term.** theta_ij = q_dot_i/((N-1)|q_dot_i|) is a Coulomb-friction-like force of
 //! magnitude f_i = gamma_i k_i/(N-1) (k_i active neighbours) that switches at q_dot_i = 0. An
@@ -138,11 +141,15 @@ pub struct RunOptions<'a> {
     pub progress: Option<&'a mut dyn FnMut(f64)>,
     /// The run is for its verdict (the fuzz oracle): in the continuous loop it may end as soon
     /// as [`isolation_certificate`] proves that no pair can come within R before the horizon,
-    /// and it steps across sample instants at which the right-hand side does not change (holds
-    /// of a static sensing model, windows without interaction; see `Engine::try_window`). The
-    /// verdict is that of the full run; the trajectory agrees with it to integration accuracy,
-    /// not bit for bit, and the statistics are those of the simulated part. Off by default:
-    /// `simulate` integrates period by period to the horizon, with or without a recorder.
+    /// it steps across sample instants at which the right-hand side does not change (holds of
+    /// a static sensing model), and it uses windows without interaction (see
+    /// `Engine::try_window`) at any N. The verdict is that of the full run; the trajectory
+    /// agrees with it to integration accuracy, not bit for bit, and the statistics are those of
+    /// the simulated part. Off by default: `simulate` integrates to the horizon and stops at
+    /// every sample instant at which some pair may interact; only stretches without
+    /// interaction (no pair within R, where the right-hand side depends neither on the sensing
+    /// errors nor on t) are integrated across sample instants, in runs of up to 64 agents.
+    /// With a recorder, every recorded sample is a step end.
     pub verdict_only: bool,
     /// Give up at the first sample instant after this moment (checked every 16 samples) with
     /// [`SimError::Interrupted`]: how `falsify --time-limit` bounds one long simulation.
@@ -505,11 +512,7 @@ impl<'s> Engine<'s> {
             }
             self.verlet = list;
         } else {
-            for i in 0..self.na {
-                for j in i + 1..self.na {
-                    self.visit(i, j, t, interval);
-                }
-            }
+            self.visit_all_pairs(t, interval);
         }
         if self.edges != self.prev_edges {
             self.build_neighbor_lists();
@@ -570,6 +573,81 @@ impl<'s> Engine<'s> {
         }
     }
 
+    /// All pairs, with per-pair statistics (dense mode): for each pair (i < j) in row-major
+    /// order, its distance, the radial rate z . z_dot (kept: it is the next step's rate at its
+    /// start, so `closest_in_step`, which searches only when the rate goes from negative to
+    /// positive, is called only then; computed as `closest_in_step` computes it, so the result
+    /// is the same), V^a, the closest approach inside the step and the statistics.
+    fn visit_all_pairs(&mut self, t: f64, interval: Option<f64>) {
+        let (n, na) = (self.n, self.na);
+        let regions = self.sys.regions;
+        let (big_r, r_delta) = (regions.big_r, self.sys.r_delta);
+        let avoidance = self.sys.law.avoidance;
+        let mut idx = 0;
+        for i in 0..na {
+            for j in i + 1..na {
+                let (qi, qj) = (&self.q[i * n..(i + 1) * n], &self.q[j * n..(j + 1) * n]);
+                let (vi, vj) = (&self.qd[i * n..(i + 1) * n], &self.qd[j * n..(j + 1) * n]);
+                let (mut d2, mut g1) = (0.0, 0.0);
+                for k in 0..n {
+                    let e = qi[k] - qj[k];
+                    d2 += e * e;
+                    g1 += e * (vi[k] - vj[k]);
+                }
+                let g0 = std::mem::replace(&mut self.pair_rate[idx], g1);
+                let d = d2.sqrt();
+                if d <= big_r {
+                    self.edges.push((i as u32, j as u32));
+                    // V^a (5) of the pair: nonzero only within R_Delta < R.
+                    if d < r_delta {
+                        self.va_sum += avoidance.value(d);
+                    }
+                }
+                if d == 0.0 {
+                    self.coincident += 1;
+                }
+                let (dm, tm) = match interval {
+                    Some(dt) if g0 < 0.0 && g1 > 0.0 => self.closest_in_step(i, j, d, t, dt),
+                    _ => (d, t),
+                };
+                let was_inside = interval.is_some() && self.pair_dist[idx] <= big_r;
+                self.pair_dist[idx] = d;
+                let ps = &mut self.pair_stats[idx];
+                if dm < ps.min_distance {
+                    ps.min_distance = dm;
+                    ps.min_distance_time = tm;
+                }
+                if dm <= big_r {
+                    if !was_inside {
+                        ps.detection_entries += 1;
+                    }
+                    if ps.first_detection.is_none() {
+                        ps.first_detection = Some(tm);
+                    }
+                    if dm <= regions.r_bar && ps.first_conflict.is_none() {
+                        ps.first_conflict = Some(tm);
+                    }
+                    if dm <= regions.r && ps.first_avoidance.is_none() {
+                        ps.first_avoidance = Some(tm);
+                    }
+                    if dm <= regions.r_star && ps.first_antitarget.is_none() {
+                        ps.first_antitarget = Some(tm);
+                    }
+                }
+                if self.global_min.is_none_or(|g| dm < g.0) {
+                    self.global_min = Some((dm, i, j, tm));
+                }
+                if dm <= big_r {
+                    self.note_closest(i, j, dm, tm);
+                }
+                idx += 1;
+            }
+        }
+    }
+
+    /// A pair found by the neighbour search (grid mode, no per-pair statistics): only pairs
+    /// within R matter (a pair cannot get closer than R between samples unless it is within R
+    /// at one end or crosses, and a crossing pair is caught at the step's end).
     #[inline]
     fn visit(&mut self, i: usize, j: usize, t: f64, interval: Option<f64>) {
         let n = self.n;
@@ -580,27 +658,8 @@ impl<'s> Engine<'s> {
             let e = qi[k] - qj[k];
             d2 += e * e;
         }
-        // With per-pair statistics, the radial rate z . z_dot of every pair at the end of the
-        // step is kept: it is the next step's rate at its start, so `closest_in_step` (which
-        // searches only when the rate goes from negative to positive) is called only then. The
-        // rate is computed as `closest_in_step` computes it, so the result is the same.
-        let mut search = true;
-        if self.dense {
-            let (vi, vj) = (&self.qd[i * n..(i + 1) * n], &self.qd[j * n..(j + 1) * n]);
-            let mut g1 = 0.0;
-            for k in 0..n {
-                g1 += (qi[k] - qj[k]) * (vi[k] - vj[k]);
-            }
-            let idx = pair_index(i, j, self.na);
-            let g0 = self.pair_rate[idx];
-            self.pair_rate[idx] = g1;
-            search = g0 < 0.0 && g1 > 0.0;
-        }
         let regions = self.sys.regions;
-        // Without per-pair statistics only pairs within R matter (a pair cannot get closer
-        // than R between samples unless it is within R at one end or crosses, and a crossing
-        // pair is caught at the step's end).
-        if !self.dense && d2 > regions.big_r * regions.big_r {
+        if d2 > regions.big_r * regions.big_r {
             return;
         }
         let d = d2.sqrt();
@@ -617,45 +676,26 @@ impl<'s> Engine<'s> {
             self.coincident += 1;
         }
         let (dm, tm) = match interval {
-            Some(dt) if search => self.closest_in_step(i, j, d, t, dt),
-            _ => (d, t),
+            Some(dt) => self.closest_in_step(i, j, d, t, dt),
+            None => (d, t),
         };
-        if self.dense {
-            let idx = pair_index(i, j, self.na);
-            let was_inside = interval.is_some() && self.pair_dist[idx] <= regions.big_r;
-            self.pair_dist[idx] = d;
-            let ps = &mut self.pair_stats[idx];
-            if dm <= regions.big_r && !was_inside {
-                ps.detection_entries += 1;
-            }
-            if dm < ps.min_distance {
-                ps.min_distance = dm;
-                ps.min_distance_time = tm;
-            }
-            if dm <= regions.big_r && ps.first_detection.is_none() {
-                ps.first_detection = Some(tm);
-            }
-            if dm <= regions.r_bar && ps.first_conflict.is_none() {
-                ps.first_conflict = Some(tm);
-            }
-            if dm <= regions.r && ps.first_avoidance.is_none() {
-                ps.first_avoidance = Some(tm);
-            }
-            if dm <= regions.r_star && ps.first_antitarget.is_none() {
-                ps.first_antitarget = Some(tm);
-            }
-        }
-        if (self.dense || dm <= regions.big_r) && self.global_min.is_none_or(|g| dm < g.0) {
-            self.global_min = Some((dm, i, j, tm));
-        }
         if dm <= regions.big_r {
-            for (a, b) in [(i, j), (j, i)] {
-                let s = &mut self.agent_stats[a];
-                if s.closest_distance.is_none_or(|c| dm < c) {
-                    s.closest_distance = Some(dm);
-                    s.closest_partner = Some(b);
-                    s.closest_time = Some(tm);
-                }
+            if self.global_min.is_none_or(|g| dm < g.0) {
+                self.global_min = Some((dm, i, j, tm));
+            }
+            self.note_closest(i, j, dm, tm);
+        }
+    }
+
+    /// Each agent's closest partner so far (pairs within R).
+    #[inline]
+    fn note_closest(&mut self, i: usize, j: usize, dm: f64, tm: f64) {
+        for (a, b) in [(i, j), (j, i)] {
+            let s = &mut self.agent_stats[a];
+            if s.closest_distance.is_none_or(|c| dm < c) {
+                s.closest_distance = Some(dm);
+                s.closest_partner = Some(b);
+                s.closest_time = Some(tm);
             }
         }
     }
@@ -954,9 +994,12 @@ impl<'s> Engine<'s> {
 
         let mut h = ts.min(1e-3);
         self.pair_pass(0.0, None);
-        // Windows of several periods without interaction (see `try_window`): not for sensors
-        // with memory (a delay needs the state at every sample instant).
-        let windows = opts.verdict_only && !self.sensor.has_memory();
+        // Windows of several periods without interaction (see `try_window`), in every run of up
+        // to `FULL_RUN_WINDOW_AGENTS` agents (its pair tests are O(N^2)) and in verdict-only
+        // runs of any size; not for sensors with memory (a delay needs the state at every
+        // sample instant).
+        let windows =
+            (opts.verdict_only || na <= FULL_RUN_WINDOW_AGENTS) && !self.sensor.has_memory();
         let has_theta = rhs.locking;
         let mut window: u64 = 2;
         let mut backoff: u64 = 0;
@@ -1461,6 +1504,10 @@ fn closest_in_step(
         (d1, t)
     }
 }
+
+/// Full runs (not verdict-only) of up to this many agents integrate interaction-free stretches
+/// in windows ([`Engine::try_window`]); larger ones step period by period.
+const FULL_RUN_WINDOW_AGENTS: usize = 64;
 
 /// Longest window of [`Engine::try_window`], in sampling periods.
 const MAX_WINDOW: u64 = 256;
