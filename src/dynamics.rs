@@ -104,6 +104,7 @@ impl Lagrangian for PointMass {
             out[k] = (u[k] - self.damping * qd[k]) * inv;
         }
     }
+    #[inline]
     fn kinetic_energy(&self, _q: &[f64], qd: &[f64]) -> f64 {
         0.5 * self.mass * crate::vecops::norm2(qd)
     }
@@ -284,7 +285,7 @@ impl Dynamics {
             Dynamics::Custom(c) => c.0.acceleration(q, qd, u, out),
         }
     }
-    #[inline]
+    #[inline(always)]
     pub fn kinetic_energy(&self, q: &[f64], qd: &[f64]) -> f64 {
         match self {
             Dynamics::PointMass(p) => p.kinetic_energy(q, qd),

@@ -330,6 +330,9 @@ struct Engine<'s> {
     /// V left f64 (with the state finite): the run ends at the next sample instant.
     overflow: Option<SimError>,
     deadline_countdown: u32,
+    /// The first sample that can be recorded / reported next (see `at_sample`).
+    next_record: u64,
+    next_progress: u64,
 }
 
 impl<'s> Engine<'s> {
@@ -451,6 +454,8 @@ impl<'s> Engine<'s> {
             interrupted: None,
             overflow: None,
             deadline_countdown: 0,
+            next_record: 0,
+            next_progress: 0,
         }
     }
 
@@ -874,8 +879,15 @@ impl<'s> Engine<'s> {
     /// 200 times per run; true at the last sample.
     fn at_sample(&mut self, opts: &mut RunOptions<'_>, k: u64, t: f64) -> bool {
         let steps = self.sys.steps;
-        if k.is_multiple_of(opts.record_every.max(1)) || k == steps {
-            self.record(opts, t);
+        // Sample k is recorded iff it is a multiple of `record_every` (or the last). The
+        // divisions run only from the next multiple after the last sample tested on (samples
+        // come in increasing order), not at every sample.
+        if k >= self.next_record || k == steps {
+            let every = opts.record_every.max(1);
+            if k.is_multiple_of(every) || k == steps {
+                self.record(opts, t);
+            }
+            self.next_record = (k / every).saturating_add(1).saturating_mul(every);
         }
         if k == steps || self.overflow.is_some() {
             return true;
@@ -891,8 +903,13 @@ impl<'s> Engine<'s> {
             self.deadline_countdown -= 1;
         }
         if let Some(p) = opts.progress.as_deref_mut() {
-            if k.is_multiple_of((steps / 200).max(1)) {
-                p(k as f64 / steps as f64);
+            // Likewise: every (steps / 200)-th sample.
+            if k >= self.next_progress {
+                let stride = (steps / 200).max(1);
+                if k.is_multiple_of(stride) {
+                    p(k as f64 / steps as f64);
+                }
+                self.next_progress = (k / stride).saturating_add(1).saturating_mul(stride);
             }
         }
         false
@@ -908,25 +925,46 @@ impl<'s> Engine<'s> {
             if self.at_sample(opts, k, t) {
                 break;
             }
-            self.q_prev.copy_from_slice(&self.q);
-            self.qd_prev.copy_from_slice(&self.qd);
-            for i in 0..self.na {
-                let r = i * n..(i + 1) * n;
-                match self.zoh[i] {
-                    Some(c) => {
-                        let (q, qd, u) =
-                            (&mut self.q[r.clone()], &mut self.qd[r.clone()], &self.u[r]);
-                        for c_ in 0..n {
-                            let v = qd[c_];
-                            q[c_] += c.phi_q * v + c.b_q * u[c_];
-                            qd[c_] = c.phi_v * v + c.b_v * u[c_];
-                        }
+            // The state at t_k becomes the previous one (buffers swapped, not copied), and the
+            // new state is written from it: q' = q + (phi_q v + b_q u), v' = phi_v v + b_v u.
+            std::mem::swap(&mut self.q, &mut self.q_prev);
+            std::mem::swap(&mut self.qd, &mut self.qd_prev);
+            let mut finite = true;
+            let mut general = false;
+            {
+                let (q, qd) = (&mut self.q, &mut self.qd);
+                let (qp, qdp, u) = (&self.q_prev, &self.qd_prev, &self.u);
+                for (i, zoh) in self.zoh.iter().enumerate() {
+                    let Some(c) = zoh else {
+                        general = true;
+                        continue;
+                    };
+                    for k in i * n..(i + 1) * n {
+                        let v = qdp[k];
+                        let (qn, vn) = (
+                            qp[k] + (c.phi_q * v + c.b_q * u[k]),
+                            c.phi_v * v + c.b_v * u[k],
+                        );
+                        q[k] = qn;
+                        qd[k] = vn;
+                        finite &= qn.is_finite() & vn.is_finite();
                     }
-                    None => self.step_agent_held(i, dt, t)?,
+                }
+            }
+            if general {
+                for i in 0..self.na {
+                    if self.zoh[i].is_none() {
+                        let r = i * n..(i + 1) * n;
+                        self.q[r.clone()].copy_from_slice(&self.q_prev[r.clone()]);
+                        self.qd[r.clone()].copy_from_slice(&self.qd_prev[r]);
+                        self.step_agent_held(i, dt, t)?;
+                    }
                 }
             }
             self.integ.accepted_steps += 1;
-            self.check_finite(t + dt)?;
+            if general || !finite {
+                self.check_finite(t + dt)?;
+            }
             self.pair_pass((k + 1) as f64 * dt, Some(dt));
         }
         Ok(())
