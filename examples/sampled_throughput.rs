@@ -6,8 +6,11 @@
 //! `simulate` in-process (no CLI), to separate the two.
 //!
 //! ```text
-//! cargo build --release && cargo run --release --example sampled_throughput -- [reps]
+//! cargo build --release && taskset -c 1 cargo run --release --example sampled_throughput -- [reps]
 //! ```
+//!
+//! Pin it to one core: unpinned, this 2-vCPU VM runs the child process on the other vCPU and
+//! its simulation slows by ~25% against the same binary started from a shell.
 #[path = "../benches/reference_loop.rs"]
 mod reference_loop;
 
