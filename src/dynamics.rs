@@ -100,6 +100,7 @@ impl Lagrangian for PointMass {
     #[inline]
     fn acceleration(&self, _q: &[f64], qd: &[f64], u: &[f64], out: &mut [f64]) {
         let inv = 1.0 / self.mass;
+        let (qd, u, out) = (&qd[..self.n], &u[..self.n], &mut out[..self.n]);
         for k in 0..self.n {
             out[k] = (u[k] - self.damping * qd[k]) * inv;
         }

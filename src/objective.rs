@@ -94,9 +94,10 @@ impl Objective {
     /// V^o(q) (17), with its gradient written to `out`; one evaluation of the sech terms.
     #[inline]
     pub fn value_and_gradient(&self, q: &[f64], out: &mut [f64]) -> f64 {
+        let (target, out) = (&self.target[..q.len()], &mut out[..q.len()]);
         let mut d2 = 0.0;
         for k in 0..q.len() {
-            let d = q[k] - self.target[k];
+            let d = q[k] - target[k];
             out[k] = d;
             d2 += d * d;
         }

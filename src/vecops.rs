@@ -3,6 +3,8 @@
 
 #[inline]
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    // b (and out below) re-sliced to a's length: one bounds check, none in the loop.
+    let b = &b[..a.len()];
     let mut s = 0.0;
     for k in 0..a.len() {
         s += a[k] * b[k];
@@ -47,6 +49,7 @@ fn scaled_norm(len: usize, x: impl Fn(usize) -> f64) -> f64 {
 /// out = a - b
 #[inline]
 pub fn sub(a: &[f64], b: &[f64], out: &mut [f64]) {
+    let (b, out) = (&b[..a.len()], &mut out[..a.len()]);
     for k in 0..a.len() {
         out[k] = a[k] - b[k];
     }
@@ -55,6 +58,7 @@ pub fn sub(a: &[f64], b: &[f64], out: &mut [f64]) {
 /// |a - b|
 #[inline]
 pub fn dist(a: &[f64], b: &[f64]) -> f64 {
+    let b = &b[..a.len()];
     let mut s = 0.0;
     for k in 0..a.len() {
         let d = a[k] - b[k];
@@ -72,6 +76,7 @@ pub fn dist(a: &[f64], b: &[f64]) -> f64 {
 /// out += s * a
 #[inline]
 pub fn axpy(s: f64, a: &[f64], out: &mut [f64]) {
+    let out = &mut out[..a.len()];
     for k in 0..a.len() {
         out[k] += s * a[k];
     }

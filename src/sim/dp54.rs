@@ -80,10 +80,18 @@ impl Dp54 {
             f(y, &mut self.k[0]);
             self.fsal_valid = true;
         }
+        // Every vector is taken as a slice of length d once, so the loops below carry no bounds
+        // checks and reload no vector headers (which matters most under the fuzzers'
+        // instrumentation, where every load and compare is a call); the arithmetic is unchanged.
+        let y = &y[..d];
         macro_rules! stage {
             ($out:expr, $($c:expr => $kk:expr),+) => {{
-                for i in 0..d {
-                    self.tmp[i] = y[i] + h * (0.0 $(+ $c * self.k[$kk][i])+);
+                {
+                    let tmp = &mut self.tmp[..d];
+                    let k: [&[f64]; 7] = std::array::from_fn(|j| &self.k[j][..d]);
+                    for i in 0..d {
+                        tmp[i] = y[i] + h * (0.0 $(+ $c * k[$kk][i])+);
+                    }
                 }
                 let (tmp, ks) = (&self.tmp, &mut self.k);
                 f(tmp, &mut ks[$out]);
@@ -94,29 +102,30 @@ impl Dp54 {
         stage!(3, A41 => 0, A42 => 1, A43 => 2);
         stage!(4, A51 => 0, A52 => 1, A53 => 2, A54 => 3);
         stage!(5, A61 => 0, A62 => 1, A63 => 2, A64 => 3, A65 => 4);
-        for i in 0..d {
-            self.y_new[i] = y[i]
-                + h * (B1 * self.k[0][i]
-                    + B3 * self.k[2][i]
-                    + B4 * self.k[3][i]
-                    + B5 * self.k[4][i]
-                    + B6 * self.k[5][i]);
+        {
+            let [k0, _, k2, k3, k4, k5, _] = &self.k;
+            let (k0, k2, k3, k4, k5) = (&k0[..d], &k2[..d], &k3[..d], &k4[..d], &k5[..d]);
+            let yn = &mut self.y_new[..d];
+            for i in 0..d {
+                yn[i] = y[i] + h * (B1 * k0[i] + B3 * k2[i] + B4 * k3[i] + B5 * k4[i] + B6 * k5[i]);
+            }
         }
         {
             let (yn, ks) = (&self.y_new, &mut self.k);
             f(yn, &mut ks[6]);
         }
         let mut err: f64 = 0.0;
-        for i in 0..d {
-            let e = h
-                * (E1 * self.k[0][i]
-                    + E3 * self.k[2][i]
-                    + E4 * self.k[3][i]
-                    + E5 * self.k[4][i]
-                    + E6 * self.k[5][i]
-                    + E7 * self.k[6][i]);
-            let sc = tol + tol * y[i].abs().max(self.y_new[i].abs());
-            err = err.max(e.abs() / sc);
+        {
+            let [k0, _, k2, k3, k4, k5, k6] = &self.k;
+            let (k0, k2, k3, k4, k5, k6) =
+                (&k0[..d], &k2[..d], &k3[..d], &k4[..d], &k5[..d], &k6[..d]);
+            let yn = &self.y_new[..d];
+            for i in 0..d {
+                let e = h
+                    * (E1 * k0[i] + E3 * k2[i] + E4 * k3[i] + E5 * k4[i] + E6 * k5[i] + E7 * k6[i]);
+                let sc = tol + tol * y[i].abs().max(yn[i].abs());
+                err = err.max(e.abs() / sc);
+            }
         }
         if err.is_nan() {
             f64::INFINITY

@@ -186,11 +186,14 @@ impl ContinuousRhs<'_> {
         let big_r = sys.law.big_r;
         for i in 0..na {
             let qi = &q[i * n..(i + 1) * n];
+            // Agent i's rows of the modes and the errors, sliced once.
+            let modes_i = &self.modes[i * na..(i + 1) * na];
+            let d_i = &errs.d[i * na * n..(i + 1) * na * n];
             let mut m = 0;
             for &j in &errs.near[errs.near_start[i]..errs.near_start[i + 1]] {
                 let j = j as usize;
                 let qj = &q[j * n..(j + 1) * n];
-                let mode = self.modes[i * na + j];
+                let mode = modes_i[j];
                 // Beyond R the avoidance term vanishes (|q^_j - q_i| > R_Delta); a pair beyond R
                 // is kept only while its frozen theta mode still counts it.
                 if vecops::dist(qi, qj) > big_r && !mode {
@@ -199,7 +202,7 @@ impl ContinuousRhs<'_> {
                 self.neighbours_seen = true;
                 self.nb_index[m] = j as u32;
                 self.nb_modes[m] = mode;
-                let d = &errs.d[(i * na + j) * n..(i * na + j + 1) * n];
+                let d = &d_i[j * n..(j + 1) * n];
                 let zh = &mut self.zh[m * n..(m + 1) * n];
                 for c in 0..n {
                     zh[c] = qi[c] - qj[c] - d[c];
