@@ -4,8 +4,10 @@
 //!   noise), throughput in agent-steps (noise generation included).
 //! * `example_a_continuous/120s`: Example A in its own continuous loop (the paper's setting:
 //!   adaptive RK with Filippov stick/slip, theta switches located, sensing errors resampled every
-//!   T_s = 0.01 s), run to the horizon as `cavoid simulate` runs it; throughput in agent-periods
-//!   (horizon / T_s x N, the same count as the sampled group).
+//!   T_s = 0.01 s), run to the horizon as the library's `simulate` runs it (no recorder, so
+//!   windows without interaction are as long as they can be; the CLI records a frame every few
+//!   samples and ends its windows there); throughput in agent-periods (horizon / T_s x N, the
+//!   same count as the sampled group).
 //! * `crowd_2d/N`: N agents in 2-D with about 10 neighbours within R, uniform-grid neighbour
 //!   search, 100 sampled steps per iteration (setup included); throughput in steps (so "elem/s" = steps/s).
 //!

@@ -8,9 +8,10 @@
 //! cargo run --release --example fingerprint > before.txt
 //! ```
 //!
-//! Each scenario run is also made without a recorder (`:summary`): the simulator then skips
-//! work that only frames need, and the line hashes the whole JSON summary (every statistic,
-//! bit for bit, wall-clock figures left out).
+//! Each scenario run is also made without a recorder (`:summary`), and the line hashes the whole
+//! JSON summary (every statistic, bit for bit, wall-clock figures left out). That run takes
+//! other paths (no frames; in the continuous loop, windows without interaction that a recorder
+//! on every sample would end at each sample), so it covers what the recorded runs do not.
 use cavoid::scenario::{Mode, Scenario, System};
 use cavoid::sim::{simulate_with, MemoryTrace, RunOptions};
 use std::path::Path;

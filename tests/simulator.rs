@@ -350,9 +350,11 @@ fn zeno_chattering_at_a_theta_switching_surface_reaches_the_horizon() {
 /// stretches across sample instants (`window_periods` > 0); a run that records every sample
 /// steps period by period. Both integrate the same ODE (no pair within R: the right-hand side
 /// depends neither on the held errors nor on t), so they must agree to integration accuracy:
-/// the same verdicts and events, and every statistic closer to the period-by-period value than
-/// a quarter of that value's own integration error (estimated against the same run at 1/1000 of
-/// the tolerance), or within 1e-9 relative.
+/// the same verdicts, closest pair, detection entries and events, and the least distance and its
+/// time, max |u|/mu, V(0), V(T), max V, the event times, each pair's least distance and each
+/// agent's final distance to its target closer to the period-by-period value than a quarter of
+/// that value's own integration error (estimated against the same run at 1/1000 of the
+/// tolerance), or within 1e-9 relative.
 #[test]
 fn windows_in_full_runs_agree_with_period_by_period_integration() {
     for file in [

@@ -137,7 +137,8 @@ pub struct RunOptions<'a> {
     /// Frames go here, every `record_every` samples (and always the last one).
     pub recorder: Option<&'a mut dyn Recorder>,
     pub record_every: u64,
-    /// Called with the fraction done, about 200 times per run.
+    /// Called with the fraction done, about 200 times per run (at the first sample reached at
+    /// or after each 1/200 of the horizon).
     pub progress: Option<&'a mut dyn FnMut(f64)>,
     /// The run is for its verdict (the fuzz oracle): in the continuous loop it may end as soon
     /// as [`isolation_certificate`] proves that no pair can come within R before the horizon,
@@ -148,10 +149,14 @@ pub struct RunOptions<'a> {
     /// the simulated part. Off by default: `simulate` integrates to the horizon and stops at
     /// every sample instant at which some pair may interact; only stretches without
     /// interaction (no pair within R, where the right-hand side depends neither on the sensing
-    /// errors nor on t) are integrated across sample instants, in runs of up to 64 agents.
-    /// With a recorder, every recorded sample is a step end.
+    /// errors nor on t) are integrated across sample instants, in runs of up to 64 agents with
+    /// a law whose lone agent gets the objective control. With a recorder, every recorded
+    /// sample is a step end, so the record cadence shapes the steps: results agree across
+    /// cadences to integration accuracy, not bit for bit. Inside a window the input-bound
+    /// statistic and V are taken at the window's step ends, not at each sample instant.
     pub verdict_only: bool,
-    /// Give up at the first sample instant after this moment (checked every 16 samples) with
+    /// Give up at the first sample instant after this moment (checked every 16 sample instants
+    /// the loop stops at; a window or hold counts as one) with
     /// [`SimError::Interrupted`]: how `falsify --time-limit` bounds one long simulation.
     pub deadline: Option<std::time::Instant>,
 }
@@ -903,12 +908,11 @@ impl<'s> Engine<'s> {
             self.deadline_countdown -= 1;
         }
         if let Some(p) = opts.progress.as_deref_mut() {
-            // Likewise: every (steps / 200)-th sample.
+            // At the first sample reached at or after each multiple of steps / 200 (windows
+            // and holds may step over the multiple itself).
             if k >= self.next_progress {
                 let stride = (steps / 200).max(1);
-                if k.is_multiple_of(stride) {
-                    p(k as f64 / steps as f64);
-                }
+                p(k as f64 / steps as f64);
                 self.next_progress = (k / stride).saturating_add(1).saturating_mul(stride);
             }
         }
@@ -1032,12 +1036,15 @@ impl<'s> Engine<'s> {
 
         let mut h = ts.min(1e-3);
         self.pair_pass(0.0, None);
-        // Windows of several periods without interaction (see `try_window`), in every run of up
-        // to `FULL_RUN_WINDOW_AGENTS` agents (its pair tests are O(N^2)) and in verdict-only
-        // runs of any size; not for sensors with memory (a delay needs the state at every
+        // Windows of several periods without interaction (see `try_window`): in verdict-only
+        // runs of any size, and in full runs of up to `FULL_RUN_WINDOW_AGENTS` agents (its pair
+        // tests are O(N^2)) whose law declares that an agent without neighbours gets the
+        // objective control (3) alone (smooth, no Coulomb-like term: no velocity reversal or
+        // stick to locate); never for sensors with memory (a delay needs the state at every
         // sample instant).
-        let windows =
-            (opts.verdict_only || na <= FULL_RUN_WINDOW_AGENTS) && !self.sensor.has_memory();
+        let full_run_windows =
+            na <= FULL_RUN_WINDOW_AGENTS && sys.controller.alone_is_objective_control();
+        let windows = (opts.verdict_only || full_run_windows) && !self.sensor.has_memory();
         let has_theta = rhs.locking;
         let mut window: u64 = 2;
         let mut backoff: u64 = 0;
