@@ -591,8 +591,7 @@ impl<'s> Engine<'s> {
     fn visit_all_pairs(&mut self, t: f64, interval: Option<f64>) {
         let (n, na) = (self.n, self.na);
         let regions = self.sys.regions;
-        let (big_r, r_delta) = (regions.big_r, self.sys.r_delta);
-        let avoidance = self.sys.law.avoidance;
+        let big_r = regions.big_r;
         let mut idx = 0;
         for i in 0..na {
             for j in i + 1..na {
@@ -604,18 +603,10 @@ impl<'s> Engine<'s> {
                     d2 += e * e;
                     g1 += e * (vi[k] - vj[k]);
                 }
+                debug_assert_eq!(idx, pair_index(i, j, na));
                 let g0 = std::mem::replace(&mut self.pair_rate[idx], g1);
                 let d = d2.sqrt();
-                if d <= big_r {
-                    self.edges.push((i as u32, j as u32));
-                    // V^a (5) of the pair: nonzero only within R_Delta < R.
-                    if d < r_delta {
-                        self.va_sum += avoidance.value(d);
-                    }
-                }
-                if d == 0.0 {
-                    self.coincident += 1;
-                }
+                self.note_distance(i, j, d);
                 let (dm, tm) = match interval {
                     Some(dt) if g0 < 0.0 && g1 > 0.0 => self.closest_in_step(i, j, d, t, dt),
                     _ => (d, t),
@@ -673,18 +664,7 @@ impl<'s> Engine<'s> {
             return;
         }
         let d = d2.sqrt();
-        if d <= regions.big_r {
-            self.edges.push((i as u32, j as u32));
-            // V^a (5) of the pair: nonzero only within R_Delta < R. Pairs are visited in
-            // row-major (i, j) order by both neighbour searches, so the sum does not depend on
-            // which one runs.
-            if d < self.sys.r_delta {
-                self.va_sum += self.sys.law.avoidance.value(d);
-            }
-        }
-        if d == 0.0 {
-            self.coincident += 1;
-        }
+        self.note_distance(i, j, d);
         let (dm, tm) = match interval {
             Some(dt) => self.closest_in_step(i, j, d, t, dt),
             None => (d, t),
@@ -694,6 +674,23 @@ impl<'s> Engine<'s> {
                 self.global_min = Some((dm, i, j, tm));
             }
             self.note_closest(i, j, dm, tm);
+        }
+    }
+
+    /// A pair at distance d at the pass's state: a neighbour edge within R, its V^a term, a
+    /// coincidence at d = 0. V^a (5) is nonzero only within R_Delta < R. Pairs are visited in
+    /// row-major (i, j) order by both neighbour searches, so the sum does not depend on which
+    /// one runs.
+    #[inline]
+    fn note_distance(&mut self, i: usize, j: usize, d: f64) {
+        if d <= self.sys.regions.big_r {
+            self.edges.push((i as u32, j as u32));
+            if d < self.sys.r_delta {
+                self.va_sum += self.sys.law.avoidance.value(d);
+            }
+        }
+        if d == 0.0 {
+            self.coincident += 1;
         }
     }
 
