@@ -97,11 +97,13 @@ impl Lagrangian for PointMass {
     fn coriolis_matrix(&self, _q: &[f64], _qd: &[f64]) -> DMatrix<f64> {
         DMatrix::zeros(self.n, self.n)
     }
-    #[inline]
+    #[inline(always)]
     fn acceleration(&self, _q: &[f64], qd: &[f64], u: &[f64], out: &mut [f64]) {
         let inv = 1.0 / self.mass;
-        let (qd, u, out) = (&qd[..self.n], &u[..self.n], &mut out[..self.n]);
-        for k in 0..self.n {
+        // The length of `out` (n, as the caller slices it): a constant where the caller's is.
+        let n = out.len();
+        let (qd, u) = (&qd[..n], &u[..n]);
+        for k in 0..n {
             out[k] = (u[k] - self.damping * qd[k]) * inv;
         }
     }
@@ -278,7 +280,7 @@ impl Dynamics {
             Dynamics::Custom(c) => &*c.0,
         }
     }
-    #[inline]
+    #[inline(always)]
     pub fn acceleration(&self, q: &[f64], qd: &[f64], u: &[f64], out: &mut [f64]) {
         match self {
             Dynamics::PointMass(p) => p.acceleration(q, qd, u, out),

@@ -92,7 +92,7 @@ impl Objective {
     }
 
     /// V^o(q) (17), with its gradient written to `out`; one evaluation of the sech terms.
-    #[inline]
+    #[inline(always)]
     pub fn value_and_gradient(&self, q: &[f64], out: &mut [f64]) -> f64 {
         let (target, out) = (&self.target[..q.len()], &mut out[..q.len()]);
         let mut d2 = 0.0;

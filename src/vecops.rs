@@ -1,7 +1,7 @@
 //! Small allocation-free helpers on `&[f64]` vectors of runtime length n (the DOF of an agent).
 //! One implementation serves every dimension; the hot loops of the simulator use these.
 
-#[inline]
+#[inline(always)]
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     // b (and out below) re-sliced to a's length: one bounds check, none in the loop.
     let b = &b[..a.len()];
@@ -12,7 +12,7 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     s
 }
 
-#[inline]
+#[inline(always)]
 pub fn norm2(a: &[f64]) -> f64 {
     dot(a, a)
 }
@@ -20,7 +20,7 @@ pub fn norm2(a: &[f64]) -> f64 {
 /// |a|, without overflow or underflow: the plain sum of squares, and where it overflows (a
 /// component above ~1e154) or underflows (below ~1e-154) a sum scaled by the largest component.
 /// Bit-identical to `norm2(a).sqrt()` wherever that is finite and normal.
-#[inline]
+#[inline(always)]
 pub fn norm(a: &[f64]) -> f64 {
     let s = norm2(a);
     if s.is_finite() && s >= f64::MIN_POSITIVE {
@@ -56,7 +56,7 @@ pub fn sub(a: &[f64], b: &[f64], out: &mut [f64]) {
 }
 
 /// |a - b|
-#[inline]
+#[inline(always)]
 pub fn dist(a: &[f64], b: &[f64]) -> f64 {
     let b = &b[..a.len()];
     let mut s = 0.0;
@@ -74,7 +74,7 @@ pub fn dist(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// out += s * a
-#[inline]
+#[inline(always)]
 pub fn axpy(s: f64, a: &[f64], out: &mut [f64]) {
     let out = &mut out[..a.len()];
     for k in 0..a.len() {

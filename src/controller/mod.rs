@@ -200,7 +200,7 @@ impl ControllerChoice {
     }
 
     /// Agent i's input; `law` is the system's [`ControlLaw`].
-    #[inline]
+    #[inline(always)]
     pub fn input(
         &self,
         law: &ControlLaw,

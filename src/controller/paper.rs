@@ -131,7 +131,7 @@ impl ControlLaw {
     /// Objective control (3) plus the gradient part of the avoidance control (4), written to
     /// `out`; the theta part is left to [`ControlLaw::add_theta`] (or to the simulator's Filippov
     /// treatment at q_dot = 0). `sensed_rel` yields z^_j = q_i - q^_j for j in N_i.
-    #[inline]
+    #[inline(always)]
     pub fn smooth_part<'a>(
         &self,
         gains: &Gains,
@@ -198,7 +198,7 @@ impl Controller for ControlLaw {
         "paper"
     }
 
-    #[inline]
+    #[inline(always)]
     fn input(&self, me: &AgentView<'_>, neighbours: &Neighbours<'_>, u: &mut [f64]) -> Output {
         let a = me.agent;
         let terms = self.smooth_part(&a.gains, &a.objective, me.q, neighbours.sensed_iter(), u);

@@ -103,11 +103,16 @@ impl Dp54 {
         stage!(4, A51 => 0, A52 => 1, A53 => 2, A54 => 3);
         stage!(5, A61 => 0, A62 => 1, A63 => 2, A64 => 3, A65 => 4);
         {
+            // The fifth-order solution, and in `tmp` (free now) the error combination's first
+            // five terms, summed left to right as the full sum below would be: bit for bit the
+            // same error, with five fewer loads per component after the last stage.
             let [k0, _, k2, k3, k4, k5, _] = &self.k;
             let (k0, k2, k3, k4, k5) = (&k0[..d], &k2[..d], &k3[..d], &k4[..d], &k5[..d]);
             let yn = &mut self.y_new[..d];
+            let partial = &mut self.tmp[..d];
             for i in 0..d {
                 yn[i] = y[i] + h * (B1 * k0[i] + B3 * k2[i] + B4 * k3[i] + B5 * k4[i] + B6 * k5[i]);
+                partial[i] = E1 * k0[i] + E3 * k2[i] + E4 * k3[i] + E5 * k4[i] + E6 * k5[i];
             }
         }
         {
@@ -116,13 +121,11 @@ impl Dp54 {
         }
         let mut err: f64 = 0.0;
         {
-            let [k0, _, k2, k3, k4, k5, k6] = &self.k;
-            let (k0, k2, k3, k4, k5, k6) =
-                (&k0[..d], &k2[..d], &k3[..d], &k4[..d], &k5[..d], &k6[..d]);
-            let yn = &self.y_new[..d];
+            let k6 = &self.k[6][..d];
+            let (yn, partial) = (&self.y_new[..d], &self.tmp[..d]);
             for i in 0..d {
-                let e = h
-                    * (E1 * k0[i] + E3 * k2[i] + E4 * k3[i] + E5 * k4[i] + E6 * k5[i] + E7 * k6[i]);
+                // h (E1 k0 + E3 k2 + E4 k3 + E5 k4 + E6 k5 + E7 k6), the 5(4) error estimate.
+                let e = h * (partial[i] + E7 * k6[i]);
                 let sc = tol + tol * y[i].abs().max(yn[i].abs());
                 err = err.max(e.abs() / sc);
             }

@@ -589,7 +589,18 @@ impl<'s> Engine<'s> {
     /// positive, is called only then; computed as `closest_in_step` computes it, so the result
     /// is the same), V^a, the closest approach inside the step and the statistics.
     fn visit_all_pairs(&mut self, t: f64, interval: Option<f64>) {
-        let (n, na) = (self.n, self.na);
+        // One body, compiled with the dimension a constant for n = 2, 3 (see `ContinuousRhs::eval`).
+        match self.n {
+            2 => self.visit_all_pairs_dim::<2>(t, interval),
+            3 => self.visit_all_pairs_dim::<3>(t, interval),
+            _ => self.visit_all_pairs_dim::<0>(t, interval),
+        }
+    }
+
+    /// [`Engine::visit_all_pairs`] with the dimension `D` (0: `self.n`, read at run time).
+    #[inline(always)]
+    fn visit_all_pairs_dim<const D: usize>(&mut self, t: f64, interval: Option<f64>) {
+        let (n, na) = (if D == 0 { self.n } else { D }, self.na);
         let regions = self.sys.regions;
         let big_r = regions.big_r;
         let mut idx = 0;
@@ -1478,6 +1489,25 @@ impl<'s> Engine<'s> {
 /// motion (golden-section search).
 fn closest_in_step(
     n: usize,
+    states: [&[f64]; 4],
+    i: usize,
+    j: usize,
+    d1: f64,
+    t: f64,
+    dt: f64,
+) -> (f64, f64) {
+    // One body, compiled with the dimension a constant for n = 2, 3 (see `ContinuousRhs::eval`).
+    match n {
+        2 => closest_in_step_dim::<2>(n, states, i, j, d1, t, dt),
+        3 => closest_in_step_dim::<3>(n, states, i, j, d1, t, dt),
+        _ => closest_in_step_dim::<0>(n, states, i, j, d1, t, dt),
+    }
+}
+
+/// [`closest_in_step`] with the dimension `D` (0: `n`, read at run time).
+#[inline(always)]
+fn closest_in_step_dim<const D: usize>(
+    n: usize,
     [q_prev, qd_prev, q, qd]: [&[f64]; 4],
     i: usize,
     j: usize,
@@ -1485,6 +1515,7 @@ fn closest_in_step(
     t: f64,
     dt: f64,
 ) -> (f64, f64) {
+    let n = if D == 0 { n } else { D };
     // The relative motion at both ends, read once: [z0, v0, z1, v1] per coordinate.
     let mut rel = [[0.0f64; 4]; crate::scenario::MAX_DIMENSION];
     let rel = &mut rel[..n];

@@ -179,7 +179,22 @@ pub(super) struct ContinuousRhs<'s> {
 
 impl ContinuousRhs<'_> {
     pub(super) fn eval(&mut self, y: &[f64], dy: &mut [f64], errs: &HeldErrors) {
-        let (n, na) = (self.n, self.na);
+        // One body, compiled for n = 2 and n = 3 with the dimension a constant (every per-agent
+        // loop below and in the inlined controller, objective and dynamics then has a known
+        // trip count and is unrolled: no loop compares or reloaded lengths, which under the
+        // fuzzers' instrumentation are a call each) and for any other n at run time. The
+        // floating-point operations and their order are the same in all three.
+        match self.n {
+            2 => self.eval_dim::<2>(y, dy, errs),
+            3 => self.eval_dim::<3>(y, dy, errs),
+            _ => self.eval_dim::<0>(y, dy, errs),
+        }
+    }
+
+    /// [`ContinuousRhs::eval`] with the dimension `D` (0: `self.n`, read at run time).
+    #[inline(always)]
+    fn eval_dim<const D: usize>(&mut self, y: &[f64], dy: &mut [f64], errs: &HeldErrors) {
+        let (n, na) = (if D == 0 { self.n } else { D }, self.na);
         let dim = na * n;
         let (q, qd) = y.split_at(dim);
         let sys = self.sys;
@@ -210,7 +225,12 @@ impl ContinuousRhs<'_> {
                 m += 1;
             }
             let a = &sys.agents[i];
-            let u = &mut self.u[i * n..(i + 1) * n];
+            // The input is built in a local array (registers, for n = 2, 3) from the row's
+            // current content, as if the controller wrote the row itself, and stored once.
+            let u_row = &mut self.u[i * n..(i + 1) * n];
+            let mut u_buf = [0.0f64; crate::scenario::MAX_DIMENSION];
+            let u = &mut u_buf[..n];
+            u.copy_from_slice(u_row);
             let qdi = &qd[i * n..(i + 1) * n];
             let out = sys.controller.input(
                 &sys.law,
@@ -255,6 +275,7 @@ impl ContinuousRhs<'_> {
                     u.iter_mut().for_each(|x| *x *= s);
                 }
             }
+            u_row.copy_from_slice(u);
             dy[i * n..(i + 1) * n].copy_from_slice(qdi);
             a.dynamics
                 .acceleration(qi, qdi, u, &mut dy[dim + i * n..dim + (i + 1) * n]);
