@@ -578,17 +578,27 @@ fn nonneg(field: &str, x: f64) -> Result<f64, ScenarioError> {
     }
 }
 fn vector(field: &str, v: &[f64], n: usize) -> Result<Vec<f64>, ScenarioError> {
+    check_vector(|| field.to_string(), v, n)?;
+    Ok(v.to_vec())
+}
+
+/// [`vector`]'s checks without the copy, naming the field (`field()`) only when one fails: the
+/// fuzz targets validate every decoded case, with up to N (N - 1) x 8 knot vectors.
+fn check_vector(field: impl Fn() -> String, v: &[f64], n: usize) -> Result<(), ScenarioError> {
     if v.len() != n {
         return Err(ScenarioError::invalid(
-            field,
+            field(),
             format!("a vector of length {n} (the dimension)"),
             format!("length {}", v.len()),
         ));
     }
     for (k, x) in v.iter().enumerate() {
-        finite(&format!("{field}[{k}]"), *x)?;
+        // What `finite` accepts, tested before its message is built.
+        if !(x.is_finite() && x.abs() <= MAX_MAGNITUDE) {
+            finite(&format!("{}[{k}]", field()), *x)?;
+        }
     }
-    Ok(v.to_vec())
+    Ok(())
 }
 
 impl Scenario {
@@ -964,19 +974,16 @@ impl Scenario {
                         ));
                     }
                     for m in 0..knots {
-                        let src = &ps.values[m.min(ps.values.len() - 1)];
-                        let v = vector(
-                            &f(&format!("values[{}]", m.min(ps.values.len() - 1))),
-                            src,
-                            n,
-                        )?;
-                        check_bound(
-                            &format!("|{}|", f(&format!("values[{m}]"))),
-                            crate::vecops::norm(&v),
-                            *allow_exceeding_bound,
-                        )?;
+                        let last = m.min(ps.values.len() - 1);
+                        let src = &ps.values[last];
+                        // Field names are formatted only for an error message.
+                        check_vector(|| f(&format!("values[{last}]")), src, n)?;
+                        let norm = crate::vecops::norm(src);
+                        if !*allow_exceeding_bound && norm > delta {
+                            check_bound(&format!("|{}|", f(&format!("values[{m}]"))), norm, false)?;
+                        }
                         let base = ((ps.i * na + ps.j) * knots + m) * n;
-                        values[base..base + n].copy_from_slice(&v);
+                        values[base..base + n].copy_from_slice(src);
                     }
                 }
                 SensingModel::Sequence {

@@ -999,3 +999,44 @@ fn review_findings_stay_fixed() {
     assert_eq!(code, Some(3), "{e}");
     assert!(e.contains("broke down numerically"), "{e}");
 }
+
+/// A knot sequence's values are checked with field names built only for the message (the fuzz
+/// targets validate every decoded case): the same messages as before, naming pair, knot and
+/// component.
+#[test]
+fn sequence_knot_errors_name_pair_knot_and_component() {
+    let base = example("a");
+    let delta = base["sensing_error_bound"].as_f64().unwrap();
+    let with_values = |values: serde_json::Value| {
+        let mut v = base.clone();
+        v["sensing"] = serde_json::json!({
+            "model": "sequence",
+            "period": 1.0,
+            "pairs": [
+                {"i": 0, "j": 1, "values": [[0.0, 0.0]]},
+                {"i": 1, "j": 0, "values": values}
+            ]
+        });
+        serde_json::from_value::<Scenario>(v)
+            .unwrap()
+            .validate()
+            .err()
+            .map(|e| e.to_string())
+    };
+    assert_eq!(
+        with_values(serde_json::json!([[0.0, 0.0], [0.5 * delta, 0.0]])),
+        None
+    );
+    let e = with_values(serde_json::json!([[0.0, 0.0], [0.0]])).unwrap();
+    assert!(
+        e.contains("sensing.pairs[1].values[1]") && e.contains("length 1"),
+        "{e}"
+    );
+    let e = with_values(serde_json::json!([[0.0, 1e300]])).unwrap();
+    assert!(e.contains("sensing.pairs[1].values[0][1]"), "{e}");
+    let e = with_values(serde_json::json!([[0.0, 0.0], [2.0 * delta, 0.0]])).unwrap();
+    assert!(
+        e.contains("|sensing.pairs[1].values[1]|") && e.contains("sensing_error_bound"),
+        "{e}"
+    );
+}
