@@ -453,3 +453,28 @@ fn windows_in_full_runs_agree_with_period_by_period_integration() {
         }
     }
 }
+
+/// The sampled loop steps exactly one period at a time whatever is recorded, so its summary is
+/// the same bits with a recorder at any cadence or none (the CLI attaches none when it keeps
+/// nothing): Examples A and B, with their sensing noise, recorded every 1, 5, 7 samples or only
+/// at the end.
+#[test]
+fn sampled_summaries_do_not_depend_on_the_recorder() {
+    for file in [
+        "scenarios/paper_example_a.json",
+        "scenarios/paper_example_b.json",
+    ] {
+        let mut s = Scenario::from_json(&std::fs::read_to_string(file).unwrap()).unwrap();
+        s.simulation.mode = Mode::Sampled;
+        s.simulation.horizon = 60.0;
+        let sys = s.validate().unwrap();
+        let bare = without_timing(simulate(&sys).unwrap());
+        for every in [1, 5, 7, u64::MAX] {
+            assert_eq!(
+                without_timing(traced(&sys, every).0),
+                bare,
+                "{file}, every {every}"
+            );
+        }
+    }
+}

@@ -388,10 +388,17 @@ fn run(sys: &System, csv: Option<&mut output::CsvTrace>, figures: bool) -> Resul
             b.set_position((f * 1000.0) as u64);
         }
     };
+    let keep = Keep::for_figures(figures, sys);
+    // A recorder that keeps nothing is not attached in the sampled loop, whose steps (exact ZOH
+    // steps of one period) and results do not depend on it: building a frame every few samples
+    // for nobody cost ~20% of `simulate --json`. In the continuous loop every recorded sample
+    // ends a step, so it stays: `--json` and `--out` then give the same bits.
+    let attach =
+        csv.is_some() || keep != Keep::Nothing || sys.mode != crate::scenario::Mode::Sampled;
     let summary = {
         let mut tee = Tee {
             memory: &mut memory,
-            keep: Keep::for_figures(figures, sys),
+            keep,
             every: tee_every,
             count: 0,
             skipped: MemoryTrace::default(),
@@ -400,7 +407,11 @@ fn run(sys: &System, csv: Option<&mut output::CsvTrace>, figures: bool) -> Resul
         let s = sim::simulate_with(
             sys,
             RunOptions {
-                recorder: Some(&mut tee),
+                recorder: if attach {
+                    Some(&mut tee as &mut dyn Recorder)
+                } else {
+                    None
+                },
                 record_every,
                 progress: Some(&mut progress),
                 ..Default::default()
