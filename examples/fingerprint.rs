@@ -1,6 +1,7 @@
 //! Bit-for-bit fingerprints of simulations: every scenario under `scenarios/` (both loops,
-//! horizon capped at 60 s) and every committed counterexample case (its own loop, and
-//! verdict-only as the oracle runs it). One line per run: the name and an FNV-1a hash of every
+//! horizon capped at 60 s), small crowds in n = 1 and n = 4 (the kernels' runtime-dimension
+//! paths) and every committed counterexample case (its own loop, and verdict-only as the oracle
+//! runs it). One line per run: the name and an FNV-1a hash of every
 //! recorded frame's bits plus the summary's numbers. Run before and after a refactoring that
 //! must not change results, and `diff` the outputs:
 //!
@@ -111,6 +112,24 @@ fn main() {
             let name = format!("{}:{mode:?}", p.strip_prefix(root).unwrap().display());
             run(&name, &sys, false);
             run_summary(&name, &sys, false);
+        }
+    }
+    // The runtime-dimension paths of the kernels (n other than 2 and 3): small crowds in n = 1
+    // and n = 4, both loops, full and verdict-only.
+    for n in [1, 4] {
+        for mode in [Mode::Sampled, Mode::Continuous] {
+            let mut sc = cavoid::generators::crowd(6, n, 3.0, 7);
+            sc.simulation.mode = mode;
+            sc.simulation.horizon = 5.0;
+            let Ok(sys) = sc.validate() else {
+                println!("crowd n = {n} {mode:?} invalid");
+                continue;
+            };
+            let name = format!("crowd_6_n{n}:{mode:?}");
+            run(&name, &sys, false);
+            run(&format!("{name}:verdict"), &sys, true);
+            run_summary(&name, &sys, false);
+            run_summary(&format!("{name}:verdict"), &sys, true);
         }
     }
     let mut cx: Vec<_> = std::fs::read_dir(root.join("corpus/counterexamples"))

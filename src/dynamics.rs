@@ -101,6 +101,7 @@ impl Lagrangian for PointMass {
     fn acceleration(&self, _q: &[f64], qd: &[f64], u: &[f64], out: &mut [f64]) {
         let inv = 1.0 / self.mass;
         // The length of `out` (n, as the caller slices it): a constant where the caller's is.
+        debug_assert_eq!(out.len(), self.n, "acceleration: out must have length n");
         let n = out.len();
         let (qd, u) = (&qd[..n], &u[..n]);
         for k in 0..n {

@@ -390,9 +390,9 @@ fn run(sys: &System, csv: Option<&mut output::CsvTrace>, figures: bool) -> Resul
     };
     let keep = Keep::for_figures(figures, sys);
     // A recorder that keeps nothing is not attached in the sampled loop, whose steps (exact ZOH
-    // steps of one period) and results do not depend on it: building a frame every few samples
-    // for nobody cost ~20% of `simulate --json`. In the continuous loop every recorded sample
-    // ends a step, so it stays: `--json` and `--out` then give the same bits.
+    // steps of one period) and results do not depend on it (a frame only borrows the state, so
+    // this saves little). In the continuous loop every recorded sample ends a step, so it
+    // stays: `--json` and `--out` then give the same bits.
     let attach =
         csv.is_some() || keep != Keep::Nothing || sys.mode != crate::scenario::Mode::Sampled;
     let summary = {
