@@ -225,8 +225,9 @@ impl ContinuousRhs<'_> {
                 m += 1;
             }
             let a = &sys.agents[i];
-            // The input is built in a local array (registers, for n = 2, 3) from the row's
-            // current content, as if the controller wrote the row itself, and stored once.
+            // The input is built in a local array (which the optimizer may keep in registers for
+            // n = 2, 3) from the row's current content, as if the controller wrote the row
+            // itself, and stored once.
             let u_row = &mut self.u[i * n..(i + 1) * n];
             let mut u_buf = [0.0f64; crate::scenario::MAX_DIMENSION];
             let u = &mut u_buf[..n];
