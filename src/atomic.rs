@@ -108,6 +108,32 @@ pub fn check_writable(dest: &Path) -> std::io::Result<()> {
     }
 }
 
+/// Whether writing `dest` would write over the existing file `input`: the same file by
+/// identity (device and inode, after following symlinks, so hard links, `./x` and `../d/x`
+/// count; not a comparison of the strings). `-` is not; `/dev/stdout` is when it stands for the
+/// input.
+pub fn overwrites(dest: &Path, input: &Path) -> bool {
+    if dest.as_os_str() == "-" {
+        return false;
+    }
+    // `metadata` follows symlinks; a destination that does not exist yet is not the input.
+    match (std::fs::metadata(dest), std::fs::metadata(input)) {
+        (Ok(out), Ok(inp)) => same_file(&out, &inp, dest, input),
+        _ => false,
+    }
+}
+
+#[cfg(unix)]
+fn same_file(a: &std::fs::Metadata, b: &std::fs::Metadata, _: &Path, _: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    a.dev() == b.dev() && a.ino() == b.ino()
+}
+
+#[cfg(not(unix))]
+fn same_file(_: &std::fs::Metadata, _: &std::fs::Metadata, a: &Path, b: &Path) -> bool {
+    matches!((a.canonicalize(), b.canonicalize()), (Ok(x), Ok(y)) if x == y)
+}
+
 /// Check that files can be written into `dir` once it is created: `dir` if it exists, else its
 /// nearest existing ancestor, takes a new file. Nothing is created.
 pub fn check_dir_writable(dir: &Path) -> std::io::Result<()> {

@@ -1168,10 +1168,22 @@ pub fn contradiction(b: &Bracket) -> bool {
 /// one sweep); the sides are then read off the merged grid. The counterexample is the first
 /// shard's that confirmed a violation at the falsified value.
 pub fn merge(parts: &[Bracket]) -> Result<Bracket, String> {
+    let overflow = |field: &str| {
+        format!(
+            "the shards' {field} add up to more than {} (2^64 - 1): the results claim more than any bracket can have done",
+            u64::MAX
+        )
+    };
     let first = parts.first().ok_or("nothing to merge")?;
     let n = first.options.shard.1;
     if n < 2 {
         return Err("result 1 is not a shard of a bracket (run with --shard i/N, N >= 2)".into());
+    }
+    if n > falsify::MAX_SHARDS {
+        return Err(format!(
+            "result 1: options.shard's count must be <= {}, got {n} (the file is not a result `cavoid bracket --out` wrote)",
+            falsify::MAX_SHARDS
+        ));
     }
     let mut seen = vec![false; n as usize];
     for (k, b) in parts.iter().enumerate() {
@@ -1192,18 +1204,24 @@ pub fn merge(parts: &[Bracket]) -> Result<Bracket, String> {
                 k + 1
             ));
         }
-        let i = b.options.shard.0 as usize;
-        if i >= seen.len() || std::mem::replace(&mut seen[i], true) {
+        let i = b.options.shard.0;
+        if i >= n {
             return Err(format!(
-                "result {}: shard {i} of {n} given twice or out of range",
+                "result {}: options.shard's index must be < its count {n}, got {i} (shard {i}/{n})",
                 k + 1
             ));
+        }
+        if std::mem::replace(&mut seen[i as usize], true) {
+            return Err(format!("result {}: shard {i}/{n} is given twice", k + 1));
         }
     }
     let missing: Vec<usize> = (0..n as usize).filter(|&i| !seen[i]).collect();
     if !missing.is_empty() {
+        let shown: Vec<String> = missing.iter().take(10).map(|i| i.to_string()).collect();
         return Err(format!(
-            "shards {missing:?} of {n} are missing: a bracket merges only whole"
+            "{} of the {n} shards are missing (first: [{}]): a bracket merges only whole",
+            missing.len(),
+            shown.join(", ")
         ));
     }
     let mut probes = Vec::with_capacity(first.probes.len());
@@ -1219,9 +1237,13 @@ pub fn merge(parts: &[Bracket]) -> Result<Bracket, String> {
             attacks.push(AttackSummary::of(a0.noise, m.outcome));
         }
         let least = least_of(&attacks);
+        let simulations = attacks
+            .iter()
+            .try_fold(0u64, |s, a| s.checked_add(a.simulations))
+            .ok_or_else(|| overflow("simulations"))?;
         probes.push(Probe {
             value: p0.value,
-            simulations: attacks.iter().map(|a| a.simulations).sum(),
+            simulations,
             least_robustness: least,
             violation: attacks.iter().find_map(|a| a.violation.clone()),
             wall_seconds: parts.iter().map(|b| b.probes[pi].wall_seconds).sum(),
@@ -1259,6 +1281,10 @@ pub fn merge(parts: &[Bracket]) -> Result<Bracket, String> {
         }
         None => (None, None),
     };
+    let simulations = probes
+        .iter()
+        .try_fold(0u64, |s, p| s.checked_add(p.simulations))
+        .ok_or_else(|| overflow("simulations"))?;
     let h = first.hypothesis;
     let from = first.certified.value.unwrap_or(first.nominal);
     let mut options = first.options.clone();
@@ -1287,7 +1313,7 @@ pub fn merge(parts: &[Bracket]) -> Result<Bracket, String> {
             clean_up_to: clean,
             status,
             limit_note: first.falsified.limit_note.clone(),
-            simulations: probes.iter().map(|p| p.simulations).sum(),
+            simulations,
         },
         ratio,
         probes,

@@ -41,9 +41,23 @@ pub enum SimError {
     /// 0-based index; the message names it 1-based.
     #[error("numerical breakdown: the state of agent {} became non-finite at t = {time} s", agent + 1)]
     NonFinite { time: f64, agent: usize },
-    /// The adaptive integrator could not meet its tolerance.
-    #[error("numerical breakdown: the integrator's step size underflowed at t = {time} s (step {step:e} s)")]
+    /// The adaptive integrator could not meet its tolerance: its step fell below 1e-14 of the
+    /// sampling period (or of the hold, for an agent integrated on its own).
+    #[error("numerical breakdown: the integrator's step size fell to {step:e} s at t = {time} s, below 1e-14 of the sampling period, without meeting its tolerance")]
     StepUnderflow { time: f64, step: f64 },
+    /// The adaptive integrator took [`crate::sim::MAX_TRIALS_PER_PERIOD`] trial steps per
+    /// sampling period without reaching the period's end: the closed loop is stiffer than an
+    /// explicit integrator can follow (a tiny time constant, huge gains, an inertia that varies
+    /// on a tiny length scale, a law that switches without end).
+    #[error("numerical breakdown: the integrator cannot make progress: {trials} trial steps from t = {start} s reached only t = {time} s (last step {step:e} s; at most {} per sampling period); the closed loop is stiffer than the explicit integrator can follow (e.g. a tiny tracking time, huge CBF gains, an inertia varying on a tiny length scale): soften the law, or use mode \"sampled\"", crate::sim::MAX_TRIALS_PER_PERIOD)]
+    NoProgress {
+        /// Start of the sampling period (or hold) that was not completed.
+        start: f64,
+        /// How far the integrator got.
+        time: f64,
+        step: f64,
+        trials: u64,
+    },
     /// A reported quantity (V, a distance, an input ratio) is not a finite number although the
     /// state stayed finite: the scenario's magnitudes overflow f64 in a product.
     /// `agent` is the 0-based index of the agent whose term overflowed, when one did; the
@@ -66,7 +80,10 @@ impl SimError {
     pub fn is_breakdown(&self) -> bool {
         matches!(
             self,
-            SimError::NonFinite { .. } | SimError::StepUnderflow { .. } | SimError::Overflow { .. }
+            SimError::NonFinite { .. }
+                | SimError::StepUnderflow { .. }
+                | SimError::NoProgress { .. }
+                | SimError::Overflow { .. }
         )
     }
 }
@@ -78,5 +95,13 @@ pub const EXIT_FAILS: i32 = 1;
 /// Exit code: bad input (a file, a flag, a scenario that does not validate).
 pub const EXIT_BAD_INPUT: i32 = 2;
 /// Exit code: numerical breakdown of an accepted scenario (non-finite state, integrator step
-/// underflow): the arithmetic could not carry the run, so nothing was decided.
+/// underflow, an integrator that cannot make progress): the arithmetic could not carry the run,
+/// so nothing was decided.
 pub const EXIT_BREAKDOWN: i32 = 3;
+/// Exit code: nothing was checked, so nothing can be reported as holding: e.g. a falsifier whose
+/// time limit passed before any simulation completed (a pass needs at least one).
+pub const EXIT_NOTHING_CHECKED: i32 = 4;
+/// Exit code: a counterexample was found but could not be written where it was asked to go (a
+/// full disk, a vanished directory): the whole result is printed on standard output instead,
+/// and the message on standard error says which write failed.
+pub const EXIT_NOT_SAVED: i32 = 5;

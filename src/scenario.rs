@@ -35,6 +35,36 @@ pub const MIN_POSITIVE_MAGNITUDE: f64 = 1e-100;
 pub const MAX_STEPS: f64 = 1e9;
 /// Largest n for the uniform grid (it visits 3^n cells per agent).
 pub const MAX_GRID_DIMENSION: usize = 6;
+/// Largest table a sensing model keeps, in f64 numbers (5e7, 400 MB): the explicit sequence's
+/// dense table N N knots n, the delay's history of (samples + 1) N n positions.
+pub const MAX_SENSING_NUMBERS: usize = 50_000_000;
+/// Largest stiffness of a law in the continuous loop, as (its fastest rate [1/s]) x
+/// `simulation.step`: an explicit integrator needs about rate / 3 steps per second, so beyond
+/// this the loop would take more than ~30 steps per sampling period for stiffness alone (ORCA's
+/// 1 / tracking_time, the CBF's max(k1, sqrt(k0))).
+pub const MAX_STIFFNESS_PER_STEP: f64 = 100.0;
+/// Largest omega L of the added-mass model: M(q) = m I + a w w^T, w_k = cos(omega q_k), varies on
+/// the length 1/omega, and an agent crossing the scenario's extent L (the largest coordinate of
+/// a position or a target, plus R) meets about omega L / pi extrema of it, each a few steps.
+pub const MAX_WAVES_ACROSS: f64 = 1e4;
+
+/// Largest N for the all-pairs neighbour search, which keeps statistics for each of the
+/// N (N - 1) / 2 pairs (about 128 bytes each: 4096 agents, 8.4e6 pairs, 1.1 GB). It serves
+/// `neighbor_search: "all_pairs"`, and `"auto"` for n > [`MAX_GRID_DIMENSION`].
+pub const MAX_AGENTS_ALL_PAIRS: usize = 4096;
+
+/// `count` f64 numbers as a size a reader takes in at a glance ("3.2e10 numbers, 256 GB").
+fn numbers_size(count: f64) -> String {
+    let bytes = 8.0 * count;
+    let (v, unit) = if bytes >= 1e12 {
+        (bytes / 1e12, "TB")
+    } else if bytes >= 1e9 {
+        (bytes / 1e9, "GB")
+    } else {
+        (bytes / 1e6, "MB")
+    };
+    format!("{count:.3e} numbers, {v:.1} {unit}")
+}
 
 /// A scenario document. Field names follow the paper: R = `detection_radius`,
 /// Delta = `sensing_error_bound`, r* = `safe_distance`, r = `avoidance_radius`, h, epsilon.
@@ -148,6 +178,7 @@ impl ControllerSpec {
     }
 
     /// The runtime controller, validated (fields named `controller.<field>`).
+    #[allow(clippy::too_many_arguments)]
     fn build(
         &self,
         n: usize,
@@ -155,8 +186,30 @@ impl ControllerSpec {
         delta: f64,
         r: f64,
         step: f64,
+        mode: Mode,
         agents: &[Agent],
     ) -> Result<ControllerChoice, ScenarioError> {
+        // A law faster than the continuous loop's explicit integrator can follow at a bounded
+        // cost per sampling period is refused there (the sampled loop holds the input instead).
+        let stiffness = |field: &str,
+                         got: f64,
+                         rate: f64,
+                         what: &str|
+         -> Result<(), ScenarioError> {
+            if mode == Mode::Continuous && rate * step > MAX_STIFFNESS_PER_STEP {
+                return Err(ScenarioError::invalid(
+                    format!("controller.{field}"),
+                    format!(
+                        "such that {what} x simulation.step <= {MAX_STIFFNESS_PER_STEP} in mode \"continuous\" (here {} /s x {} s = {}: a stiffness the explicit integrator cannot follow; use mode \"sampled\" or a gentler law)",
+                        num4(rate),
+                        num(step),
+                        num4(rate * step)
+                    ),
+                    num(got),
+                ));
+            }
+            Ok(())
+        };
         let opt = |field: &str, x: Option<f64>| -> Result<Option<f64>, ScenarioError> {
             x.map(|x| positive(&format!("controller.{field}"), x))
                 .transpose()
@@ -228,6 +281,14 @@ impl ControllerSpec {
                         ));
                     }
                 }
+                for t in &tracking_time {
+                    stiffness(
+                        "tracking_time",
+                        *t,
+                        1.0 / t,
+                        "the tracking rate 1 / tracking_time",
+                    )?;
+                }
                 Ok(ControllerChoice::Orca(Orca {
                     radius,
                     time_horizon,
@@ -279,6 +340,18 @@ impl ControllerSpec {
                         ));
                     }
                 }
+                let (field, got) = if k1 >= k0.sqrt() {
+                    ("k1", k1)
+                } else {
+                    ("k0", k0)
+                };
+                let rate = k1.max(k0.sqrt());
+                stiffness(
+                    field,
+                    got,
+                    rate,
+                    "the barrier's fastest rate max(k1, sqrt(k0))",
+                )?;
                 Ok(ControllerChoice::Cbf(Cbf {
                     radius,
                     k1,
@@ -424,6 +497,18 @@ pub enum NeighborSearch {
     Grid,
 }
 
+impl NeighborSearch {
+    /// Whether N agents in dimension n are searched pair by pair (with per-pair statistics)
+    /// rather than on the uniform grid.
+    pub fn all_pairs(self, n_agents: usize, n: usize) -> bool {
+        match self {
+            NeighborSearch::AllPairs => true,
+            NeighborSearch::Grid => false,
+            NeighborSearch::Auto => n_agents <= 64 || n > MAX_GRID_DIMENSION,
+        }
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SimulationSpec {
@@ -541,6 +626,16 @@ pub(crate) fn num(x: f64) -> String {
     } else {
         x.to_string()
     }
+}
+/// [`num`] of `x` rounded to 4 significant digits (for derived quantities in a message, where
+/// 999999999.9999999 would only distract from 1e9).
+pub(crate) fn num4(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return num(x);
+    }
+    let p = 10f64.powi(3 - x.abs().log10().floor() as i32);
+    let r = (x * p).round() / p;
+    num(if r.is_finite() { r } else { x })
 }
 fn finite(field: &str, x: f64) -> Result<f64, ScenarioError> {
     if !x.is_finite() {
@@ -778,6 +873,30 @@ impl Scenario {
             });
         }
 
+        // The added-mass model's inertia varies on the length 1/omega: across the scenario's
+        // extent L it must not oscillate more often than an integrator can follow.
+        let extent = agents
+            .iter()
+            .flat_map(|a| a.q0.iter().chain(&a.objective.target))
+            .fold(0.0f64, |m, x| m.max(x.abs()))
+            + big_r;
+        for (i, a) in agents.iter().enumerate() {
+            if let Dynamics::AddedMassField(m) = &a.dynamics {
+                let waves = m.wavenumber.abs() * extent;
+                if waves > MAX_WAVES_ACROSS {
+                    return Err(ScenarioError::invalid(
+                        format!("agents[{i}].dynamics.wavenumber"),
+                        format!(
+                            "such that |wavenumber| L <= {MAX_WAVES_ACROSS:e}, with L = {} m the scenario's extent (largest coordinate of a position or target, plus R); here {}: M(q) would vary faster along the way than an integrator can follow",
+                            num4(extent),
+                            num4(waves)
+                        ),
+                        num(m.wavenumber),
+                    ));
+                }
+            }
+        }
+
         let sim = &self.simulation;
         let horizon = positive("simulation.horizon", sim.horizon)?;
         let step = positive("simulation.step", sim.step)?;
@@ -796,6 +915,22 @@ impl Scenario {
                 steps_f,
             ));
         }
+        // The loops run whole sampling periods: a horizon between two multiples of the step
+        // would be cut short (or run past) without a word. Decimal steps such as 0.01 are not
+        // f64 values, so the multiple is compared with a slack (1e-9 of a step, and 1e-12 of the
+        // count for the rounding of long horizons) far above their rounding.
+        if ((horizon / step) - steps_f).abs() > 1e-9 + 1e-12 * steps_f {
+            let lower = steps_f.min((horizon / step).floor()).max(1.0);
+            return Err(ScenarioError::invalid(
+                "simulation.horizon",
+                format!(
+                    "a whole number of simulation.step ({step} s): the run ends at a sample instant (e.g. {} s or {} s)",
+                    num(lower * step),
+                    num((lower + 1.0) * step)
+                ),
+                format!("{} ({} steps)", num(horizon), num(horizon / step)),
+            ));
+        }
         let tolerance = positive("simulation.tolerance", sim.tolerance)?;
         if !(1e-14..=1e-2).contains(&tolerance) {
             return Err(ScenarioError::invalid(
@@ -812,10 +947,42 @@ impl Scenario {
             ));
         }
 
+        let all_pairs = sim.neighbor_search.all_pairs(na, n);
+        match sim.neighbor_search {
+            NeighborSearch::Grid => {
+                if n > MAX_GRID_DIMENSION {
+                    return Err(ScenarioError::invalid(
+                        "simulation.neighbor_search",
+                        format!("\"auto\" or \"all_pairs\" for dimension {n}: the grid serves dimension <= {MAX_GRID_DIMENSION} (it visits 3^n cells per agent, 3^{n} here)"),
+                        "\"grid\"",
+                    ));
+                }
+            }
+            NeighborSearch::AllPairs | NeighborSearch::Auto => {}
+        }
+        if all_pairs && na > MAX_AGENTS_ALL_PAIRS {
+            let pairs = na as f64 * (na as f64 - 1.0) / 2.0;
+            return Err(ScenarioError::invalid(
+                "agents",
+                format!(
+                    "at most {MAX_AGENTS_ALL_PAIRS} agents with the all-pairs neighbour search (it keeps statistics for each of the N (N - 1) / 2 = {pairs:.3e} pairs, about {:.1} GB here){}",
+                    pairs * 128.0 / 1e9,
+                    if n > MAX_GRID_DIMENSION {
+                        format!("; the grid serves dimension <= {MAX_GRID_DIMENSION}, this scenario has {n}")
+                    } else {
+                        "; use neighbor_search \"auto\" or \"grid\"".to_string()
+                    }
+                ),
+                format!("{na} agents"),
+            ));
+        }
+
         let sensing = self.sensing_model(n, na, delta, step, steps_f as u64)?;
 
         let avoidance = AvoidanceFunction::new(h, r_delta);
-        let controller = self.controller.build(n, big_r, delta, r, step, &agents)?;
+        let controller = self
+            .controller
+            .build(n, big_r, delta, r, step, sim.mode, &agents)?;
         Ok(System {
             name: self.name.clone(),
             n,
@@ -902,6 +1069,20 @@ impl Scenario {
                         samples,
                     ));
                 }
+                // The history the delay keeps: (samples + 1) snapshots of every position.
+                let history = (*samples as f64 + 1.0) * na as f64 * n as f64;
+                if history > MAX_SENSING_NUMBERS as f64 {
+                    return Err(ScenarioError::invalid(
+                        "sensing.samples",
+                        format!(
+                            "such that the delay's history (samples + 1) N n = ({} + 1) * {na} * {n} fits in {} (it would need {})",
+                            samples,
+                            numbers_size(MAX_SENSING_NUMBERS as f64),
+                            numbers_size(history)
+                        ),
+                        samples,
+                    ));
+                }
                 if *samples as u64 > steps {
                     return Err(ScenarioError::invalid(
                         "sensing.samples",
@@ -946,14 +1127,19 @@ impl Scenario {
                     .saturating_mul(na)
                     .saturating_mul(knots)
                     .saturating_mul(n);
-                if size > 50_000_000 {
+                if size > MAX_SENSING_NUMBERS {
                     return Err(ScenarioError::invalid(
                         "sensing.pairs",
-                        "at most 5e7 numbers in the dense table N*N*knots*n",
-                        size,
+                        format!(
+                            "at most {} in the dense table N N knots n = {na} * {na} * {knots} * {n}",
+                            numbers_size(MAX_SENSING_NUMBERS as f64)
+                        ),
+                        format!("{} numbers", numbers_size(size as f64)),
                     ));
                 }
                 let mut values = vec![0.0; size];
+                // The entry that gave each ordered pair.
+                let mut listed = std::collections::HashMap::with_capacity(pairs.len());
                 for (pi, ps) in pairs.iter().enumerate() {
                     let f = |s: &str| format!("sensing.pairs[{pi}].{s}");
                     if ps.i >= na {
@@ -964,6 +1150,16 @@ impl Scenario {
                             f("j"),
                             format!("< N ({na}) and != i"),
                             ps.j,
+                        ));
+                    }
+                    if let Some(first) = listed.insert((ps.i, ps.j), pi) {
+                        return Err(ScenarioError::invalid(
+                            format!("sensing.pairs[{pi}]"),
+                            format!(
+                                "the only entry of the ordered pair (i, j) = ({}, {}) (sensing.pairs[{first}] gives it too)",
+                                ps.i, ps.j
+                            ),
+                            "a duplicate",
                         ));
                     }
                     if ps.values.is_empty() {

@@ -99,7 +99,9 @@ pub fn bracket_command(a: BracketArgs) -> Result<i32, Failure> {
             a.time_limit
         )));
     }
-    for p in [&a.out, &a.svg].into_iter().flatten() {
+    for (flag, p) in [("--out", &a.out), ("--svg", &a.svg)] {
+        let Some(p) = p else { continue };
+        super::refuse_overwriting(p, flag, &[std::path::Path::new(&a.scenario)])?;
         output::check_writable(p)
             .map_err(|e| bad_input(format!("cannot write {}: {e}", p.display())))?;
     }

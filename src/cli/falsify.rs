@@ -255,6 +255,7 @@ pub fn falsify_command(a: FalsifyArgs) -> Result<i32, Failure> {
     };
     // A long sweep's result must not be lost on a bad path: check where it goes first.
     if let Some(p) = &a.out {
+        super::refuse_overwriting(p, "--out", &[std::path::Path::new(&a.scenario)])?;
         output::check_writable(p)
             .map_err(|e| bad_input(format!("cannot write {}: {e}", p.display())))?;
     }
@@ -293,11 +294,20 @@ pub fn falsify_command(a: FalsifyArgs) -> Result<i32, Failure> {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
+    // The counterexample is the one result the run existed for: a failed write loses nothing
+    // (the whole result goes to standard output, the failure to standard error).
+    let mut unwritten = Vec::new();
     let saved = match (&outcome.found, a.no_save) {
-        (Some(f), false) => Some(
-            falsify::save(&a.corpus, f)
-                .map_err(|e| bad_input(format!("cannot write into {}: {e}", a.corpus.display())))?,
-        ),
+        (Some(f), false) => match falsify::save(&a.corpus, f) {
+            Ok(p) => Some(p),
+            Err(e) => {
+                unwritten.push(format!(
+                    "cannot save the counterexample into {}: {e}",
+                    a.corpus.display()
+                ));
+                None
+            }
+        },
         _ => None,
     };
     let json = serde_json::json!({
@@ -307,30 +317,68 @@ pub fn falsify_command(a: FalsifyArgs) -> Result<i32, Failure> {
         "saved": saved,
     });
     if let Some(p) = &a.out {
-        output::write_atomic(
+        if let Err(e) = output::write_atomic(
             p,
             (serde_json::to_string_pretty(&json).expect("json") + "\n").as_bytes(),
-        )
-        .map_err(|e| bad_input(format!("cannot write {}: {e}", p.display())))?;
+        ) {
+            unwritten.push(format!("cannot write {}: {e}", p.display()));
+        }
     }
     if a.json {
         println!("{json}");
     } else {
         print_outcome(&source, &outcome, saved.as_deref());
+        if !unwritten.is_empty() {
+            println!("  the result, not written (what --out would hold):");
+            println!("{}", serde_json::to_string_pretty(&json).expect("json"));
+        }
     }
-    if outcome.found.is_none()
-        && outcome.simulations > 0
-        && outcome.breakdowns == outcome.simulations
-    {
+    if !unwritten.is_empty() {
+        let what = if outcome.found.is_some() {
+            "the counterexample is printed on standard output"
+        } else {
+            "the result is printed on standard output"
+        };
         return Err(Failure {
-            code: crate::error::EXIT_BREAKDOWN,
+            code: if outcome.found.is_some() {
+                crate::error::EXIT_NOT_SAVED
+            } else {
+                crate::error::EXIT_BAD_INPUT
+            },
+            message: format!("{}; {what}", unwritten.join("; ")),
+        });
+    }
+    outcome_exit(&outcome, "simulations")
+}
+
+/// The exit code of a falsification's (or a merge's) outcome: 1 with a confirmed violation;
+/// 3 when every simulation broke down; 4 when none completed (nothing was checked: not a pass);
+/// else 0.
+fn outcome_exit(o: &Outcome, what: &str) -> Result<i32, Failure> {
+    if o.found.is_some() {
+        return Ok(crate::error::EXIT_FAILS);
+    }
+    if o.simulations == 0 {
+        return Err(Failure {
+            code: crate::error::EXIT_NOTHING_CHECKED,
             message: format!(
-                "every one of the {} simulations broke down numerically (the magnitudes of this scenario overflow f64): nothing was searched",
-                outcome.simulations
+                "no simulation completed{}: nothing was checked, which is not a pass (raise --time-limit or --budget)",
+                o.time_limit
+                    .map(|t| format!(" within the time limit of {} s", crate::scenario::num(t)))
+                    .unwrap_or_default()
             ),
         });
     }
-    Ok(if outcome.found.is_some() { 1 } else { 0 })
+    if o.breakdowns == o.simulations {
+        return Err(Failure {
+            code: crate::error::EXIT_BREAKDOWN,
+            message: format!(
+                "every one of the {} {what} broke down numerically (the magnitudes of this scenario overflow f64): nothing was searched",
+                o.simulations
+            ),
+        });
+    }
+    Ok(crate::error::EXIT_OK)
 }
 
 fn print_outcome(source: &str, o: &Outcome, saved: Option<&std::path::Path>) {
@@ -370,6 +418,9 @@ fn print_outcome(source: &str, o: &Outcome, saved: Option<&std::path::Path>) {
             if let Some(p) = saved {
                 println!("  saved {} (replayed by cargo test)", p.display());
             }
+        }
+        None if o.simulations == 0 => {
+            println!("  NOTHING CHECKED: no simulation completed (not a pass)")
         }
         None => println!("  no confirmed violation within the budget"),
     }
@@ -458,15 +509,5 @@ pub fn merge_command(files: &[PathBuf], partial: bool, json: bool) -> Result<i32
             );
         }
     }
-    let o = &m.outcome;
-    if o.found.is_none() && o.simulations > 0 && o.breakdowns == o.simulations {
-        return Err(Failure {
-            code: crate::error::EXIT_BREAKDOWN,
-            message: format!(
-                "every one of the {} simulations of the merged shards broke down numerically: nothing was searched",
-                o.simulations
-            ),
-        });
-    }
-    Ok(if o.found.is_some() { 1 } else { 0 })
+    outcome_exit(&m.outcome, "simulations of the merged shards")
 }

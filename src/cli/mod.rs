@@ -210,6 +210,11 @@ pub struct RunArgs {
     /// Sample period in seconds (overrides the scenario's).
     #[arg(long, allow_negative_numbers = true)]
     pub step: Option<f64>,
+    /// Report every pair in the per-pair table (text, --json and summary.json). By default a
+    /// table of more than 2016 pairs (those of 64 agents) shows its 2016 closest pairs, closest
+    /// first, and counts the rest in `pairs_omitted`.
+    #[arg(long)]
+    pub all_pairs: bool,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -239,6 +244,28 @@ fn bad_input(m: impl std::fmt::Display) -> Failure {
         message: m.to_string(),
     }
 }
+
+/// Refuse an output path that names one of the command's input files (by file identity, see
+/// [`crate::atomic::overwrites`]): a result never replaces what it was computed from.
+pub(crate) fn refuse_overwriting(out: &Path, flag: &str, inputs: &[&Path]) -> Result<(), Failure> {
+    match inputs.iter().find(|i| crate::atomic::overwrites(out, i)) {
+        Some(i) => Err(bad_input(format!(
+            "{flag} {} is the input file {}: refusing to write over it (choose another path)",
+            out.display(),
+            i.display()
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// The files `--out <dir>` of `simulate` and `audit` may write.
+const OUT_DIR_FILES: [&str; 5] = [
+    "summary.json",
+    "trajectories.svg",
+    "distances.svg",
+    "lyapunov.svg",
+    "certificate.json",
+];
 
 fn read_scenario(arg: &str) -> Result<(Scenario, String), Failure> {
     match arg {
@@ -441,7 +468,12 @@ fn run(sys: &System, csv: Option<&mut output::CsvTrace>, figures: bool) -> Resul
 }
 
 /// Create the output directory and check that it takes files, before a long run.
-fn prepare_out_dir(dir: &Path) -> Result<(), Failure> {
+fn prepare_out_dir(dir: &Path, input: Option<&Path>) -> Result<(), Failure> {
+    if let Some(input) = input {
+        for f in OUT_DIR_FILES {
+            refuse_overwriting(&dir.join(f), "--out", &[input])?;
+        }
+    }
     std::fs::create_dir_all(dir)
         .and_then(|_| output::check_writable(&dir.join("summary.json")))
         .map_err(|e| bad_input(format!("cannot write into {}: {e}", dir.display())))
@@ -571,6 +603,13 @@ fn print_summary(s: &Summary) {
         s.integrator.stick_events
     );
     if let Some(pairs) = &s.pairs {
+        if s.pairs_omitted > 0 {
+            println!(
+                "\nthe {} closest of {} pairs, closest first (--all-pairs for every pair):",
+                pairs.len(),
+                pairs.len() as u64 + s.pairs_omitted
+            );
+        }
         println!("\npair      min dist   at t [s]   enters D (#)      W          Omega      T");
         for p in pairs {
             println!(
@@ -951,7 +990,7 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
             out,
         } => {
             let (mut s, source) = match scenario {
-                Some(p) => read_scenario(&p.to_string_lossy())?,
+                Some(ref p) => read_scenario(&p.to_string_lossy())?,
                 None => (
                     Scenario::from_json(EXAMPLE_A).map_err(bad_input)?,
                     "paper Example A (embedded)".to_string(),
@@ -959,8 +998,11 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
             };
             apply_overrides(&mut s, &args);
             let sys = s.validate().map_err(bad_input)?;
-            prepare_out_dir(&out)?;
-            let r = run(&sys, None, true)?;
+            prepare_out_dir(&out, scenario.as_deref())?;
+            let mut r = run(&sys, None, true)?;
+            if !args.all_pairs {
+                r.summary.keep_closest_pairs(crate::sim::PAIR_TABLE_ROWS);
+            }
             let checks = check::numeric_checks(&sys);
             println!("cavoid audit: {source}\n");
             print_summary(&r.summary);
@@ -994,7 +1036,10 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
             apply_overrides(&mut s, &args);
             let sys = s.validate().map_err(bad_input)?;
             if let Some(dir) = &out {
-                prepare_out_dir(dir)?;
+                prepare_out_dir(dir, Some(Path::new(&scenario)))?;
+            }
+            if let Some(p) = &trace {
+                refuse_overwriting(p, "--trace", &[Path::new(&scenario)])?;
             }
             let mut csv = match &trace {
                 Some(p) => Some(
@@ -1003,7 +1048,10 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
                 ),
                 None => None,
             };
-            let r = run(&sys, csv.as_mut(), out.is_some())?;
+            let mut r = run(&sys, csv.as_mut(), out.is_some())?;
+            if !args.all_pairs {
+                r.summary.keep_closest_pairs(crate::sim::PAIR_TABLE_ROWS);
+            }
             if let (Some(c), Some(p)) = (csv, &trace) {
                 c.finish()
                     .map_err(|e| bad_input(format!("cannot write {}: {e}", p.display())))?;
@@ -1128,6 +1176,12 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
         Command::Design { spec, variant, out } => {
             let text = std::fs::read_to_string(&spec)
                 .map_err(|e| bad_input(format!("cannot read {}: {e}", spec.display())))?;
+            // Where the result goes is checked before the synthesis (which can take a minute).
+            if let Some(p) = &out {
+                refuse_overwriting(p, "--out", &[&spec])?;
+                output::check_writable(p)
+                    .map_err(|e| bad_input(format!("cannot write {}: {e}", p.display())))?;
+            }
             let spec: crate::design::DesignSpec =
                 crate::scenario::from_json_object(&text, "a design specification")
                     .map_err(|e| bad_input(format!("{}: design spec JSON: {e}", spec.display())))?;

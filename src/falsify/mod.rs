@@ -855,6 +855,113 @@ pub enum MergeError {
         first: Vec<u64>,
         of: u64,
     },
+    /// A result whose own numbers cannot come from `cavoid falsify` (an edited or damaged file).
+    #[error("result {index}: {field} must be {constraint}, got {got} (the file is not a result `cavoid falsify --out` wrote)")]
+    Invalid {
+        /// 1-based position of the offending result.
+        index: usize,
+        field: &'static str,
+        constraint: String,
+        got: String,
+    },
+    /// The shards' counts add up past what a 64-bit count holds.
+    #[error("the shards' {field} add up to more than {} (2^64 - 1): the results claim more than any sweep can have done", u64::MAX)]
+    Overflow { field: &'static str },
+}
+
+impl Outcome {
+    /// The numbers of a result read back from a file are those a search can produce: a shard
+    /// index below a shard count of at most [`MAX_SHARDS`], at most `budget` candidates, breakdowns and unconfirmed candidates among the simulations, and
+    /// indices of the best candidate, the violation and the other kinds within them. `index` is
+    /// the result's 1-based position in the merge.
+    pub fn check_as_result(&self, index: usize) -> Result<(), MergeError> {
+        let bad = |field: &'static str, constraint: String, got: String| {
+            Err(MergeError::Invalid {
+                index,
+                field,
+                constraint,
+                got,
+            })
+        };
+        let (i, of) = self.shard;
+        if !(1..=MAX_SHARDS).contains(&of) {
+            return bad(
+                "shard count",
+                format!("in 1..={MAX_SHARDS}"),
+                of.to_string(),
+            );
+        }
+        if i >= of {
+            return bad(
+                "shard index",
+                format!("< the shard count {of}"),
+                format!("{i} (shard {i}/{of})"),
+            );
+        }
+        if self.budget == 0 {
+            return bad("budget", ">= 1".into(), "0".into());
+        }
+        let candidates = self.simulations.checked_add(self.infeasible);
+        if candidates.is_none_or(|c| c > self.budget) {
+            return bad(
+                "simulations + infeasible",
+                format!("<= the budget {}", self.budget),
+                format!("{} + {}", self.simulations, self.infeasible),
+            );
+        }
+        for (field, count) in [
+            ("breakdowns", self.breakdowns),
+            ("unconfirmed", self.unconfirmed),
+        ] {
+            if count > self.simulations {
+                return bad(
+                    field,
+                    format!("<= simulations ({})", self.simulations),
+                    count.to_string(),
+                );
+            }
+        }
+        if !(self.wall_seconds.is_finite() && self.wall_seconds >= 0.0) {
+            return bad(
+                "wall_seconds",
+                "finite and >= 0".into(),
+                self.wall_seconds.to_string(),
+            );
+        }
+        if let Some(t) = self.time_limit {
+            if !(t > 0.0 && t.is_finite()) {
+                return bad("time_limit", "finite and > 0".into(), t.to_string());
+            }
+        }
+        let within = |field: &'static str, k: u64| {
+            if k == 0 || k > self.simulations {
+                bad(
+                    field,
+                    format!("in 1..={} (the simulations)", self.simulations),
+                    k.to_string(),
+                )
+            } else {
+                Ok(())
+            }
+        };
+        if let Some(b) = &self.best {
+            within("best.simulation", b.simulation)?;
+        }
+        if let Some(f) = &self.found {
+            within("found.simulations", f.simulations)?;
+        }
+        for o in &self.others {
+            within("others[].simulation", o.simulation)?;
+            if o.candidates == 0 || o.candidates > self.simulations {
+                return bad(
+                    "others[].candidates",
+                    format!("in 1..={} (the simulations)", self.simulations),
+                    o.candidates.to_string(),
+                );
+            }
+        }
+        Ok(())
+    }
 }
 
 /// The merge of the shards of one sweep.
@@ -885,6 +992,9 @@ impl Merged {
 /// reported with its missing shards.
 pub fn merge(parts: &[Outcome], partial: bool) -> Result<Merged, MergeError> {
     let first = parts.first().ok_or(MergeError::Empty)?;
+    for (k, p) in parts.iter().enumerate() {
+        p.check_as_result(k + 1)?;
+    }
     let of = first.shard.1;
     let mut seen = std::collections::BTreeMap::<u64, usize>::new();
     for (k, p) in parts.iter().enumerate() {
@@ -926,9 +1036,6 @@ pub fn merge(parts: &[Outcome], partial: bool) -> Result<Merged, MergeError> {
             return mismatch("shard count", p.shard.1.to_string(), of.to_string());
         }
         let i = p.shard.0;
-        if i >= of {
-            return mismatch("shard", format!("{i}/{of}"), format!("i < {of}"));
-        }
         if let Some(&f) = seen.get(&i) {
             return Err(MergeError::Duplicate {
                 shard: i,
@@ -956,12 +1063,15 @@ pub fn merge(parts: &[Outcome], partial: bool) -> Result<Merged, MergeError> {
     order.sort_by_key(|p| p.shard.0);
     let mut it = order.into_iter();
     let mut m = it.next().ok_or(MergeError::Empty)?.clone();
+    let add = |field: &'static str, a: u64, b: u64| {
+        a.checked_add(b).ok_or(MergeError::Overflow { field })
+    };
     for p in it {
-        m.simulations += p.simulations;
-        m.infeasible += p.infeasible;
-        m.unconfirmed += p.unconfirmed;
-        m.breakdowns += p.breakdowns;
-        m.restarts += p.restarts;
+        m.simulations = add("simulations", m.simulations, p.simulations)?;
+        m.infeasible = add("infeasible", m.infeasible, p.infeasible)?;
+        m.unconfirmed = add("unconfirmed", m.unconfirmed, p.unconfirmed)?;
+        m.breakdowns = add("breakdowns", m.breakdowns, p.breakdowns)?;
+        m.restarts = add("restarts", m.restarts, p.restarts)?;
         m.wall_seconds = m.wall_seconds.max(p.wall_seconds);
         if let Some(b) = &p.best {
             if m.best
@@ -982,7 +1092,7 @@ pub fn merge(parts: &[Outcome], partial: bool) -> Result<Merged, MergeError> {
         for o in &p.others {
             match m.others.iter_mut().find(|x| x.first.kind == o.first.kind) {
                 Some(x) => {
-                    x.candidates += o.candidates;
+                    x.candidates = add("others[].candidates", x.candidates, o.candidates)?;
                     if o.simulation < x.simulation {
                         x.simulation = o.simulation;
                         x.first = o.first.clone();
@@ -1001,11 +1111,17 @@ pub fn merge(parts: &[Outcome], partial: bool) -> Result<Merged, MergeError> {
     }
     let mut shards: Vec<u64> = parts.iter().map(|p| p.shard.0).collect();
     shards.sort_unstable();
+    let merged = if missing.is_empty() {
+        of
+    } else {
+        shards.len() as u64
+    };
+    m.budget = m
+        .budget
+        .checked_mul(merged)
+        .ok_or(MergeError::Overflow { field: "budgets" })?;
     if missing.is_empty() {
         m.shard = (0, 1);
-        m.budget = m.budget.saturating_mul(of);
-    } else {
-        m.budget = m.budget.saturating_mul(shards.len() as u64);
     }
     Ok(Merged {
         outcome: m,

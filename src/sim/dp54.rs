@@ -154,6 +154,15 @@ impl Dp54 {
     }
 }
 
+/// Why [`integrate`] stopped short of its end (times from its start).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Stall {
+    /// The step fell below 1e-14 of the interval.
+    Underflow { time: f64 },
+    /// [`super::MAX_TRIALS_PER_PERIOD`] trial steps did not reach the end.
+    NoProgress { time: f64, trials: u64 },
+}
+
 /// Integrate the autonomous system f over [0, t_end] with adaptive steps; `h` is the initial
 /// step guess and is updated to the last successful step size. Returns (accepted, rejected).
 pub fn integrate(
@@ -163,11 +172,17 @@ pub fn integrate(
     t_end: f64,
     h: &mut f64,
     tol: f64,
-) -> Result<(u64, u64), f64> {
+) -> Result<(u64, u64), Stall> {
     let mut t = 0.0;
     let (mut acc, mut rej) = (0u64, 0u64);
     dp.invalidate();
     while t < t_end {
+        if acc + rej >= super::MAX_TRIALS_PER_PERIOD {
+            return Err(Stall::NoProgress {
+                time: t,
+                trials: acc + rej,
+            });
+        }
         let mut hh = h.min(t_end - t);
         let last = hh >= t_end - t;
         if last {
@@ -183,7 +198,7 @@ pub fn integrate(
             rej += 1;
             *h = hh * Dp54::factor(err);
             if *h < 1e-14 * t_end.max(1.0) {
-                return Err(t);
+                return Err(Stall::Underflow { time: t });
             }
         }
     }

@@ -68,13 +68,22 @@ pub mod summary;
 use crate::controller::{AgentView, Neighbours};
 use crate::dynamics::{Dynamics, ZohCoefficients};
 use crate::error::SimError;
-use crate::scenario::{Mode, NeighborSearch, System};
+use crate::scenario::{Mode, System};
 use crate::sensing::{SenseContext, Sensor};
 use crate::vecops;
 use dp54::Dp54;
 use neighbors::Grid;
 use rhs::{ContinuousRhs, HeldErrors};
-pub use summary::{AgentStats, IntegratorStats, LyapunovStats, PairStats, Summary};
+/// Most trial steps (accepted, rejected, shortened to an event) the adaptive integrator takes
+/// per sampling period before the run ends as a numerical breakdown
+/// ([`crate::error::SimError::NoProgress`], exit 3). The runs of the test suite, the committed
+/// scenarios and the corpus take at most a few thousand (most need a handful); a law whose time
+/// constant is 1e-6 of the period needs millions.
+pub const MAX_TRIALS_PER_PERIOD: u64 = 100_000;
+
+pub use summary::{
+    AgentStats, IntegratorStats, LyapunovStats, PairStats, Summary, PAIR_TABLE_ROWS,
+};
 
 /// Theta-mode switches of one ordered pair within one sampling period in the continuous loop
 /// after which that pair's further switches in the period are applied at step ends instead of
@@ -350,11 +359,7 @@ impl<'s> Engine<'s> {
             q.extend_from_slice(&a.q0);
             qd.extend_from_slice(&a.qd0);
         }
-        let all_pairs = match sys.neighbor_search {
-            NeighborSearch::AllPairs => true,
-            NeighborSearch::Grid => false,
-            NeighborSearch::Auto => na <= 64 || n > crate::scenario::MAX_GRID_DIMENSION,
-        };
+        let all_pairs = sys.neighbor_search.all_pairs(na, n);
         let dense = all_pairs;
         let mut pair_stats = Vec::new();
         if dense {
@@ -999,9 +1004,17 @@ impl<'s> Engine<'s> {
         };
         let (acc, rej) =
             dp54::integrate(dp, &mut f, y, dt, &mut self.agent_h[i], self.sys.tolerance).map_err(
-                |s| SimError::StepUnderflow {
-                    time: t + s,
-                    step: self.agent_h[i],
+                |s| match s {
+                    dp54::Stall::Underflow { time } => SimError::StepUnderflow {
+                        time: t + time,
+                        step: self.agent_h[i],
+                    },
+                    dp54::Stall::NoProgress { time, trials } => SimError::NoProgress {
+                        start: t,
+                        time: t + time,
+                        step: self.agent_h[i],
+                        trials,
+                    },
                 },
             )?;
         self.integ.rejected_steps += rej;
@@ -1145,7 +1158,20 @@ impl<'s> Engine<'s> {
             let mut counted_period = 0u64;
             let mut h_smooth = h;
             let mut inner = 0u32;
+            let mut trials = 0u64;
             while t < t_end {
+                // A law too stiff for the explicit integrator, or one that switches without end,
+                // takes ever more trial steps: bounded per sampling period (exit 3), not a run
+                // without end.
+                trials += 1;
+                if trials > MAX_TRIALS_PER_PERIOD * hold {
+                    return Err(SimError::NoProgress {
+                        start: t0,
+                        time: t,
+                        step: h,
+                        trials: trials - 1,
+                    });
+                }
                 // A chattering interval can take many steps: the deadline is checked inside it
                 // too (every 1024 attempts).
                 inner = inner.wrapping_add(1);
@@ -1464,12 +1490,14 @@ impl<'s> Engine<'s> {
             sensing_declared_bound: sys.sensing.declared_bound(n),
             sensing_error_bound: sys.delta,
             coincident_samples: self.coincident,
+            // Moved out, not copied: the summary is taken once, at the end of the run.
             pairs: if self.dense {
-                Some(self.pair_stats.clone())
+                Some(std::mem::take(&mut self.pair_stats))
             } else {
                 None
             },
-            agents: self.agent_stats.clone(),
+            pairs_omitted: 0,
+            agents: std::mem::take(&mut self.agent_stats),
             integrator: self.integ.clone(),
             wall_time_s: wall,
             agent_steps,

@@ -135,6 +135,9 @@ pub struct Summary {
     /// Samples at which two agents coincided (where (6) is undefined).
     pub coincident_samples: u64,
     pub pairs: Option<Vec<PairStats>>,
+    /// Rows of `pairs` left out by [`Summary::keep_closest_pairs`] (0: the table is whole).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub pairs_omitted: u64,
     pub agents: Vec<AgentStats>,
     pub integrator: IntegratorStats,
     pub wall_time_s: f64,
@@ -145,4 +148,38 @@ pub struct Summary {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stopped_at: Option<f64>,
     pub agent_steps_per_second: f64,
+}
+
+fn is_zero(x: &u64) -> bool {
+    *x == 0
+}
+
+/// Largest per-pair table a report prints whole: the pairs of 64 agents (every table of the
+/// all-pairs search that `neighbor_search: "auto"` picks in n <= 6).
+pub const PAIR_TABLE_ROWS: usize = 64 * 63 / 2;
+
+impl Summary {
+    /// Cut the per-pair table to its `rows` closest pairs (by closest approach, then by pair),
+    /// closest first, and count the rest in `pairs_omitted`; a table of at most `rows` pairs is
+    /// left as it is. Thousands of agents have millions of pairs: a report of them all is
+    /// asked for, not given by default.
+    pub fn keep_closest_pairs(&mut self, rows: usize) {
+        let Some(pairs) = &mut self.pairs else {
+            return;
+        };
+        if pairs.len() <= rows {
+            return;
+        }
+        let by_closeness = |a: &PairStats, b: &PairStats| {
+            a.min_distance
+                .total_cmp(&b.min_distance)
+                .then(a.pair.cmp(&b.pair))
+        };
+        if rows > 0 {
+            pairs.select_nth_unstable_by(rows - 1, by_closeness);
+        }
+        self.pairs_omitted += (pairs.len() - rows) as u64;
+        pairs.truncate(rows);
+        pairs.sort_by(by_closeness);
+    }
 }
