@@ -41,6 +41,7 @@ use crate::falsify::{
     SpaceOptions, Stop,
 };
 use crate::fuzzing::{Case, Stress, Target, Violation};
+use crate::scenario::{AddedMassFieldSpec, PointMassSpec, UniformBallSpec};
 use crate::scenario::{Mode, Scenario};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -392,14 +393,14 @@ pub fn random_spec(seed: u64, index: u64, horizon: f64) -> crate::design::Design
                 range(0.0, 0.3, &mut u)
             };
             let dynamics = if u() < 0.6 {
-                DynamicsSpec::PointMass { mass, damping }
+                DynamicsSpec::PointMass(PointMassSpec { mass, damping })
             } else {
-                DynamicsSpec::AddedMassField {
+                DynamicsSpec::AddedMassField(AddedMassFieldSpec {
                     mass,
                     added_mass: range(0.0, 1.5, &mut u),
                     wavenumber: range(0.05, 0.5, &mut u),
                     damping,
-                }
+                })
             };
             let eta = range(0.3, 3.0, &mut u);
             let shrink = range(0.3, 0.7, &mut u);
@@ -442,10 +443,10 @@ pub fn random_spec(seed: u64, index: u64, horizon: f64) -> crate::design::Design
         epsilon: None,
         agents,
         sensing: if delta > 0.0 {
-            SensingSpec::UniformBall {
+            SensingSpec::UniformBall(UniformBallSpec {
                 radius: None,
                 allow_exceeding_bound: false,
-            }
+            })
         } else {
             SensingSpec::None
         },

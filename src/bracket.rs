@@ -42,6 +42,7 @@
 use crate::falsify::{self, Found, Method, NoiseChoice, Options as FalsifyOptions, Property};
 use crate::falsify::{SearchSpace, SpaceOptions};
 use crate::fuzzing::{Case, Stress, Violation};
+use crate::scenario::{DelaySpec, UniformBallSpec};
 use crate::scenario::{InitialVelocity, Mode, Scenario, SensingSpec};
 use crate::theory::{next_down, next_up};
 use cavoid_proofs::quantities as q;
@@ -467,7 +468,7 @@ impl Base {
                 1.0
             }
             Hypothesis::Delay => match sc.sensing {
-                SensingSpec::Delay { samples } => samples as f64,
+                SensingSpec::Delay(DelaySpec { samples }) => samples as f64,
                 _ => 0.0,
             },
             Hypothesis::Period => match sys.mode {
@@ -544,15 +545,15 @@ impl Base {
         match h {
             Hypothesis::Noise => {
                 let radius = v * base.sensing_error_bound;
-                sc.sensing = SensingSpec::UniformBall {
+                sc.sensing = SensingSpec::UniformBall(UniformBallSpec {
                     radius: Some(radius),
                     allow_exceeding_bound: radius > base.sensing_error_bound,
-                };
+                });
             }
             Hypothesis::Delay => {
-                sc.sensing = SensingSpec::Delay {
+                sc.sensing = SensingSpec::Delay(DelaySpec {
                     samples: v as usize,
-                }
+                })
             }
             Hypothesis::Period => {
                 if v == 0.0 {
@@ -560,6 +561,8 @@ impl Base {
                 } else {
                     sc.simulation.mode = Mode::Sampled;
                     sc.simulation.step = v;
+                    // The horizon is a whole number of periods: the nearest one to the file's.
+                    sc.simulation.horizon = (sc.simulation.horizon / v).round().max(1.0) * v;
                 }
             }
             Hypothesis::Alpha => {

@@ -4,6 +4,7 @@
 
 use crate::certify::certify;
 use crate::error::ScenarioError;
+use crate::scenario::{AddedMassFieldSpec, PointMassSpec};
 use crate::scenario::{
     AgentSpec, DynamicsSpec, InitialVelocity, ObjectiveSpec, Scenario, SensingSpec, SimulationSpec,
 };
@@ -198,10 +199,12 @@ pub fn synthesize(spec: &DesignSpec, variant: Variant) -> Result<Synthesis, Desi
         .agents
         .iter()
         .map(|a| match a.dynamics {
-            DynamicsSpec::PointMass { mass, .. } => theory::lambda_max(mass, 0.0, spec.dimension),
-            DynamicsSpec::AddedMassField {
+            DynamicsSpec::PointMass(PointMassSpec { mass, .. }) => {
+                theory::lambda_max(mass, 0.0, spec.dimension)
+            }
+            DynamicsSpec::AddedMassField(AddedMassFieldSpec {
                 mass, added_mass, ..
-            } => theory::lambda_max(mass, added_mass, spec.dimension),
+            }) => theory::lambda_max(mass, added_mass, spec.dimension),
         })
         .collect();
     if let Some(e) = spec.epsilon {

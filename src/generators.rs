@@ -5,6 +5,7 @@ use crate::scenario::{
     AgentSpec, DynamicsSpec, InitialVelocity, Mode, NeighborSearch, ObjectiveSpec, Scenario,
     SensingSpec, SimulationSpec,
 };
+use crate::scenario::{PointMassSpec, UniformBallSpec};
 use crate::sensing::{uniform_in_ball, PairRng};
 
 /// Volume of the unit ball in R^n.
@@ -54,10 +55,10 @@ pub fn crowd(n_agents: usize, dimension: usize, neighbours: f64, seed: u64) -> S
         uniform_in_ball(&mut PairRng::new(seed, 1, a, 0), spacing, &mut off);
         let target: Vec<f64> = q.iter().zip(&off).map(|(x, o)| x + o).collect();
         agents.push(AgentSpec {
-            dynamics: DynamicsSpec::PointMass {
+            dynamics: DynamicsSpec::PointMass(PointMassSpec {
                 mass: 1.5,
                 damping: 1.0 / 15.0,
-            },
+            }),
             mu: 100.0,
             eta: 1.0,
             objective: ObjectiveSpec {
@@ -88,10 +89,10 @@ pub fn crowd(n_agents: usize, dimension: usize, neighbours: f64, seed: u64) -> S
         epsilon: 0.16,
         l_bar: None,
         agents,
-        sensing: SensingSpec::UniformBall {
+        sensing: SensingSpec::UniformBall(UniformBallSpec {
             radius: None,
             allow_exceeding_bound: false,
-        },
+        }),
         controller: Default::default(),
         simulation: SimulationSpec {
             mode: Mode::Sampled,

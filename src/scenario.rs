@@ -107,54 +107,82 @@ pub struct Scenario {
 /// Which avoidance law drives the agents (`"controller": {"law": "paper" | "orca" | "cbf", ...}`).
 /// Every parameter of the peers is optional; the defaults are derived from the scenario and
 /// documented per field. Theorem 5.1 (and so `cavoid certify`) is about `paper` only.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "law", rename_all = "snake_case", deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "law", rename_all = "snake_case")]
 pub enum ControllerSpec {
-    /// The paper's law (2)-(6). (A struct variant, so that `deny_unknown_fields` rejects
-    /// `{"law": "paper", "k1": 1}`; a unit variant of an internally tagged enum would not.)
+    /// The paper's law (2)-(6); it has no parameters (`{"law": "paper", "k1": 1}` is refused).
     Paper {},
     /// ORCA (van den Berg et al. 2011) with a bounded-input velocity-tracking law, n = 2
     /// (see `controller::orca`).
-    Orca {
-        /// Agent radius r_a; default r/2 (a pair keeps r apart).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        radius: Option<f64>,
-        /// ORCA's time horizon tau; default (R - 2 r_a) / (2 v_max), the time two agents at the
-        /// largest v_max need to close the gap between R and contact.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        time_horizon: Option<f64>,
-        /// Largest planned speed, one value for every agent; default per agent
-        /// sqrt(mu_i (R - r) / (4 lambda_max_i)), the speed from which agent i can stop within
-        /// (R - r)/8 at full input (ORCA assumes velocities change at once; an inertial agent
-        /// needs the margin for its tracking lag).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        max_speed: Option<f64>,
-        /// Time constant of the velocity-tracking law; default per agent
-        /// lambda_max_i v_max_i / (4 mu_i) (a quarter of the time to reach v_max at full input).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        tracking_time: Option<f64>,
-        /// Slow-down time scale of the preferred velocity near the target; default 4 x the
-        /// tracking time.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        settle_time: Option<f64>,
-    },
+    Orca(OrcaSpec),
     /// A CBF safety filter (exponential CBF for double integrators, min-norm QP solved by
     /// Clarabel; see `controller::cbf`).
-    Cbf {
-        /// r_c of h_ij = |q_i - q^_j|^2 - r_c^2; default r.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        radius: Option<f64>,
-        /// k1 > 0; default 2 p with p = sqrt(min_i mu_i / (max_i lambda_max_i R)).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        k1: Option<f64>,
-        /// k0 > 0; default p^2 (a double pole at -p); s^2 + k1 s + k0 must be Hurwitz.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        k0: Option<f64>,
-        /// Weight of the slack's square in the QP (the barrier rows are normalized, so a row is
-        /// missed by at most 1/(1 + w) of the correction it asks for); default 1e6.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        slack_weight: Option<f64>,
-    },
+    Cbf(CbfSpec),
+}
+
+impl<'de> Deserialize<'de> for ControllerSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let (law, fields) = tagged::object(d, "law")?;
+        match law.as_str() {
+            "paper" => {
+                tagged::variant::<tagged::NoFields, _>(fields).map(|_| ControllerSpec::Paper {})
+            }
+            "orca" => tagged::variant(fields).map(ControllerSpec::Orca),
+            "cbf" => tagged::variant(fields).map(ControllerSpec::Cbf),
+            other => Err(serde::de::Error::unknown_variant(
+                other,
+                &["paper", "orca", "cbf"],
+            )),
+        }
+    }
+}
+
+/// The parameters of `"law": "orca"`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OrcaSpec {
+    /// Agent radius r_a; default r/2 (a pair keeps r apart).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// ORCA's time horizon tau; default (R - 2 r_a) / (2 v_max), the time two agents at the
+    /// largest v_max need to close the gap between R and contact.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_horizon: Option<f64>,
+    /// Largest planned speed, one value for every agent; default per agent
+    /// sqrt(mu_i (R - r) / (4 lambda_max_i)), the speed from which agent i can stop within
+    /// (R - r)/8 at full input (ORCA assumes velocities change at once; an inertial agent
+    /// needs the margin for its tracking lag).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_speed: Option<f64>,
+    /// Time constant of the velocity-tracking law; default per agent
+    /// lambda_max_i v_max_i / (4 mu_i) (a quarter of the time to reach v_max at full input).
+    /// In mode "continuous" 1 / tracking_time x step is at most [`MAX_STIFFNESS_PER_STEP`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tracking_time: Option<f64>,
+    /// Slow-down time scale of the preferred velocity near the target; default 4 x the
+    /// tracking time.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub settle_time: Option<f64>,
+}
+
+/// The parameters of `"law": "cbf"`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CbfSpec {
+    /// r_c of h_ij = |q_i - q^_j|^2 - r_c^2; default r.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// k1 > 0; default 2 p with p = sqrt(min_i mu_i / (max_i lambda_max_i R)). In mode
+    /// "continuous" max(k1, sqrt(k0)) x step is at most [`MAX_STIFFNESS_PER_STEP`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k1: Option<f64>,
+    /// k0 > 0; default p^2 (a double pole at -p); s^2 + k1 s + k0 must be Hurwitz.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k0: Option<f64>,
+    /// Weight of the slack's square in the QP (the barrier rows are normalized, so a row is
+    /// missed by at most 1/(1 + w) of the correction it asks for); default 1e6.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slack_weight: Option<f64>,
 }
 
 impl Default for ControllerSpec {
@@ -172,8 +200,8 @@ impl ControllerSpec {
     pub fn law_name(&self) -> &'static str {
         match self {
             ControllerSpec::Paper {} => "paper",
-            ControllerSpec::Orca { .. } => "orca",
-            ControllerSpec::Cbf { .. } => "cbf",
+            ControllerSpec::Orca(_) => "orca",
+            ControllerSpec::Cbf(_) => "cbf",
         }
     }
 
@@ -216,13 +244,13 @@ impl ControllerSpec {
         };
         match self {
             ControllerSpec::Paper {} => Ok(ControllerChoice::Paper),
-            ControllerSpec::Orca {
+            ControllerSpec::Orca(OrcaSpec {
                 radius,
                 time_horizon,
                 max_speed,
                 tracking_time,
                 settle_time,
-            } => {
+            }) => {
                 if n != 2 {
                     return Err(ScenarioError::invalid(
                         "controller.law",
@@ -298,12 +326,12 @@ impl ControllerSpec {
                     settle_time,
                 }))
             }
-            ControllerSpec::Cbf {
+            ControllerSpec::Cbf(CbfSpec {
                 radius,
                 k1,
                 k0,
                 slack_weight,
-            } => {
+            }) => {
                 let radius = opt("radius", *radius)?.unwrap_or(r);
                 if !(radius < big_r - delta) {
                     return Err(ScenarioError::invalid(
@@ -387,18 +415,51 @@ pub struct AgentSpec {
 }
 
 /// Agent dynamics (1).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "model", rename_all = "snake_case")]
 pub enum DynamicsSpec {
     /// (16): m q_ddot = u - rho q_dot.
-    PointMass { mass: f64, damping: f64 },
+    PointMass(PointMassSpec),
     /// M(q) = m I + a w w^T, w_k = cos(omega q_k), with damping rho.
-    AddedMassField {
-        mass: f64,
-        added_mass: f64,
-        wavenumber: f64,
-        damping: f64,
-    },
+    AddedMassField(AddedMassFieldSpec),
+}
+
+impl<'de> Deserialize<'de> for DynamicsSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let (model, fields) = tagged::object(d, "model")?;
+        match model.as_str() {
+            "point_mass" => tagged::variant(fields).map(DynamicsSpec::PointMass),
+            "added_mass_field" => tagged::variant(fields).map(DynamicsSpec::AddedMassField),
+            other => Err(serde::de::Error::unknown_variant(
+                other,
+                &["point_mass", "added_mass_field"],
+            )),
+        }
+    }
+}
+
+/// The parameters of `"model": "point_mass"`, (16).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointMassSpec {
+    /// m [kg].
+    pub mass: f64,
+    /// rho [N s/m].
+    pub damping: f64,
+}
+
+/// The parameters of `"model": "added_mass_field"`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AddedMassFieldSpec {
+    /// m [kg].
+    pub mass: f64,
+    /// a [kg], the added mass along w.
+    pub added_mass: f64,
+    /// omega [1/m]; |omega| L is at most [`MAX_WAVES_ACROSS`] (L: the scenario's extent).
+    pub wavenumber: f64,
+    /// rho [N s/m].
+    pub damping: f64,
 }
 
 /// The objective function (17).
@@ -427,44 +488,177 @@ pub enum VelocityRule {
 }
 
 /// Sensing-error model.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
-#[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Serialize, Default)]
+#[serde(tag = "model", rename_all = "snake_case")]
 pub enum SensingSpec {
     #[default]
     None,
     /// Uniform in the ball of `radius` (default: Delta), redrawn every sample.
-    UniformBall {
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        radius: Option<f64>,
-        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
-        allow_exceeding_bound: bool,
-    },
-    Bias {
-        vector: Vec<f64>,
-        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
-        allow_exceeding_bound: bool,
-    },
+    UniformBall(UniformBallSpec),
+    /// The same error vector for every pair at every sample.
+    Bias(BiasSpec),
     /// Measurement delay of a whole number of samples.
-    Delay { samples: usize },
-    Quantization {
-        step: f64,
-        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
-        allow_exceeding_bound: bool,
-    },
+    Delay(DelaySpec),
+    /// Positions rounded to a grid of `step`.
+    Quantization(QuantizationSpec),
     /// Explicit piecewise-constant errors per ordered pair; unlisted pairs get 0.
-    Sequence {
-        period: f64,
-        pairs: Vec<PairSequence>,
-        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
-        allow_exceeding_bound: bool,
-    },
-    Adversary {
-        kind: Adversary,
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        radius: Option<f64>,
-        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
-        allow_exceeding_bound: bool,
-    },
+    Sequence(SequenceSpec),
+    /// A closed-loop worst case in the ball of `radius` (default: Delta).
+    Adversary(AdversarySpec),
+}
+
+impl<'de> Deserialize<'de> for SensingSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let (model, fields) = tagged::object(d, "model")?;
+        match model.as_str() {
+            "none" => tagged::variant::<tagged::NoFields, _>(fields).map(|_| SensingSpec::None),
+            "uniform_ball" => tagged::variant(fields).map(SensingSpec::UniformBall),
+            "bias" => tagged::variant(fields).map(SensingSpec::Bias),
+            "delay" => tagged::variant(fields).map(SensingSpec::Delay),
+            "quantization" => tagged::variant(fields).map(SensingSpec::Quantization),
+            "sequence" => tagged::variant(fields).map(SensingSpec::Sequence),
+            "adversary" => tagged::variant(fields).map(SensingSpec::Adversary),
+            other => Err(serde::de::Error::unknown_variant(
+                other,
+                &[
+                    "none",
+                    "uniform_ball",
+                    "bias",
+                    "delay",
+                    "quantization",
+                    "sequence",
+                    "adversary",
+                ],
+            )),
+        }
+    }
+}
+
+/// The parameters of `"model": "uniform_ball"`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UniformBallSpec {
+    /// Radius of the ball [m]; default Delta.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// Accept a radius above Delta (a stress test).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub allow_exceeding_bound: bool,
+}
+
+/// The parameters of `"model": "bias"`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BiasSpec {
+    /// The error d_ij [m], one vector of length n for every pair.
+    pub vector: Vec<f64>,
+    /// Accept |vector| above Delta (a stress test).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub allow_exceeding_bound: bool,
+}
+
+/// The parameters of `"model": "delay"`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DelaySpec {
+    /// The delay in sampling periods; its history (samples + 1) N n is at most
+    /// [`MAX_SENSING_NUMBERS`] numbers.
+    pub samples: usize,
+}
+
+/// The parameters of `"model": "quantization"`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct QuantizationSpec {
+    /// The grid's step [m] (the error is at most step sqrt(n) / 2).
+    pub step: f64,
+    /// Accept step sqrt(n) / 2 above Delta (a stress test).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub allow_exceeding_bound: bool,
+}
+
+/// The parameters of `"model": "sequence"`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SequenceSpec {
+    /// Length of each knot's period [s], at least the sampling period.
+    pub period: f64,
+    /// The errors of the listed ordered pairs, each pair at most once.
+    pub pairs: Vec<PairSequence>,
+    /// Accept values above Delta (a stress test).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub allow_exceeding_bound: bool,
+}
+
+/// The parameters of `"model": "adversary"`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AdversarySpec {
+    pub kind: Adversary,
+    /// Radius of the ball the adversary picks from [m]; default Delta.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// Accept a radius above Delta (a stress test).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub allow_exceeding_bound: bool,
+}
+
+/// Internally tagged objects (`{"law": "orca", ...}`, `{"model": ...}`) read in two steps: the
+/// object and its tag, then the variant's own struct with the field path tracked. (serde's
+/// derive for internally tagged enums buffers the object and loses the path of an error inside
+/// it: `controller: invalid type ...` instead of `controller.k1: invalid type ...`.)
+mod tagged {
+    use serde::de::{Deserialize, DeserializeOwned, Deserializer, Error};
+    use serde_json::{Map, Value};
+
+    /// Prefix of an error message that carries the path inside a variant; [`super::join_path`]
+    /// appends it to the path of the object.
+    pub(super) const INNER_PATH: &str = "field `";
+
+    /// A variant without parameters (`{"law": "paper"}`): nothing else is accepted.
+    #[derive(serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub(super) struct NoFields {}
+
+    /// The object's fields without its tag, and the tag.
+    pub(super) fn object<'de, D: Deserializer<'de>>(
+        d: D,
+        tag: &'static str,
+    ) -> Result<(String, Map<String, Value>), D::Error> {
+        let mut map = Map::<String, Value>::deserialize(d)?;
+        match map.remove(tag) {
+            Some(Value::String(s)) => Ok((s, map)),
+            Some(other) => {
+                let got = match other {
+                    Value::Null => "null".to_string(),
+                    Value::Bool(b) => format!("boolean `{b}`"),
+                    Value::Number(n) => format!("number {n}"),
+                    Value::String(s) => format!("string {s:?}"),
+                    Value::Array(_) => "a sequence".to_string(),
+                    Value::Object(_) => "a map".to_string(),
+                };
+                Err(D::Error::custom(format!(
+                    "{INNER_PATH}{tag}`: invalid type: {got}, expected a string"
+                )))
+            }
+            None => Err(D::Error::missing_field(tag)),
+        }
+    }
+
+    /// The variant's struct from the object's other fields; an error names its path inside.
+    pub(super) fn variant<T: DeserializeOwned, E: Error>(
+        fields: Map<String, Value>,
+    ) -> Result<T, E> {
+        serde_path_to_error::deserialize(Value::Object(fields)).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = e.into_inner();
+            if path.is_empty() || path == "." {
+                E::custom(inner)
+            } else {
+                E::custom(format!("{INNER_PATH}{path}`: {inner}"))
+            }
+        })
+    }
 }
 
 /// d_ij on consecutive periods for one ordered pair (i senses j); 0-based agent indices.
@@ -605,17 +799,36 @@ pub fn from_json_object<T: serde::de::DeserializeOwned>(
         return Err(format!("{what} must be a JSON object {{ ... }}, got {got}"));
     }
     let mut de = serde_json::Deserializer::from_str(text);
-    let v: T = serde_path_to_error::deserialize(&mut de).map_err(|e| {
-        let path = e.path().to_string();
-        let inner = e.into_inner();
-        if path.is_empty() || path == "." {
-            inner.to_string()
-        } else {
-            format!("{path}: {inner}")
-        }
-    })?;
+    let v: T = serde_path_to_error::deserialize(&mut de).map_err(path_message)?;
     de.end().map_err(|e| e.to_string())?;
     Ok(v)
+}
+
+/// The message of a deserialization error with its field path (`agents[2].mu: invalid type:
+/// ...`), the path inside an internally tagged object included (`controller.k1: ...`).
+pub fn path_message(e: serde_path_to_error::Error<serde_json::Error>) -> String {
+    let outer = e.path().to_string();
+    let outer = if outer == "." { String::new() } else { outer };
+    let inner = e.into_inner().to_string();
+    let (path, message) = match inner
+        .strip_prefix(tagged::INNER_PATH)
+        .and_then(|rest| rest.split_once("`: "))
+    {
+        Some((inside, message)) => (
+            match (outer.is_empty(), inside.starts_with('[')) {
+                (true, _) => inside.to_string(),
+                (false, true) => format!("{outer}{inside}"),
+                (false, false) => format!("{outer}.{inside}"),
+            },
+            message.to_string(),
+        ),
+        None => (outer, inner),
+    };
+    if path.is_empty() {
+        message
+    } else {
+        format!("{path}: {message}")
+    }
 }
 
 /// A number as short text that reads back to it: as Rust displays it (0.1, 20, -0.5), and in
@@ -797,17 +1010,19 @@ impl Scenario {
         for (i, a) in self.agents.iter().enumerate() {
             let p = |f: &str| format!("agents[{i}].{f}");
             let dynamics = match &a.dynamics {
-                DynamicsSpec::PointMass { mass, damping } => Dynamics::PointMass(PointMass {
-                    n,
-                    mass: positive(&p("dynamics.mass"), *mass)?,
-                    damping: nonneg(&p("dynamics.damping"), *damping)?,
-                }),
-                DynamicsSpec::AddedMassField {
+                DynamicsSpec::PointMass(PointMassSpec { mass, damping }) => {
+                    Dynamics::PointMass(PointMass {
+                        n,
+                        mass: positive(&p("dynamics.mass"), *mass)?,
+                        damping: nonneg(&p("dynamics.damping"), *damping)?,
+                    })
+                }
+                DynamicsSpec::AddedMassField(AddedMassFieldSpec {
                     mass,
                     added_mass,
                     wavenumber,
                     damping,
-                } => Dynamics::AddedMassField(AddedMassField {
+                }) => Dynamics::AddedMassField(AddedMassField {
                     n,
                     mass: positive(&p("dynamics.mass"), *mass)?,
                     added_mass: nonneg(&p("dynamics.added_mass"), *added_mass)?,
@@ -1041,18 +1256,18 @@ impl Scenario {
         };
         Ok(match &self.sensing {
             SensingSpec::None => SensingModel::None,
-            SensingSpec::UniformBall {
+            SensingSpec::UniformBall(UniformBallSpec {
                 radius,
                 allow_exceeding_bound,
-            } => {
+            }) => {
                 let radius = nonneg("sensing.radius", radius.unwrap_or(delta))?;
                 check_bound("sensing.radius", radius, *allow_exceeding_bound)?;
                 SensingModel::UniformBall { radius }
             }
-            SensingSpec::Bias {
+            SensingSpec::Bias(BiasSpec {
                 vector: v,
                 allow_exceeding_bound,
-            } => {
+            }) => {
                 let v = vector("sensing.vector", v, n)?;
                 check_bound(
                     "|sensing.vector|",
@@ -1061,7 +1276,7 @@ impl Scenario {
                 )?;
                 SensingModel::Bias { vector: v }
             }
-            SensingSpec::Delay { samples } => {
+            SensingSpec::Delay(DelaySpec { samples }) => {
                 if *samples > 1_000_000 {
                     return Err(ScenarioError::invalid(
                         "sensing.samples",
@@ -1092,10 +1307,10 @@ impl Scenario {
                 }
                 SensingModel::Delay { samples: *samples }
             }
-            SensingSpec::Quantization {
+            SensingSpec::Quantization(QuantizationSpec {
                 step: qs,
                 allow_exceeding_bound,
-            } => {
+            }) => {
                 let qs = positive("sensing.step", *qs)?;
                 check_bound(
                     "sensing.step * sqrt(n) / 2",
@@ -1104,11 +1319,11 @@ impl Scenario {
                 )?;
                 SensingModel::Quantization { step: qs }
             }
-            SensingSpec::Sequence {
+            SensingSpec::Sequence(SequenceSpec {
                 period,
                 pairs,
                 allow_exceeding_bound,
-            } => {
+            }) => {
                 let period = positive("sensing.period", *period)?;
                 if period < step {
                     return Err(ScenarioError::invalid(
@@ -1188,11 +1403,11 @@ impl Scenario {
                     values,
                 }
             }
-            SensingSpec::Adversary {
+            SensingSpec::Adversary(AdversarySpec {
                 kind,
                 radius,
                 allow_exceeding_bound,
-            } => {
+            }) => {
                 let radius = nonneg("sensing.radius", radius.unwrap_or(delta))?;
                 check_bound("sensing.radius", radius, *allow_exceeding_bound)?;
                 SensingModel::Adversary {

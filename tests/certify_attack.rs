@@ -12,6 +12,7 @@
 
 use cavoid::attack::{self, attack, random_spec, search_space};
 use cavoid::fuzzing::Case;
+use cavoid::scenario::{AdversarySpec, DynamicsSpec, SensingSpec, SequenceSpec};
 use cavoid::scenario::{InitialVelocity, Mode, Scenario};
 use cavoid_proofs::Variant;
 use rand::RngCore;
@@ -154,7 +155,6 @@ fn no_certified_design_is_falsified() {
 /// and still holds.
 #[test]
 fn attacked_cases_stay_inside_the_theorems_hypotheses() {
-    use cavoid::scenario::SensingSpec;
     let d = designs();
     let (mut checked, mut recertified) = (0, 0);
     for des in d.certified.iter().step_by(2) {
@@ -162,7 +162,7 @@ fn attacked_cases_stay_inside_the_theorems_hypotheses() {
             .scenario
             .agents
             .iter()
-            .all(|a| matches!(a.dynamics, cavoid::scenario::DynamicsSpec::PointMass { .. }));
+            .all(|a| matches!(a.dynamics, DynamicsSpec::PointMass(_)));
         let big_r = des.scenario.detection_radius;
         let delta = des.scenario.sensing_error_bound;
         for (_, noise) in attack::plan(delta).into_iter().take(3) {
@@ -193,11 +193,11 @@ fn attacked_cases_stay_inside_the_theorems_hypotheses() {
                     assert!(cavoid::vecops::norm(v) <= b.eta);
                 }
                 match &sc.sensing {
-                    SensingSpec::Sequence {
+                    SensingSpec::Sequence(SequenceSpec {
                         pairs,
                         allow_exceeding_bound,
                         ..
-                    } => {
+                    }) => {
                         assert!(!allow_exceeding_bound);
                         for p in pairs {
                             for v in &p.values {
@@ -205,11 +205,11 @@ fn attacked_cases_stay_inside_the_theorems_hypotheses() {
                             }
                         }
                     }
-                    SensingSpec::Adversary {
+                    SensingSpec::Adversary(AdversarySpec {
                         radius,
                         allow_exceeding_bound,
                         ..
-                    } => {
+                    }) => {
                         assert!(!allow_exceeding_bound);
                         assert!(radius.is_none_or(|r| r <= delta));
                     }

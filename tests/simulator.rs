@@ -2,6 +2,7 @@
 //! Lagrangian agents, and the Filippov treatment of the theta discontinuity.
 
 use cavoid::generators::crowd;
+use cavoid::scenario::{AddedMassFieldSpec, DelaySpec, PointMassSpec};
 use cavoid::scenario::{
     DynamicsSpec, InitialVelocity, Mode, NeighborSearch, Scenario, SensingSpec,
 };
@@ -131,12 +132,12 @@ fn three_dimensional_swap_keeps_separation_in_both_modes() {
 fn added_mass_agents_run_in_both_modes_and_agree() {
     let mut s = example_a();
     for a in &mut s.agents {
-        a.dynamics = DynamicsSpec::AddedMassField {
+        a.dynamics = DynamicsSpec::AddedMassField(AddedMassFieldSpec {
             mass: 1.5,
             added_mass: 0.5,
             wavenumber: 0.2,
             damping: 1.0 / 15.0,
-        };
+        });
         a.mu_bar = None;
         a.gamma = None;
     }
@@ -235,7 +236,7 @@ fn sampled_mode_chatters_and_injects_energy_as_a_digital_theta_would() {
 #[test]
 fn delay_model_reports_the_error_it_produced() {
     let mut s = example_a();
-    s.sensing = SensingSpec::Delay { samples: 50 };
+    s.sensing = SensingSpec::Delay(DelaySpec { samples: 50 });
     s.simulation.mode = Mode::Sampled;
     s.simulation.horizon = 40.0;
     let sum = simulate(&s.validate().unwrap()).unwrap();
@@ -273,7 +274,7 @@ fn lyapunov_rate_away_from_others_is_minus_the_friction_dissipation() {
             .zip(&sys.agents)
             .enumerate()
             .map(|(i, (spec, a))| {
-                let DynamicsSpec::PointMass { damping, .. } = spec.dynamics else {
+                let DynamicsSpec::PointMass(PointMassSpec { damping, .. }) = spec.dynamics else {
                     unreachable!("example A has point masses")
                 };
                 let v2: f64 = qd[2 * i..2 * i + 2].iter().map(|x| x * x).sum();

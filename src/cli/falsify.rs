@@ -137,10 +137,7 @@ pub(crate) fn read_case(arg: &str) -> Result<(Case, String), Failure> {
         crate::scenario::from_json_object(&text, "a scenario, planted case or corpus entry")
             .map_err(|e| bad_input(format!("{arg}: JSON: {e}")))?;
     fn with_path<T: serde::de::DeserializeOwned>(v: serde_json::Value) -> Result<T, String> {
-        serde_path_to_error::deserialize(v).map_err(|e| {
-            let path = e.path().to_string();
-            format!("{path}: {}", e.into_inner())
-        })
+        serde_path_to_error::deserialize(v).map_err(crate::scenario::path_message)
     }
     let case = if value.get("case").is_some() {
         with_path(value)

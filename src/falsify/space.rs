@@ -14,6 +14,7 @@
 //! [`SearchSpace::repair`] moves its initial positions onto the feasible set.
 
 use crate::fuzzing::{Case, Stress};
+use crate::scenario::{AdversarySpec, SequenceSpec};
 use crate::scenario::{InitialVelocity, PairSequence, SensingSpec};
 use crate::vecops;
 use serde::{Deserialize, Serialize};
@@ -198,15 +199,15 @@ impl SearchSpace {
             .collect();
         let keeps_own_model = matches!(
             sc.sensing,
-            SensingSpec::Adversary { .. } | SensingSpec::Delay { .. }
+            SensingSpec::Adversary(_) | SensingSpec::Delay(_)
         ) || base.stress == Stress::NoiseAboveDelta;
         let exceeding = opts.noise_radius.is_some_and(|r| r > delta);
         let adversary = |kind| {
-            Noise::Replace(SensingSpec::Adversary {
+            Noise::Replace(SensingSpec::Adversary(AdversarySpec {
                 kind,
                 radius: opts.noise_radius,
                 allow_exceeding_bound: exceeding,
-            })
+            }))
         };
         let knots = Noise::Knots {
             knots: opts.knots,
@@ -459,11 +460,11 @@ impl SearchSpace {
                         pairs.push(PairSequence { i, j, values });
                     }
                 }
-                case.scenario.sensing = SensingSpec::Sequence {
+                case.scenario.sensing = SensingSpec::Sequence(SequenceSpec {
                     period: *period,
                     pairs,
                     allow_exceeding_bound: *exceeding,
-                };
+                });
             }
         }
         Ok(case)

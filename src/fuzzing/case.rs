@@ -1,7 +1,7 @@
 //! Decoding fuzzer bytes into cases.
 
 use crate::controller::{Controller, ControllerChoice};
-use crate::scenario::ControllerSpec;
+use crate::scenario::{AdversarySpec, ControllerSpec, DelaySpec, PointMassSpec, SequenceSpec};
 use crate::scenario::{
     AgentSpec, DynamicsSpec, InitialVelocity, Mode, NeighborSearch, ObjectiveSpec, PairSequence,
     Scenario, SensingSpec, SimulationSpec,
@@ -375,23 +375,23 @@ pub fn decode(target: Target, data: &[u8]) -> Option<Case> {
     let mut sensing = if delta == 0.0 {
         SensingSpec::None
     } else if init_like {
-        SensingSpec::Adversary {
+        SensingSpec::Adversary(AdversarySpec {
             kind: Adversary::Farther,
             radius: None,
             allow_exceeding_bound: false,
-        }
+        })
     } else {
         match u.arbitrary::<u8>().ok()? % 4 {
-            0 => SensingSpec::Adversary {
+            0 => SensingSpec::Adversary(AdversarySpec {
                 kind: Adversary::LyapunovAscent,
                 radius: None,
                 allow_exceeding_bound: false,
-            },
-            1 => SensingSpec::Adversary {
+            }),
+            1 => SensingSpec::Adversary(AdversarySpec {
                 kind: Adversary::Farther,
                 radius: None,
                 allow_exceeding_bound: false,
-            },
+            }),
             _ => {
                 let knots = 1 + (u.arbitrary::<u8>().ok()? % 8) as usize;
                 let mut pairs = Vec::new();
@@ -405,11 +405,11 @@ pub fn decode(target: Target, data: &[u8]) -> Option<Case> {
                         }
                     }
                 }
-                SensingSpec::Sequence {
+                SensingSpec::Sequence(SequenceSpec {
                     period: range(&mut u, 0.05, 2.0),
                     pairs,
                     allow_exceeding_bound: false,
-                }
+                })
             }
         }
     };
@@ -420,11 +420,11 @@ pub fn decode(target: Target, data: &[u8]) -> Option<Case> {
         Stress::None | Stress::ThetaWrongSign => {}
         Stress::NoiseAboveDelta => {
             let k = range(&mut u, 2.0, 10.0);
-            sensing = SensingSpec::Adversary {
+            sensing = SensingSpec::Adversary(AdversarySpec {
                 kind: Adversary::Farther,
                 radius: Some(k * delta.max(0.01 * big_r)),
                 allow_exceeding_bound: true,
-            };
+            });
         }
         Stress::SampledData => {
             // The controller held over a sampling period of 0.2-2 s (the proof assumes a
@@ -433,9 +433,9 @@ pub fn decode(target: Target, data: &[u8]) -> Option<Case> {
             step = range(&mut u, 0.2, 2.0);
         }
         Stress::MeasurementDelay => {
-            sensing = SensingSpec::Delay {
+            sensing = SensingSpec::Delay(DelaySpec {
                 samples: 1 + (u.arbitrary::<u8>().ok()? % 50) as usize,
-            }
+            })
         }
         Stress::EpsZeroWithNoise => eps = 0.0,
         Stress::RBelowConditionI => {
@@ -446,11 +446,11 @@ pub fn decode(target: Target, data: &[u8]) -> Option<Case> {
             // so that r - Delta and R - Delta - h stay positive.
             let k = range(&mut u, 2.0, 10.0);
             delta = (k * r / factor).min(0.9 * r).min(0.9 * (big_r - h));
-            sensing = SensingSpec::Adversary {
+            sensing = SensingSpec::Adversary(AdversarySpec {
                 kind: Adversary::LyapunovAscent,
                 radius: None,
                 allow_exceeding_bound: false,
-            };
+            });
         }
         Stress::AlphaAboveBudget => {
             // 3x to 300x the (iii) budget (log-uniform).
@@ -480,10 +480,10 @@ pub fn decode(target: Target, data: &[u8]) -> Option<Case> {
             let beta = betas[i] * alphas[i] / alpha_design[i];
             let mu_bar = crate::theory::mu_bar_law_4(p.mus[i], na, eps, beta) * (1.0 - 1e-9);
             AgentSpec {
-                dynamics: DynamicsSpec::PointMass {
+                dynamics: DynamicsSpec::PointMass(PointMassSpec {
                     mass: p.masses[i],
                     damping: p.dampings[i],
-                },
+                }),
                 mu: p.mus[i],
                 eta: p.etas[i],
                 objective: ObjectiveSpec {
