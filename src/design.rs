@@ -78,6 +78,38 @@ pub enum DesignError {
 
 use theory::{next_down, next_up};
 
+/// A validation error of the scenario [`build`] writes, in the specification's terms: a field
+/// of the specification by its name there (`agents[i].objective.sigma` is `agents[i].sigma`);
+/// a field the design derives (r, h, L_bar, alpha, beta, mu_bar, gamma) says so.
+fn in_spec_terms(e: ScenarioError) -> ScenarioError {
+    let ScenarioError::Invalid {
+        field,
+        constraint,
+        got,
+    } = e
+    else {
+        return e;
+    };
+    let field = field
+        .replace(".objective.sigma", ".sigma")
+        .replace(".objective.delta", ".delta")
+        .replace(".objective.target", ".target");
+    let leaf = field.rsplit('.').next().unwrap_or(&field);
+    let derived = ["avoidance_radius", "h", "l_bar", "alpha", "beta", "mu_bar", "gamma"];
+    if derived.contains(&leaf) || field.ends_with("objective.alpha") {
+        return ScenarioError::Invalid {
+            field: format!("the design's {field} (derived from the specification)"),
+            constraint,
+            got,
+        };
+    }
+    ScenarioError::Invalid {
+        field,
+        constraint,
+        got,
+    }
+}
+
 /// Scenario with the chosen parameters (alpha_i = alpha for all agents).
 fn build(
     spec: &DesignSpec,
@@ -163,7 +195,29 @@ pub fn synthesize(spec: &DesignSpec, variant: Variant) -> Result<Synthesis, Desi
     let big_r = spec.detection_radius;
     let delta = spec.sensing_error_bound;
     let r_star = spec.safe_distance;
-    provisional(0.0, r_star, 0.5 * (r_star + big_r - delta).max(r_star), 1.0).validate()?;
+    // What the derived fields need of the specification, said in its own terms.
+    let rd = theory::r_delta(big_r, delta);
+    if r_star.is_finite() && big_r.is_finite() && delta.is_finite() && !(r_star < rd) {
+        return Err(DesignError::Input(ScenarioError::invalid(
+            "safe_distance",
+            format!("< detection_radius - sensing_error_bound ({rd}): the design places r and h with r* <= r < h < R - Delta"),
+            crate::scenario::num(r_star),
+        )));
+    }
+    for (i, a) in spec.agents.iter().enumerate() {
+        // The design's mu_bar = mu / (N - 1 + eps + beta) must be a positive quantity f64 carries.
+        let least = crate::scenario::MIN_POSITIVE_MAGNITUDE * (na as f64 + 1.0);
+        if a.mu.is_finite() && a.mu > 0.0 && a.mu < least {
+            return Err(DesignError::Input(ScenarioError::invalid(
+                format!("agents[{i}].mu"),
+                format!("at least {least:e} (the design's mu_bar = mu / (N - 1 + eps + beta) must be at least {:e})", crate::scenario::MIN_POSITIVE_MAGNITUDE),
+                crate::scenario::num(a.mu),
+            )));
+        }
+    }
+    provisional(0.0, r_star, 0.5 * (r_star + big_r - delta).max(r_star), 1.0)
+        .validate()
+        .map_err(in_spec_terms)?;
     // sup |grad V^o| for alpha = sigma = 1, once per distinct delta (it scales with alpha /
     // sigma: `ObjectiveParams::beta_enclosure`); beta for alpha = 1 from it, certified upper ends.
     let mut by_delta: Vec<(u64, BetaEnclosure)> = Vec::new();
@@ -216,7 +270,6 @@ pub fn synthesize(spec: &DesignSpec, variant: Variant) -> Result<Synthesis, Desi
             }));
         }
     }
-    let rd = theory::r_delta(big_r, delta);
     // (eps, r, h) candidates.
     let mut candidates = Vec::new();
     if delta == 0.0 {
@@ -295,7 +348,7 @@ pub fn synthesize(spec: &DesignSpec, variant: Variant) -> Result<Synthesis, Desi
         )));
     };
     let scenario = build(spec, eps, l_bar, r, h, alpha, &units);
-    let sys = scenario.validate()?;
+    let sys = scenario.validate().map_err(in_spec_terms)?;
     let report = certify(
         &sys,
         if delta == 0.0 {
