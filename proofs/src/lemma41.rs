@@ -215,7 +215,8 @@ impl LemmaParams {
                 "||d^2 V^a/dq_i dq_j||_2 <= L*_hi = {:.12} on Y, the upper end of the certified enclosure [{:.12}, {:.12}] of its supremum (radial reduction, branch and bound; {p})",
                 tight.0.hi, tight.0.lo, tight.0.hi
             ),
-            if tight_ok { iv(0.0, tight.0.hi - tight.0.lo) } else { Interval::ENTIRE },
+            // The margin hi - sup is in [0, hi - lo], the width rounded up.
+            if tight_ok { iv(0.0, (pt(tight.0.hi) - pt(tight.0.lo)).sup()) } else { Interval::ENTIRE },
             if tight_ok { Verdict::Holds } else { Verdict::Undecided },
         )
         .paper("Lemma 4.1 (its claim with the certified tight constant in place of (7))");

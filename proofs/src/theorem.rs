@@ -859,26 +859,31 @@ impl Design {
                             Verdict::lt(h, rd),
                         ]),
                     ));
+                    // The whole certified enclosure [lo, hi] of L* = sup_Y ||d^2 V^a/dq_i dq_j||_2
+                    // enters both comparisons: L* <= L_bar holds iff hi <= inf L_bar (every
+                    // point of the enclosure satisfies it) and fails only if lo > sup L_bar (the
+                    // supremum is at least lo); an L_bar inside [lo, hi) is undecided. The
+                    // margins L_bar - L* and gamma/mu_bar - (N-1) Delta L* are enclosed with it,
+                    // so [`Verdict::of_margin`] decides on the right ends.
                     let lt = iv(lipschitz.tight[0], lipschitz.tight[1]);
-                    let lt_hi = pt(lipschitz.tight[1]);
                     conditions.push(
                         Certificate::closed_form(
                             "lipschitz_bound_tight",
                             format!(
-                                "L*_hi = {} <= L_bar (certified sup in {}; closed form max(1/(r-Delta), 1/h, 1/(R_Delta-h)) = {})",
-                                lipschitz.tight[1],
+                                "L* <= L_bar = {} with L* in {} (certified enclosure of the supremum; closed form max(1/(r-Delta), 1/h, 1/(R_Delta-h)) = {})",
+                                fmt(lb),
                                 fmt(lt),
                                 fmt(lp.tight_closed_form())
                             ),
-                            lb - lt_hi,
+                            lb - lt,
                             false,
                         )
                         .paper("proof of Theorem 5.1 with the certified tight constant: L* <= L_bar"),
                     );
                     self.theta_dominance(
                         "theta_dominance_tight",
-                        lt_hi,
-                        "L*_hi, the certified tight constant",
+                        lt,
+                        "L*, the certified tight constant (its enclosure)",
                         &mut conditions,
                     );
                 }

@@ -1431,7 +1431,8 @@ fn threshold_mu_bar_law_4_positivity() {
 
 /// sensing_bound with SensingBound::Quantization(s), s around -sqrt(2) Delta: rounding to
 /// multiples of s has errors up to |s| sqrt(n)/2, so the claim is s^2/2 <= Delta^2; the ledger
-/// used to enclose s sqrt(n)/2 (negative) and certify Holds for every s < 0; it now uses |s|.
+/// used to enclose s sqrt(n)/2 (negative) and certify Holds for every s < 0; it now uses |s|
+/// (and decides n s^2 / 4 <= Delta^2 exactly: band 0).
 #[test]
 fn threshold_sensing_bound_negative_step() {
     let dl = rat(0.15);
