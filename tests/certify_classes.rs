@@ -116,6 +116,67 @@ fn class_4_sensing_errors_of_33_delta_are_not_certified() {
     assert_eq!(verdicts(&rep, "sensing_bound"), ["fails"]);
 }
 
+/// A bias vector of length exactly 0.15, the file's Delta: 0.15 = m 2^-55 with the integer m
+/// divisible by 5, and (3 m/5, 4 m/5) 2^-55 has length m 2^-55 (every step exact in f64).
+fn bias_of_length_delta() -> [f64; 2] {
+    let s = 2f64.powi(55);
+    let m = 0.15 * s;
+    assert!(m.fract() == 0.0 && m % 5.0 == 0.0);
+    [3.0 * (m / 5.0) / s, 4.0 * (m / 5.0) / s]
+}
+
+fn with_bias(v: &serde_json::Value, b: [f64; 2]) -> serde_json::Value {
+    let mut v = v.clone();
+    v["sensing"] = serde_json::json!({"model": "bias", "vector": b, "allow_exceeding_bound": true});
+    v
+}
+
+/// Section II's |d_ij| <= Delta at its limit: a bias of length exactly Delta is covered (decided
+/// exactly from the f64 data, not by an enclosure of the square root); one ulp longer is not,
+/// one ulp shorter is.
+#[test]
+fn class_4_a_bias_of_length_exactly_delta_is_certified_and_one_ulp_longer_is_not() {
+    let b = bias_of_length_delta();
+    let (code, rep) = certify(&with_bias(&designed(), b));
+    assert_eq!(code, Some(0), "{:?}", rep["not_holding"]);
+    assert_eq!(verdicts(&rep, "sensing_bound"), ["holds"]);
+    let up = f64::from_bits(b[1].to_bits() + 1);
+    let rep = not_certified(
+        &with_bias(&designed(), [b[0], up]),
+        "bias 1 ulp above Delta",
+    );
+    assert_eq!(verdicts(&rep, "sensing_bound"), ["fails"]);
+    let down = f64::from_bits(b[1].to_bits() - 1);
+    let (code, rep) = certify(&with_bias(&designed(), [b[0], down]));
+    assert_eq!(code, Some(0), "{:?}", rep["not_holding"]);
+    assert_eq!(verdicts(&rep, "sensing_bound"), ["holds"]);
+}
+
+/// |q_dot_i(0)| <= eta_i at its limit: agent 4 with q_dot_4(0) = (-1.5, -2) and eta_4 = 2.5 (a
+/// 3-4-5 triangle, so |q_dot_4(0)| = eta_4 exactly) is covered; eta_4 one ulp smaller is not,
+/// one ulp larger is.
+#[test]
+fn an_initial_speed_equal_to_eta_is_certified_and_one_ulp_above_eta_is_not() {
+    let at = |eta: f64| {
+        let mut v = designed();
+        v["agents"][3]["eta"] = serde_json::json!(eta);
+        v["agents"][3]["initial_velocity"] = serde_json::json!([-1.5, -2.0]);
+        v
+    };
+    let speed = |rep: &serde_json::Value| verdicts(rep, "initial_speed")[3].clone();
+    let (code, rep) = certify(&at(2.5));
+    assert_eq!(code, Some(0), "{:?}", rep["not_holding"]);
+    assert_eq!(speed(&rep), "holds");
+    let rep = not_certified(
+        &at(f64::from_bits(2.5f64.to_bits() - 1)),
+        "eta 1 ulp below |q_dot|",
+    );
+    assert_eq!(speed(&rep), "fails");
+    let (code, rep) = certify(&at(f64::from_bits(2.5f64.to_bits() + 1)));
+    assert_eq!(code, Some(0), "{:?}", rep["not_holding"]);
+    assert_eq!(speed(&rep), "holds");
+}
+
 /// Class 4: a measurement delay has no a-priori bound: undecided, never holds.
 #[test]
 fn class_4_a_500_sample_delay_is_not_certified() {

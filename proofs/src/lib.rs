@@ -3,6 +3,8 @@
 //!
 //! * [`bnb`]: branch and bound over boxes (exact dyadic bisection; prove `sup f <= c` or refute it
 //!   with a witness; certified enclosures of a supremum).
+//! * [`exact`]: exact (rational) decisions of norm comparisons between f64 data, where an
+//!   enclosure of a square root cannot decide equality (||q_dot_i(0)|| = eta_i, |bias| = Delta).
 //! * [`objective`]: Properties 4.1 and 4.2 for the objective (17), beta over all of R^n.
 //! * [`avoidance`] and [`lemma41`]: Lemma 4.1, its intermediate claims, and the tight constant
 //!   L* = max(1/(r - Delta), 1/h, 1/(R_Delta - h)) with its radial reduction.
@@ -19,6 +21,7 @@
 pub mod avoidance;
 pub mod bnb;
 pub mod certificate;
+pub mod exact;
 pub mod hbounds;
 pub mod lemma41;
 pub mod objective;

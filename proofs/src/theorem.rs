@@ -29,6 +29,7 @@ use crate::bnb::{iv, pt, Budget};
 use crate::certificate::{
     and_all, pair, ser_pair, ser_pairs, Certificate, Role, Route, Scope, Verdict, Work,
 };
+use crate::exact;
 use crate::hbounds::{h_bounds, HBounds, IntervalSet, PrintedStatus};
 use crate::lemma41::{total_work, LemmaParams, LipschitzReport};
 use crate::objective::{BetaEnclosure, ObjectiveParams};
@@ -328,6 +329,27 @@ impl Design {
         }
     }
 
+    /// The sensing model's bound compared with Delta exactly (Section II: ||d_ij(t)|| <= Delta):
+    /// a radius |rho| <= Delta, every error vector ||v|| <= Delta (a bias, an explicit sequence),
+    /// or the rounding grid's |step| sqrt(n) / 2 <= Delta, each from its f64 data in rational
+    /// arithmetic ([`exact`]), so a bound equal to Delta holds. None: no a-priori bound, or a
+    /// non-finite input (the enclosure's verdict then stands).
+    fn sensing_bound_exact(&self) -> Option<Verdict> {
+        match &self.sensing {
+            SensingBound::Radius(r) => exact::norm_le(&[*r], self.delta),
+            SensingBound::Vectors(vs) => {
+                // max over no vectors is 0.
+                let mut v = exact::norm_le(&[], self.delta)?;
+                for x in vs {
+                    v = v.and(exact::norm_le(x, self.delta)?);
+                }
+                Some(v)
+            }
+            SensingBound::Quantization(s) => exact::quantization_le(*s, self.n, self.delta),
+            SensingBound::Unbounded(_) => None,
+        }
+    }
+
     /// An enclosure of min_{i<j} |q_i(0) - q_j(0)| - R, the margin of `initial_separation`,
     /// by a sweep instead of all N (N - 1) / 2 pairs: the agents sorted by one coordinate x (the
     /// f64 order is exact), each agent i is compared with the agents after it until the
@@ -383,12 +405,17 @@ impl Design {
         );
         for (i, a) in self.agents.iter().enumerate() {
             let s = sum(a.qd0.iter().map(|v| pt(*v).sqr())).sqrt();
+            // q_dot_i(0) and eta_i are f64 data: ||q_dot_i(0)|| <= eta_i is decided exactly
+            // (sum_k q_dot_ik(0)^2 <= eta_i^2 in rationals), so a speed equal to its bound
+            // holds; the enclosure of the square root is the reported margin.
+            let margin = pt(a.eta) - s;
+            let v = exact::norm_le(&a.qd0, a.eta).unwrap_or(Verdict::of_margin(margin, false));
             out.push(
-                Certificate::closed_form(
+                Certificate::with_verdict(
                     "initial_speed",
                     format!("|q_dot_{}(0)| <= eta_{} = {}", i + 1, i + 1, a.eta),
-                    pt(a.eta) - s,
-                    false,
+                    exact::sharpen(margin, v),
+                    v,
                 )
                 .paper("Theorem 5.1 / Corollary 5.1: ||q_dot_i(0)|| <= eta_i")
                 .scenario()
@@ -397,17 +424,20 @@ impl Design {
         }
         let delta = pt(self.delta);
         let c = match self.sensing_bound() {
-            Some(b) => Certificate::with_verdict(
-                "sensing_bound",
-                format!(
-                    "the sensing model {} keeps |d_ij(t)| <= Delta = {}: its bound is {}",
-                    self.sensing_name,
-                    self.delta,
-                    fmt(b)
-                ),
-                delta - b,
-                Verdict::le(b, delta),
-            ),
+            Some(b) => {
+                let v = self.sensing_bound_exact().unwrap_or(Verdict::le(b, delta));
+                Certificate::with_verdict(
+                    "sensing_bound",
+                    format!(
+                        "the sensing model {} keeps |d_ij(t)| <= Delta = {}: its bound is {}",
+                        self.sensing_name,
+                        self.delta,
+                        fmt(b)
+                    ),
+                    exact::sharpen(delta - b, v),
+                    v,
+                )
+            }
             None => {
                 let why = match &self.sensing {
                     SensingBound::Unbounded(w) => w.clone(),

@@ -15,7 +15,7 @@
 mod common;
 
 use cavoid_proofs::bnb::Budget;
-use cavoid_proofs::theorem::Design;
+use cavoid_proofs::theorem::{Design, SensingBound};
 use cavoid_proofs::{CertifyReport, Variant, Verdict};
 use common::tight_design;
 use rug::Rational;
@@ -198,4 +198,130 @@ fn theta_dominance_tight_one_ulp_below_the_threshold_is_not_certified() {
     let below = below_rat(&need);
     assert!(rat(below) < need);
     assert_ne!(theta_tight_at(below), Verdict::Holds, "gamma = {below:e}");
+}
+
+// ---------------------------------------------------------------------------------------------
+// ||q_dot_i(0)|| <= eta_i, exactly.
+
+/// Agent 1 of the tight design with q_dot_1(0) = v and eta_1 = eta.
+fn initial_speed_at(v: [f64; 2], eta: f64) -> Verdict {
+    let mut d = tight_design();
+    d.agents[1].qd0 = v.to_vec();
+    d.agents[1].eta = eta;
+    verdict(
+        &d.certify(Variant::Tight, Budget::default()),
+        "initial_speed",
+        Some(1),
+    )
+}
+
+#[test]
+fn initial_speed_equal_to_eta_holds() {
+    // |(1.5, 2)| = 2.5 exactly (a 3-4-5 triangle).
+    assert_eq!(initial_speed_at([1.5, 2.0], 2.5), Verdict::Holds);
+    assert_eq!(initial_speed_at([-1.5, -2.0], 2.5), Verdict::Holds);
+    assert_eq!(initial_speed_at([0.0, 0.0], 0.0), Verdict::Holds);
+}
+
+#[test]
+fn initial_speed_one_ulp_above_eta_fails() {
+    assert_eq!(initial_speed_at([1.5, 2.0], next_down(2.5)), Verdict::Fails);
+    assert_eq!(initial_speed_at([1.5, next_up(2.0)], 2.5), Verdict::Fails);
+    assert_eq!(
+        initial_speed_at([f64::from_bits(1), 0.0], 0.0),
+        Verdict::Fails
+    );
+}
+
+#[test]
+fn initial_speed_one_ulp_below_eta_holds() {
+    assert_eq!(initial_speed_at([1.5, 2.0], next_up(2.5)), Verdict::Holds);
+    assert_eq!(initial_speed_at([1.5, next_down(2.0)], 2.5), Verdict::Holds);
+}
+
+#[test]
+fn an_exact_initial_speed_verdict_reports_a_margin_of_its_sign() {
+    let mut d = tight_design();
+    d.agents[1].qd0 = vec![1.5, 2.0];
+    d.agents[1].eta = 2.5;
+    let rep = d.certify(Variant::Tight, Budget::default());
+    let c = rep
+        .ledger
+        .iter()
+        .find(|c| c.id == "initial_speed" && c.agent == Some(1))
+        .unwrap();
+    assert_eq!(c.verdict, Verdict::Holds);
+    assert!(
+        c.margin[0] >= 0.0 && c.margin[0] <= c.margin[1],
+        "{:?}",
+        c.margin
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
+// |bias| <= Delta, exactly.
+
+/// A bias vector of length exactly 0.15 (the f64 Delta of Example A): 0.15 = m 2^-55 with the
+/// integer m divisible by 5, and (3 m/5, 4 m/5) 2^-55 has length m 2^-55 (every step exact).
+fn bias_of_length_delta() -> [f64; 2] {
+    let s = 2f64.powi(55);
+    let m = 0.15 * s;
+    assert_eq!(m.fract(), 0.0);
+    assert_eq!(m % 5.0, 0.0);
+    let v = [3.0 * (m / 5.0) / s, 4.0 * (m / 5.0) / s];
+    assert_eq!(
+        rat(v[0]).square() + rat(v[1]).square(),
+        rat(0.15).square(),
+        "the bias has length 0.15 exactly"
+    );
+    v
+}
+
+fn sensing_at(vectors: Vec<Vec<f64>>, delta: f64) -> Verdict {
+    let mut d = tight_design();
+    d.sensing = SensingBound::Vectors(vectors);
+    d.delta = delta;
+    verdict(
+        &d.certify(Variant::Tight, Budget::default()),
+        "sensing_bound",
+        None,
+    )
+}
+
+#[test]
+fn bias_of_length_delta_holds() {
+    let b = bias_of_length_delta();
+    assert_eq!(sensing_at(vec![b.to_vec()], 0.15), Verdict::Holds);
+    // A sequence whose longest error has length Delta, and the bias reversed.
+    assert_eq!(
+        sensing_at(vec![vec![0.1, 0.0], b.to_vec(), vec![-b[0], -b[1]]], 0.15),
+        Verdict::Holds
+    );
+}
+
+#[test]
+fn bias_one_ulp_longer_than_delta_fails() {
+    let b = bias_of_length_delta();
+    assert_eq!(
+        sensing_at(vec![b.to_vec()], next_down(0.15)),
+        Verdict::Fails
+    );
+    assert_eq!(
+        sensing_at(vec![vec![b[0], next_up(b[1])]], 0.15),
+        Verdict::Fails
+    );
+    assert_eq!(
+        sensing_at(vec![vec![0.1, 0.0], vec![next_up(b[0]), b[1]]], 0.15),
+        Verdict::Fails
+    );
+}
+
+#[test]
+fn bias_one_ulp_shorter_than_delta_holds() {
+    let b = bias_of_length_delta();
+    assert_eq!(sensing_at(vec![b.to_vec()], next_up(0.15)), Verdict::Holds);
+    assert_eq!(
+        sensing_at(vec![vec![next_down(b[0]), b[1]]], 0.15),
+        Verdict::Holds
+    );
 }

@@ -611,7 +611,8 @@ fn threshold_initial_separation() {
 }
 
 /// initial_speed: |q_dot_1(0)| <= eta_1 with q_dot_1(0) = (0.7071067811865475, 0.7071067811865475):
-/// eta_1 >= sqrt(2 * 0.7071067811865475^2). Band: 2 ulps.
+/// eta_1 >= sqrt(2 * 0.7071067811865475^2). Band 0: the ledger compares the squares of the f64
+/// data exactly.
 #[test]
 fn threshold_initial_speed() {
     let v = 0.7071067811865475;
@@ -629,13 +630,12 @@ fn threshold_initial_speed() {
         Some(1),
         Variant::Paper,
     )
-    .run(&ulp_probes(t, 2, 5), make, truth);
+    .run(&ulp_probes(t, 0, 5), make, truth);
 }
 
-/// sensing_bound: three models. Radius(b) <= Delta: b = Delta exactly (band 0). Quantization(s):
-/// s sqrt(2)/2 <= Delta, s <= sqrt(2) Delta (band 2). Vectors {(x, 0.1)}: x^2 + 0.1^2 <= Delta^2
-/// (band 5: the bound's enclosure, a square, a sum and a square root, is about 2 ulp(Delta) wide,
-/// and |v| moves by 0.37 ulp(Delta) per ulp of x).
+/// sensing_bound: three models, each decided exactly from its f64 data (band 0). Radius(b) <=
+/// Delta: b = Delta exactly. Quantization(s): s sqrt(2)/2 <= Delta, s^2 <= 2 Delta^2. Vectors
+/// {(x, 0.1)}: x^2 + 0.1^2 <= Delta^2.
 #[test]
 fn threshold_sensing_bound() {
     let dl = rat(0.15);
@@ -661,7 +661,7 @@ fn threshold_sensing_bound() {
         Variant::Paper,
     )
     .run(
-        &ulp_probes(t, 2, 5),
+        &ulp_probes(t, 0, 5),
         |s| SensingBound::Quantization(s).with(paper(2)),
         |s| rat(s).square() * Rational::from(2) / Rational::from(4) <= dl.clone().square(),
     );
@@ -674,7 +674,7 @@ fn threshold_sensing_bound() {
         Variant::Paper,
     )
     .run(
-        &ulp_probes(t, 5, 8),
+        &ulp_probes(t, 0, 8),
         |x| SensingBound::Vectors(vec![vec![x, 0.1]]).with(paper(2)),
         |x| rat(x).square() + y.clone() <= dl.clone().square(),
     );
@@ -1444,7 +1444,7 @@ fn threshold_sensing_bound_negative_step() {
         Variant::Paper,
     )
     .run(
-        &ulp_probes(-t, 2, 5),
+        &ulp_probes(-t, 0, 5),
         |s| SensingBound::Quantization(s).with(paper(2)),
         |s| rat(s).square() * Rational::from(2) / Rational::from(4) <= dl.clone().square(),
     );
