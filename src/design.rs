@@ -249,7 +249,8 @@ pub fn synthesize(spec: &DesignSpec, variant: Variant) -> Result<Synthesis, Desi
             };
             let r = (r_min * (1.0 + 1e-9)).max(r_star);
             let h = h_hi - 1e-9 * rd;
-            if r < h && h < rd && r < rd {
+            // h = r_bar + Delta with r_bar in (r, R) (Section II, (5)): r + Delta < h.
+            if r + delta < h && h < rd && r < rd {
                 candidates.push((eps, Some(lbar), r, h));
             }
         }

@@ -442,6 +442,7 @@ fn certify_json_lists_the_ledger_with_references_and_says_what_it_is_about() {
         "theorem_5_1_i",
         "theorem_5_1_ii",
         "theorem_5_1_iii",
+        "h_above_r_plus_delta",
     ] {
         assert!(ids.contains(id), "{id} not in the ledger");
     }

@@ -288,6 +288,7 @@ fn certify_json_reports_every_condition_and_fails_on_the_printed_example_a() {
         "initial_separation",
         "initial_speed",
         "theorem_5_1_i_tight",
+        "h_above_r_plus_delta",
     ] {
         assert!(ids.contains(&id), "missing {id}");
     }
@@ -315,6 +316,8 @@ fn certify_json_reports_every_condition_and_fails_on_the_printed_example_a() {
     assert_eq!(verdict("theorem_5_1_ii"), "fails");
     assert_eq!(verdict("theorem_5_1_iii"), "fails");
     assert_eq!(verdict("theorem_5_1_ii_tight"), "holds");
+    // Example A: r + Delta = 3.82 < h = 10.19.
+    assert_eq!(verdict("h_above_r_plus_delta"), "holds");
     let l = &v["lipschitz"];
     assert!(l["paper"][0].as_f64().unwrap() > l["tight"][1].as_f64().unwrap());
     assert_eq!(v["beta"].as_array().unwrap().len(), 4);

@@ -10,6 +10,7 @@
 //! | Properties 4.1/4.2 of the objective | `property_4_1`, `objective_gradient_bound` |
 //! | Lemma 4.1 on Y = {\|z\| >= r - Delta} | `lemma_4_1_domain`, `lemma_4_1` (paper route), `lemma_4_1_tight` (tight route) |
 //! | theta_ij is on wherever (6) differs at q_j and q^_j | `theta_covers_avoidance` |
+//! | (5) with h = r_bar + Delta, r_bar in (r, R) (Section II); the contradiction step evaluates (5) at distance r < h | `h_above_r_plus_delta` (both routes and Corollary 5.1) |
 //! | V_dot <= sum (L Delta - gamma_i/(mu_bar_i (N-1))) \|q_dot_i\| <= 0 | `theta_dominance` / `theta_dominance_tight`, `lipschitz_bound` / `lipschitz_bound_tight`, `l_bar_range`, `theorem_5_1_i`, `theorem_5_1_ii` (and `_tight`) |
 //! | V(0) <= sum (lambda_bar eta^2/(2 mu_bar) + alpha) and the contradiction | `theorem_5_1_iii` / `corollary_5_1` (15), `initial_separation`, `initial_speed` |
 //! | the theorem's setting: \|d_ij\| <= Delta, continuous-time control | `sensing_bound`, `continuous_loop` |
@@ -735,6 +736,28 @@ impl Design {
             // enclosure is as tight as one rounding.
             (pt(self.big_r) - rd) - delta,
             Verdict::of_margin((pt(self.big_r) - rd) - delta, false),
+        ));
+        // Section II takes r_bar in (r, R) and (5) defines h = r_bar + Delta: every h the
+        // theorem speaks of satisfies r + Delta < h, a hypothesis of both routes of Theorem
+        // 5.1 ((ii) and its tight form ask only r < h). Corollary 5.1's proof uses the same
+        // Lyapunov function (14) with V^a of (5), with Delta = 0: h = r_bar > r. Its contradiction
+        // step (V^a -> (R + h)/2 - r as |q_i - q_j| -> r) evaluates the branch |q_i - q_j| < h of
+        // (5) at distance r, which needs exactly that; the corollary's statement lists h < R
+        // only, so the entry belongs to its ledger too. Strict: holds iff sup(r + Delta) < h,
+        // fails iff inf(r + Delta) >= h.
+        let r_plus_delta = r + delta;
+        conditions.push(cert(
+            "h_above_r_plus_delta",
+            "Section II (r_bar in (r, R)) and (5): h = r_bar + Delta > r + Delta",
+            format!(
+                "r + Delta = {} + {} = {} < h = {} (h = r_bar + Delta with r_bar > r)",
+                self.r,
+                self.delta,
+                fmt(r_plus_delta),
+                self.h
+            ),
+            h - r_plus_delta,
+            Verdict::lt(r_plus_delta, h),
         ));
 
         let kinetic = self.kinetic();

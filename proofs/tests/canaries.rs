@@ -134,6 +134,19 @@ fn canaries() -> Vec<(&'static str, fn() -> Design, Variant, Mutation)> {
         ("theta_dominance_tight", t, Tight, |d| {
             d.agents[2].gamma *= 0.9
         }),
+        // h strictly between r and r + Delta: (ii) in its tight form (r < h, 1/h <= L_bar,
+        // 1/(R_Delta - h) <= L_bar) still holds; alpha lowered so that (iii)'s budget
+        // ((R_Delta + h)/2 - r shrinks with h) still covers it (a smaller alpha keeps the stated
+        // beta above sup |grad V^o|).
+        ("h_above_r_plus_delta", t, Tight, |d| {
+            d.h = d.r + d.delta / 2.0;
+            for a in &mut d.agents {
+                a.objective.alpha *= 0.3;
+            }
+        }),
+        // Corollary 5.1 (Delta = 0): h = r, so the branch |q_i - q_j| < h of (5) is not reached
+        // at distance r.
+        ("h_above_r_plus_delta", c, Paper, |d| d.h = d.r),
         ("corollary_5_1_epsilon", c, Paper, |d| {
             d.epsilon = 0.1;
             let na = d.agents.len();

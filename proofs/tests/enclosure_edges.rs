@@ -16,7 +16,7 @@ mod common;
 
 use cavoid_proofs::bnb::Budget;
 use cavoid_proofs::theorem::{Design, SensingBound};
-use cavoid_proofs::{CertifyReport, Variant, Verdict};
+use cavoid_proofs::{CertifyReport, Route, Variant, Verdict};
 use common::tight_design;
 use rug::Rational;
 
@@ -324,4 +324,53 @@ fn bias_one_ulp_shorter_than_delta_holds() {
         sensing_at(vec![vec![next_down(b[0]), b[1]]], 0.15),
         Verdict::Holds
     );
+}
+
+// ---------------------------------------------------------------------------------------------
+// r + Delta < h.
+
+#[test]
+fn h_above_r_plus_delta_is_a_shared_hypothesis_of_both_routes_and_of_corollary_5_1() {
+    let d = tight_design();
+    for v in [Variant::Paper, Variant::Tight, Variant::Both] {
+        let rep = d.certify(v, Budget::default());
+        let cs: Vec<_> = rep
+            .ledger
+            .iter()
+            .filter(|c| c.id == "h_above_r_plus_delta")
+            .collect();
+        assert_eq!(cs.len(), 1, "{v:?}");
+        assert_eq!(cs[0].route, None::<Route>, "{v:?}: shared by both routes");
+        assert_eq!(cs[0].verdict, Verdict::Holds, "{v:?}");
+        assert!(!cs[0].paper_ref.is_empty());
+    }
+    let mut c = Design {
+        delta: 0.0,
+        r_delta: 20.0,
+        epsilon: 0.0,
+        l_bar: None,
+        sensing: SensingBound::Radius(0.0),
+        ..tight_design()
+    };
+    c.h = 5.0;
+    let rep = c.certify(Variant::Paper, Budget::default());
+    assert_eq!(verdict(&rep, "h_above_r_plus_delta", None), Verdict::Holds);
+    c.h = c.r;
+    let rep = c.certify(Variant::Paper, Budget::default());
+    assert_eq!(verdict(&rep, "h_above_r_plus_delta", None), Verdict::Fails);
+    assert!(rep
+        .not_holding
+        .iter()
+        .any(|id| id == "h_above_r_plus_delta"));
+}
+
+#[test]
+fn h_between_r_and_r_plus_delta_is_not_certified_by_the_tight_route() {
+    // (ii) in its tight form asks r < h only; h = r + Delta/2 passes it.
+    let mut d = tight_design();
+    d.h = d.r + d.delta / 2.0;
+    let rep = d.certify(Variant::Tight, Budget::default());
+    assert_eq!(verdict(&rep, "theorem_5_1_ii_tight", None), Verdict::Holds);
+    assert_eq!(verdict(&rep, "h_above_r_plus_delta", None), Verdict::Fails);
+    assert!(!rep.all_hold);
 }

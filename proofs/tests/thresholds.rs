@@ -46,6 +46,7 @@ const TESTED_IDS: &[&str] = &[
     "epsilon_range",
     "lemma_4_1_domain",
     "theta_covers_avoidance",
+    "h_above_r_plus_delta",
     "l_bar_range",
     "theorem_5_1_i",
     "theorem_5_1_ii",
@@ -917,6 +918,38 @@ fn threshold_lemma_4_1_domain() {
     );
 }
 
+/// h_above_r_plus_delta: r + Delta < h (strict; Section II, (5): h = r_bar + Delta, r_bar > r),
+/// h around r + Delta = 2 + 0.15 (not an f64: the sum is enclosed in one rounding each way, band
+/// 1 ulp) in the tight design, and around r + 0 = 2 in the corollary design (an f64: band 0,
+/// h = r itself fails).
+#[test]
+fn threshold_h_above_r_plus_delta() {
+    let d0 = tight(2);
+    let t = rat(d0.r) + rat(d0.delta);
+    sweep(
+        "h_above_r_plus_delta vs h near r + Delta",
+        "h_above_r_plus_delta",
+        None,
+        Variant::Tight,
+    )
+    .run(
+        &ulp_probes(nearest_rat(&t), 1, 4),
+        |h| Design { h, ..tight(2) },
+        |h| t < rat(h),
+    );
+    sweep(
+        "h_above_r_plus_delta vs h near r (Delta = 0)",
+        "h_above_r_plus_delta",
+        None,
+        Variant::Paper,
+    )
+    .run(
+        &ulp_probes(corollary().r, 0, 3),
+        |h| Design { h, ..corollary() },
+        |h| rat(corollary().r) < rat(h),
+    );
+}
+
 /// theta_covers_avoidance: R_Delta + Delta <= R, R_Delta around R - Delta (exact). Band 1 ulp
 /// (the sum is enclosed in one rounding each way).
 #[test]
@@ -1143,11 +1176,12 @@ fn threshold_theorem_5_1_ii_tight() {
 }
 
 /// lipschitz_bound_tight: L* <= L_bar with the exact tight constant
-/// L* = max(1/(r - Delta), 1/h, 1/(R_Delta - h)); the crate compares L_bar with the upper end of
-/// a branch-and-bound enclosure of relative width <= 1e-12: band |L_bar - L*| <= 1e-12 L* + 2 ulp.
-/// Probes: the ulp neighbours of L* and L* (1 + k 4e-13), |k| <= 6; then a design whose L* = 2 is
-/// an f64 (band 0 there: the enclosure's upper end is 2 itself). Observed: the enclosure's upper
-/// end is the f64 just above L*, so no probe is undecided and none fails where L* <= L_bar.
+/// L* = max(1/(r - Delta), 1/h, 1/(R_Delta - h)); the crate compares L_bar with a
+/// branch-and-bound enclosure [lo, hi] of relative width <= 1e-12 (holds iff hi <= L_bar, fails
+/// iff lo > L_bar): band |L_bar - L*| <= 1e-12 L* + 2 ulp. Probes: the ulp neighbours of L* and
+/// L* (1 + k 4e-13), |k| <= 6; then a design whose L* = 2 is an f64 (band 0 there: the
+/// enclosure's upper end is 2 itself). Probes on the safe side inside a wider enclosure are in
+/// `enclosure_edges.rs`.
 #[test]
 fn threshold_lipschitz_bound_tight() {
     let l = rflt(&tight_l(&tight(2)));

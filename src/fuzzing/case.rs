@@ -77,7 +77,8 @@ pub enum Stress {
     MeasurementDelay,
     /// eps = 0 although Delta > 0 (no theta damping).
     EpsZeroWithNoise,
-    /// r (and h) well below what condition (i) requires.
+    /// r (and h) well below what condition (i) requires (Delta raised; this can also break
+    /// r + Delta < h, the ledger's `h_above_r_plus_delta`).
     RBelowConditionI,
     /// sum alpha above the (iii) budget.
     AlphaAboveBudget,
