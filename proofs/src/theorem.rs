@@ -10,6 +10,7 @@
 //! | Properties 4.1/4.2 of the objective | `property_4_1`, `objective_gradient_bound` |
 //! | Lemma 4.1 on Y = {\|z\| >= r - Delta} | `lemma_4_1_domain`, `lemma_4_1` (paper route), `lemma_4_1_tight` (tight route) |
 //! | theta_ij is on wherever (6) differs at q_j and q^_j | `theta_covers_avoidance` |
+//! | (5) with h = r_bar + Delta, r_bar in (r, R) (Section II); the contradiction step evaluates (5) at distance r < h | `h_above_r_plus_delta` (both routes and Corollary 5.1) |
 //! | V_dot <= sum (L Delta - gamma_i/(mu_bar_i (N-1))) \|q_dot_i\| <= 0 | `theta_dominance` / `theta_dominance_tight`, `lipschitz_bound` / `lipschitz_bound_tight`, `l_bar_range`, `theorem_5_1_i`, `theorem_5_1_ii` (and `_tight`) |
 //! | V(0) <= sum (lambda_bar eta^2/(2 mu_bar) + alpha) and the contradiction | `theorem_5_1_iii` / `corollary_5_1` (15), `initial_separation`, `initial_speed` |
 //! | the theorem's setting: \|d_ij\| <= Delta, continuous-time control | `sensing_bound`, `continuous_loop` |
@@ -29,6 +30,7 @@ use crate::bnb::{iv, pt, Budget};
 use crate::certificate::{
     and_all, pair, ser_pair, ser_pairs, Certificate, Role, Route, Scope, Verdict, Work,
 };
+use crate::exact;
 use crate::hbounds::{h_bounds, HBounds, IntervalSet, PrintedStatus};
 use crate::lemma41::{total_work, LemmaParams, LipschitzReport};
 use crate::objective::{BetaEnclosure, ObjectiveParams};
@@ -328,6 +330,27 @@ impl Design {
         }
     }
 
+    /// The sensing model's bound compared with Delta exactly (Section II: ||d_ij(t)|| <= Delta):
+    /// a radius |rho| <= Delta, every error vector ||v|| <= Delta (a bias, an explicit sequence),
+    /// or the rounding grid's |step| sqrt(n) / 2 <= Delta, each from its f64 data in rational
+    /// arithmetic ([`exact`]), so a bound equal to Delta holds. None: no a-priori bound, or a
+    /// non-finite input (the enclosure's verdict then stands).
+    fn sensing_bound_exact(&self) -> Option<Verdict> {
+        match &self.sensing {
+            SensingBound::Radius(r) => exact::norm_le(&[*r], self.delta),
+            SensingBound::Vectors(vs) => {
+                // max over no vectors is 0.
+                let mut v = exact::norm_le(&[], self.delta)?;
+                for x in vs {
+                    v = v.and(exact::norm_le(x, self.delta)?);
+                }
+                Some(v)
+            }
+            SensingBound::Quantization(s) => exact::quantization_le(*s, self.n, self.delta),
+            SensingBound::Unbounded(_) => None,
+        }
+    }
+
     /// An enclosure of min_{i<j} |q_i(0) - q_j(0)| - R, the margin of `initial_separation`,
     /// by a sweep instead of all N (N - 1) / 2 pairs: the agents sorted by one coordinate x (the
     /// f64 order is exact), each agent i is compared with the agents after it until the
@@ -383,12 +406,17 @@ impl Design {
         );
         for (i, a) in self.agents.iter().enumerate() {
             let s = sum(a.qd0.iter().map(|v| pt(*v).sqr())).sqrt();
+            // q_dot_i(0) and eta_i are f64 data: ||q_dot_i(0)|| <= eta_i is decided exactly
+            // (sum_k q_dot_ik(0)^2 <= eta_i^2 in rationals), so a speed equal to its bound
+            // holds; the enclosure of the square root is the reported margin.
+            let margin = pt(a.eta) - s;
+            let v = exact::norm_le(&a.qd0, a.eta).unwrap_or(Verdict::of_margin(margin, false));
             out.push(
-                Certificate::closed_form(
+                Certificate::with_verdict(
                     "initial_speed",
                     format!("|q_dot_{}(0)| <= eta_{} = {}", i + 1, i + 1, a.eta),
-                    pt(a.eta) - s,
-                    false,
+                    exact::sharpen(margin, v),
+                    v,
                 )
                 .paper("Theorem 5.1 / Corollary 5.1: ||q_dot_i(0)|| <= eta_i")
                 .scenario()
@@ -397,17 +425,20 @@ impl Design {
         }
         let delta = pt(self.delta);
         let c = match self.sensing_bound() {
-            Some(b) => Certificate::with_verdict(
-                "sensing_bound",
-                format!(
-                    "the sensing model {} keeps |d_ij(t)| <= Delta = {}: its bound is {}",
-                    self.sensing_name,
-                    self.delta,
-                    fmt(b)
-                ),
-                delta - b,
-                Verdict::le(b, delta),
-            ),
+            Some(b) => {
+                let v = self.sensing_bound_exact().unwrap_or(Verdict::le(b, delta));
+                Certificate::with_verdict(
+                    "sensing_bound",
+                    format!(
+                        "the sensing model {} keeps |d_ij(t)| <= Delta = {}: its bound is {}",
+                        self.sensing_name,
+                        self.delta,
+                        fmt(b)
+                    ),
+                    exact::sharpen(delta - b, v),
+                    v,
+                )
+            }
             None => {
                 let why = match &self.sensing {
                     SensingBound::Unbounded(w) => w.clone(),
@@ -706,6 +737,28 @@ impl Design {
             (pt(self.big_r) - rd) - delta,
             Verdict::of_margin((pt(self.big_r) - rd) - delta, false),
         ));
+        // Section II takes r_bar in (r, R) and (5) defines h = r_bar + Delta: every h the
+        // theorem speaks of satisfies r + Delta < h, a hypothesis of both routes of Theorem
+        // 5.1 ((ii) and its tight form ask only r < h). Corollary 5.1's proof uses the same
+        // Lyapunov function (14) with V^a of (5), with Delta = 0: h = r_bar > r. Its contradiction
+        // step (V^a -> (R + h)/2 - r as |q_i - q_j| -> r) evaluates the branch |q_i - q_j| < h of
+        // (5) at distance r, which needs exactly that; the corollary's statement lists h < R
+        // only, so the entry belongs to its ledger too. Strict: holds iff sup(r + Delta) < h,
+        // fails iff inf(r + Delta) >= h.
+        let r_plus_delta = r + delta;
+        conditions.push(cert(
+            "h_above_r_plus_delta",
+            "Section II (r_bar in (r, R)) and (5): h = r_bar + Delta > r + Delta",
+            format!(
+                "r + Delta = {} + {} = {} < h = {} (h = r_bar + Delta with r_bar > r)",
+                self.r,
+                self.delta,
+                fmt(r_plus_delta),
+                self.h
+            ),
+            h - r_plus_delta,
+            Verdict::lt(r_plus_delta, h),
+        ));
 
         let kinetic = self.kinetic();
         let budget_iii = q::alpha_budget(rd, self.h, self.r, kinetic);
@@ -859,26 +912,31 @@ impl Design {
                             Verdict::lt(h, rd),
                         ]),
                     ));
+                    // The whole certified enclosure [lo, hi] of L* = sup_Y ||d^2 V^a/dq_i dq_j||_2
+                    // enters both comparisons: L* <= L_bar holds iff hi <= inf L_bar (every
+                    // point of the enclosure satisfies it) and fails only if lo > sup L_bar (the
+                    // supremum is at least lo); an L_bar inside [lo, hi) is undecided. The
+                    // margins L_bar - L* and gamma/mu_bar - (N-1) Delta L* are enclosed with it,
+                    // so [`Verdict::of_margin`] decides on the right ends.
                     let lt = iv(lipschitz.tight[0], lipschitz.tight[1]);
-                    let lt_hi = pt(lipschitz.tight[1]);
                     conditions.push(
                         Certificate::closed_form(
                             "lipschitz_bound_tight",
                             format!(
-                                "L*_hi = {} <= L_bar (certified sup in {}; closed form max(1/(r-Delta), 1/h, 1/(R_Delta-h)) = {})",
-                                lipschitz.tight[1],
+                                "L* <= L_bar = {} with L* in {} (certified enclosure of the supremum; closed form max(1/(r-Delta), 1/h, 1/(R_Delta-h)) = {})",
+                                fmt(lb),
                                 fmt(lt),
                                 fmt(lp.tight_closed_form())
                             ),
-                            lb - lt_hi,
+                            lb - lt,
                             false,
                         )
                         .paper("proof of Theorem 5.1 with the certified tight constant: L* <= L_bar"),
                     );
                     self.theta_dominance(
                         "theta_dominance_tight",
-                        lt_hi,
-                        "L*_hi, the certified tight constant",
+                        lt,
+                        "L*, the certified tight constant (its enclosure)",
                         &mut conditions,
                     );
                 }

@@ -46,6 +46,7 @@ const TESTED_IDS: &[&str] = &[
     "epsilon_range",
     "lemma_4_1_domain",
     "theta_covers_avoidance",
+    "h_above_r_plus_delta",
     "l_bar_range",
     "theorem_5_1_i",
     "theorem_5_1_ii",
@@ -611,7 +612,8 @@ fn threshold_initial_separation() {
 }
 
 /// initial_speed: |q_dot_1(0)| <= eta_1 with q_dot_1(0) = (0.7071067811865475, 0.7071067811865475):
-/// eta_1 >= sqrt(2 * 0.7071067811865475^2). Band: 2 ulps.
+/// eta_1 >= sqrt(2 * 0.7071067811865475^2). Band 0: the ledger compares the squares of the f64
+/// data exactly.
 #[test]
 fn threshold_initial_speed() {
     let v = 0.7071067811865475;
@@ -629,13 +631,12 @@ fn threshold_initial_speed() {
         Some(1),
         Variant::Paper,
     )
-    .run(&ulp_probes(t, 2, 5), make, truth);
+    .run(&ulp_probes(t, 0, 5), make, truth);
 }
 
-/// sensing_bound: three models. Radius(b) <= Delta: b = Delta exactly (band 0). Quantization(s):
-/// s sqrt(2)/2 <= Delta, s <= sqrt(2) Delta (band 2). Vectors {(x, 0.1)}: x^2 + 0.1^2 <= Delta^2
-/// (band 5: the bound's enclosure, a square, a sum and a square root, is about 2 ulp(Delta) wide,
-/// and |v| moves by 0.37 ulp(Delta) per ulp of x).
+/// sensing_bound: three models, each decided exactly from its f64 data (band 0). Radius(b) <=
+/// Delta: b = Delta exactly. Quantization(s): s sqrt(2)/2 <= Delta, s^2 <= 2 Delta^2. Vectors
+/// {(x, 0.1)}: x^2 + 0.1^2 <= Delta^2.
 #[test]
 fn threshold_sensing_bound() {
     let dl = rat(0.15);
@@ -661,7 +662,7 @@ fn threshold_sensing_bound() {
         Variant::Paper,
     )
     .run(
-        &ulp_probes(t, 2, 5),
+        &ulp_probes(t, 0, 5),
         |s| SensingBound::Quantization(s).with(paper(2)),
         |s| rat(s).square() * Rational::from(2) / Rational::from(4) <= dl.clone().square(),
     );
@@ -674,7 +675,7 @@ fn threshold_sensing_bound() {
         Variant::Paper,
     )
     .run(
-        &ulp_probes(t, 5, 8),
+        &ulp_probes(t, 0, 8),
         |x| SensingBound::Vectors(vec![vec![x, 0.1]]).with(paper(2)),
         |x| rat(x).square() + y.clone() <= dl.clone().square(),
     );
@@ -917,6 +918,38 @@ fn threshold_lemma_4_1_domain() {
     );
 }
 
+/// h_above_r_plus_delta: r + Delta < h (strict; Section II, (5): h = r_bar + Delta, r_bar > r),
+/// h around r + Delta = 2 + 0.15 (not an f64: the sum is enclosed in one rounding each way, band
+/// 1 ulp) in the tight design, and around r + 0 = 2 in the corollary design (an f64: band 0,
+/// h = r itself fails).
+#[test]
+fn threshold_h_above_r_plus_delta() {
+    let d0 = tight(2);
+    let t = rat(d0.r) + rat(d0.delta);
+    sweep(
+        "h_above_r_plus_delta vs h near r + Delta",
+        "h_above_r_plus_delta",
+        None,
+        Variant::Tight,
+    )
+    .run(
+        &ulp_probes(nearest_rat(&t), 1, 4),
+        |h| Design { h, ..tight(2) },
+        |h| t < rat(h),
+    );
+    sweep(
+        "h_above_r_plus_delta vs h near r (Delta = 0)",
+        "h_above_r_plus_delta",
+        None,
+        Variant::Paper,
+    )
+    .run(
+        &ulp_probes(corollary().r, 0, 3),
+        |h| Design { h, ..corollary() },
+        |h| rat(corollary().r) < rat(h),
+    );
+}
+
 /// theta_covers_avoidance: R_Delta + Delta <= R, R_Delta around R - Delta (exact). Band 1 ulp
 /// (the sum is enclosed in one rounding each way).
 #[test]
@@ -1143,11 +1176,12 @@ fn threshold_theorem_5_1_ii_tight() {
 }
 
 /// lipschitz_bound_tight: L* <= L_bar with the exact tight constant
-/// L* = max(1/(r - Delta), 1/h, 1/(R_Delta - h)); the crate compares L_bar with the upper end of
-/// a branch-and-bound enclosure of relative width <= 1e-12: band |L_bar - L*| <= 1e-12 L* + 2 ulp.
-/// Probes: the ulp neighbours of L* and L* (1 + k 4e-13), |k| <= 6; then a design whose L* = 2 is
-/// an f64 (band 0 there: the enclosure's upper end is 2 itself). Observed: the enclosure's upper
-/// end is the f64 just above L*, so no probe is undecided and none fails where L* <= L_bar.
+/// L* = max(1/(r - Delta), 1/h, 1/(R_Delta - h)); the crate compares L_bar with a
+/// branch-and-bound enclosure [lo, hi] of relative width <= 1e-12 (holds iff hi <= L_bar, fails
+/// iff lo > L_bar): band |L_bar - L*| <= 1e-12 L* + 2 ulp. Probes: the ulp neighbours of L* and
+/// L* (1 + k 4e-13), |k| <= 6; then a design whose L* = 2 is an f64 (band 0 there: the
+/// enclosure's upper end is 2 itself). Probes on the safe side inside a wider enclosure are in
+/// `enclosure_edges.rs`.
 #[test]
 fn threshold_lipschitz_bound_tight() {
     let l = rflt(&tight_l(&tight(2)));
@@ -1431,7 +1465,8 @@ fn threshold_mu_bar_law_4_positivity() {
 
 /// sensing_bound with SensingBound::Quantization(s), s around -sqrt(2) Delta: rounding to
 /// multiples of s has errors up to |s| sqrt(n)/2, so the claim is s^2/2 <= Delta^2; the ledger
-/// used to enclose s sqrt(n)/2 (negative) and certify Holds for every s < 0; it now uses |s|.
+/// used to enclose s sqrt(n)/2 (negative) and certify Holds for every s < 0; it now uses |s|
+/// (and decides n s^2 / 4 <= Delta^2 exactly: band 0).
 #[test]
 fn threshold_sensing_bound_negative_step() {
     let dl = rat(0.15);
@@ -1443,7 +1478,7 @@ fn threshold_sensing_bound_negative_step() {
         Variant::Paper,
     )
     .run(
-        &ulp_probes(-t, 2, 5),
+        &ulp_probes(-t, 0, 5),
         |s| SensingBound::Quantization(s).with(paper(2)),
         |s| rat(s).square() * Rational::from(2) / Rational::from(4) <= dl.clone().square(),
     );
