@@ -76,11 +76,6 @@ pub enum AttackError {
     },
     #[error("falsifier: {0}")]
     Falsify(#[from] FalsifyError),
-    #[error("cannot save the counterexample into {}: {source}", dir.display())]
-    Save {
-        dir: PathBuf,
-        source: std::io::Error,
-    },
 }
 
 /// One falsifier run of an attack.
@@ -112,6 +107,12 @@ pub struct AttackRun {
     pub case_certified: Option<bool>,
     /// Where the counterexample was saved (falsify-<hash>.json in the corpus directory).
     pub saved: Option<PathBuf>,
+    /// Why it could not be saved, if it could not (a full disk, say): it is then in `unsaved`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub save_error: Option<String>,
+    /// The counterexample that could not be saved: the whole finding, case included.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub unsaved: Option<Box<crate::falsify::Found>>,
 }
 
 /// The box the attack searched (the same for every run but the noise).
@@ -262,24 +263,28 @@ pub fn attack(
             stop_on_any: true,
         };
         let o = falsify::falsify(space, &opts, &|_| {})?;
-        let (violation, case_certified, saved) = match &o.found {
+        // A contradiction that cannot be saved is kept in the report, never dropped.
+        let (mut saved, mut save_error, mut unsaved) = (None, None, None);
+        let (violation, case_certified) = match &o.found {
             Some(f) => {
-                let saved = match corpus_dir {
-                    Some(dir) => {
-                        Some(falsify::save(dir, f).map_err(|source| AttackError::Save {
-                            dir: dir.to_path_buf(),
-                            source,
-                        })?)
+                if let Some(dir) = corpus_dir {
+                    match falsify::save(dir, f) {
+                        Ok(p) => saved = Some(p),
+                        Err(e) => {
+                            save_error = Some(format!(
+                                "cannot save the counterexample into {}: {e}",
+                                dir.display()
+                            ));
+                            unsaved = Some(Box::new(f.clone()));
+                        }
                     }
-                    None => None,
-                };
+                }
                 (
                     Some(f.violation.clone()),
                     Some(certifies(&f.case).unwrap_or(false)),
-                    saved,
                 )
             }
-            None => (None, None, None),
+            None => (None, None),
         };
         runs.push(AttackRun {
             property,
@@ -297,6 +302,8 @@ pub fn attack(
             violation,
             case_certified,
             saved,
+            save_error,
+            unsaved,
         });
     }
     let base = &spaces[0].1;

@@ -188,11 +188,6 @@ pub enum BracketError {
         value: f64,
         source: falsify::FalsifyError,
     },
-    #[error("cannot save the counterexample into {}: {source}", dir.display())]
-    Save {
-        dir: PathBuf,
-        source: std::io::Error,
-    },
 }
 
 /// How a bracket is searched.
@@ -359,6 +354,13 @@ pub struct Falsified {
     #[serde(default)]
     pub limit_note: Option<String>,
     pub simulations: u64,
+    /// Why the counterexample could not be saved into the corpus, if it could not (a full
+    /// disk, say); it is then kept in `unsaved` instead.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub save_error: Option<String>,
+    /// The counterexample that could not be saved: the whole finding, case included.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unsaved: Option<Box<Found>>,
 }
 
 /// A bracket.
@@ -723,8 +725,8 @@ enum Verdict {
     Clean,
     /// No simulation completed (time limit, numerical breakdowns): neither clean nor violated.
     NoInformation,
-    /// The value is not a valid scenario or search space.
-    Invalid,
+    /// The value is not a valid scenario or search space (why).
+    Invalid(String),
 }
 
 /// Relative width of the certified side's bisection.
@@ -817,16 +819,18 @@ fn certified_side(
     }
 }
 
-/// Run the falsifier's attacks at one value.
+/// Run the falsifier's attacks at one value: its probe, or why the value cannot be probed (not
+/// a valid scenario or search space there; the bracket keeps its earlier probes and says so).
 fn probe(
     base: &Base,
     h: Hypothesis,
     v: f64,
     opts: &Options,
     progress: &dyn Fn(&str),
-) -> Result<Option<(Probe, Option<Found>)>, BracketError> {
-    let Ok(case) = base.apply(h, v) else {
-        return Ok(None);
+) -> Result<Result<(Probe, Option<Found>), String>, BracketError> {
+    let case = match base.apply(h, v) {
+        Ok(c) => c,
+        Err(e) => return Ok(Err(e)),
     };
     let attacks = base.attacks(h, v, opts.knots);
     let k = attacks.len() as u64;
@@ -843,7 +847,7 @@ fn probe(
     for (i, space_opts) in attacks.iter().enumerate() {
         let space = match SearchSpace::new(case.clone(), space_opts) {
             Ok(s) => s,
-            Err(_) => return Ok(None),
+            Err(e) => return Ok(Err(e.to_string())),
         };
         let budget = (opts.budget / k + u64::from((i as u64) < opts.budget % k)).max(1);
         let fo = FalsifyOptions {
@@ -861,11 +865,21 @@ fn probe(
             h.name(),
             space_opts.noise
         ));
-        let o = falsify::falsify(&space, &fo, &|_| {}).map_err(|e| BracketError::Falsify {
-            hypothesis: h.name(),
-            value: v,
-            source: e,
-        })?;
+        let o = match falsify::falsify(&space, &fo, &|_| {}) {
+            Ok(o) => o,
+            // The search box at this value lies outside the hypotheses: a limit of the scan.
+            Err(
+                e @ (falsify::FalsifyError::MostlyInfeasible { .. }
+                | falsify::FalsifyError::Space(_)),
+            ) => return Ok(Err(e.to_string())),
+            Err(e) => {
+                return Err(BracketError::Falsify {
+                    hypothesis: h.name(),
+                    value: v,
+                    source: e,
+                })
+            }
+        };
         out.simulations += o.simulations;
         let stop = o.found.clone();
         out.attacks.push(AttackSummary::of(space_opts.noise, o));
@@ -877,7 +891,7 @@ fn probe(
     }
     out.least_robustness = least_of(&out.attacks);
     out.wall_seconds = start.elapsed().as_secs_f64();
-    Ok(Some((out, found)))
+    Ok(Ok((out, found)))
 }
 
 fn check_options(opts: &Options) -> Result<(), BracketError> {
@@ -938,8 +952,8 @@ pub fn bracket(
     let mut clean: Option<f64> = None;
     let mut run = |v: f64, probes: &mut Vec<Probe>| -> Result<Verdict, BracketError> {
         match probe(&base, h, v, opts, progress)? {
-            None => Ok(Verdict::Invalid),
-            Some((p, f)) => {
+            Err(why) => Ok(Verdict::Invalid(why)),
+            Ok((p, f)) => {
                 let verdict = match f {
                     Some(f) => {
                         founds.push((v, f));
@@ -960,7 +974,13 @@ pub fn bracket(
     match run(from, &mut probes)? {
         Verdict::Violated => falsified_at = Some(from),
         Verdict::Clean => clean = Some(from),
-        Verdict::NoInformation | Verdict::Invalid => {}
+        Verdict::NoInformation => {}
+        Verdict::Invalid(why) => {
+            limit_note = Some(format!(
+                "the start {} = {from} was not probed: {why}",
+                h.name()
+            ))
+        }
     }
     // Shards probe a fixed grid: every value, whatever the others found.
     let grid = opts.shard.1 > 1;
@@ -980,14 +1000,8 @@ pub fn bracket(
                 Verdict::Clean if falsified_at.is_none() => clean = Some(v),
                 Verdict::Clean => {}
                 Verdict::NoInformation => {}
-                Verdict::Invalid => {
-                    limit_note = Some(format!(
-                        "the scan stopped at {} = {v}: {}",
-                        h.name(),
-                        base.apply(h, v)
-                            .err()
-                            .unwrap_or_else(|| "no search space".into())
-                    ));
+                Verdict::Invalid(why) => {
+                    limit_note = Some(format!("the scan stopped at {} = {v}: {why}", h.name()));
                     break;
                 }
             }
@@ -1002,13 +1016,10 @@ pub fn bracket(
                 Verdict::Clean if falsified_at.is_none() => clean = Some(l),
                 Verdict::Clean => {}
                 Verdict::NoInformation => {}
-                Verdict::Invalid => {
+                Verdict::Invalid(why) => {
                     limit_note = Some(format!(
-                        "the limit {} = {l} was not probed: {}",
-                        h.name(),
-                        base.apply(h, l)
-                            .err()
-                            .unwrap_or_else(|| "no search space".into())
+                        "the limit {} = {l} was not probed: {why}",
+                        h.name()
                     ))
                 }
             }
@@ -1027,7 +1038,7 @@ pub fn bracket(
             match run(m, &mut probes)? {
                 Verdict::Violated => b = m,
                 Verdict::Clean => a = m,
-                Verdict::NoInformation | Verdict::Invalid => break,
+                Verdict::NoInformation | Verdict::Invalid(_) => break,
             }
         }
         falsified_at = Some(b);
@@ -1035,15 +1046,20 @@ pub fn bracket(
     }
     let simulations: u64 = probes.iter().map(|p| p.simulations).sum();
     let found = falsified_at.and_then(|v| founds.into_iter().find(|(w, _)| *w == v));
-    let saved = match (&found, corpus) {
-        (Some((_, f)), Some(dir)) => {
-            Some(falsify::save(dir, f).map_err(|e| BracketError::Save {
-                dir: dir.to_path_buf(),
-                source: e,
-            })?)
+    // A counterexample that cannot be saved is kept in the result, never dropped.
+    let (mut saved, mut save_error, mut unsaved) = (None, None, None);
+    if let (Some((_, f)), Some(dir)) = (&found, corpus) {
+        match falsify::save(dir, f) {
+            Ok(p) => saved = Some(p),
+            Err(e) => {
+                save_error = Some(format!(
+                    "cannot save the counterexample into {}: {e}",
+                    dir.display()
+                ));
+                unsaved = Some(Box::new(f.clone()));
+            }
         }
-        _ => None,
-    };
+    }
     let status = status_of(
         h,
         opts,
@@ -1069,6 +1085,8 @@ pub fn bracket(
             status,
             limit_note,
             simulations,
+            save_error,
+            unsaved,
         },
         ratio,
         probes,
@@ -1267,7 +1285,7 @@ pub fn merge(parts: &[Bracket]) -> Result<Bracket, String> {
     }
     // The counterexample: the shard whose own violation at that value the merge reports (its
     // saved file is that violation's case), else any shard that saved one there.
-    let (saved, violation) = match falsified_at {
+    let (saved, violation, save_error, unsaved) = match falsified_at {
         Some(v) => {
             let merged = probes
                 .iter()
@@ -1279,10 +1297,18 @@ pub fn merge(parts: &[Bracket]) -> Result<Bracket, String> {
                 .filter(at_v)
                 .find(|b| b.falsified.violation == merged)
                 .or_else(|| parts.iter().find(at_v))
-                .map(|b| (b.falsified.saved.clone(), b.falsified.violation.clone()))
-                .unwrap_or((None, None))
+                .map(|b| {
+                    let f = &b.falsified;
+                    (
+                        f.saved.clone(),
+                        f.violation.clone(),
+                        f.save_error.clone(),
+                        f.unsaved.clone(),
+                    )
+                })
+                .unwrap_or((None, None, None, None))
         }
-        None => (None, None),
+        None => (None, None, None, None),
     };
     let simulations = probes
         .iter()
@@ -1317,6 +1343,8 @@ pub fn merge(parts: &[Bracket]) -> Result<Bracket, String> {
             status,
             limit_note: first.falsified.limit_note.clone(),
             simulations,
+            save_error,
+            unsaved,
         },
         ratio,
         probes,

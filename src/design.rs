@@ -95,7 +95,15 @@ fn in_spec_terms(e: ScenarioError) -> ScenarioError {
         .replace(".objective.delta", ".delta")
         .replace(".objective.target", ".target");
     let leaf = field.rsplit('.').next().unwrap_or(&field);
-    let derived = ["avoidance_radius", "h", "l_bar", "alpha", "beta", "mu_bar", "gamma"];
+    let derived = [
+        "avoidance_radius",
+        "h",
+        "l_bar",
+        "alpha",
+        "beta",
+        "mu_bar",
+        "gamma",
+    ];
     if derived.contains(&leaf) || field.ends_with("objective.alpha") {
         return ScenarioError::Invalid {
             field: format!("the design's {field} (derived from the specification)"),

@@ -68,6 +68,10 @@ pub enum SimError {
         time: f64,
         agent: Option<usize>,
     },
+    /// More than [`crate::sim::MAX_NEIGHBOUR_PAIRS`] pairs of agents came within reach of each
+    /// other at once (a crowd packed so tightly that its neighbour lists would not fit).
+    #[error("the run cannot be carried: more than {pairs} pairs of agents were within R (plus the lists' skin) at once at t = {time} s; the neighbour lists are bounded by {} pairs (a crowd that dense needs N^2 memory)", crate::sim::MAX_NEIGHBOUR_PAIRS)]
+    Crowded { time: f64, pairs: u64 },
     /// The run passed its deadline ([`crate::sim::RunOptions::deadline`]) at this sample time.
     #[error("interrupted at t = {time} s: the time limit passed")]
     Interrupted { time: f64 },
@@ -83,6 +87,7 @@ impl SimError {
             SimError::NonFinite { .. }
                 | SimError::StepUnderflow { .. }
                 | SimError::NoProgress { .. }
+                | SimError::Crowded { .. }
                 | SimError::Overflow { .. }
         )
     }

@@ -129,10 +129,7 @@ impl<'de> Deserialize<'de> for ControllerSpec {
             }
             "orca" => tagged::variant(fields).map(ControllerSpec::Orca),
             "cbf" => tagged::variant(fields).map(ControllerSpec::Cbf),
-            other => Err(serde::de::Error::unknown_variant(
-                other,
-                &["paper", "orca", "cbf"],
-            )),
+            other => Err(tagged::unknown("law", other, &["paper", "orca", "cbf"])),
         }
     }
 }
@@ -430,7 +427,8 @@ impl<'de> Deserialize<'de> for DynamicsSpec {
         match model.as_str() {
             "point_mass" => tagged::variant(fields).map(DynamicsSpec::PointMass),
             "added_mass_field" => tagged::variant(fields).map(DynamicsSpec::AddedMassField),
-            other => Err(serde::de::Error::unknown_variant(
+            other => Err(tagged::unknown(
+                "model",
                 other,
                 &["point_mass", "added_mass_field"],
             )),
@@ -518,7 +516,8 @@ impl<'de> Deserialize<'de> for SensingSpec {
             "quantization" => tagged::variant(fields).map(SensingSpec::Quantization),
             "sequence" => tagged::variant(fields).map(SensingSpec::Sequence),
             "adversary" => tagged::variant(fields).map(SensingSpec::Adversary),
-            other => Err(serde::de::Error::unknown_variant(
+            other => Err(tagged::unknown(
+                "model",
                 other,
                 &[
                     "none",
@@ -643,6 +642,12 @@ mod tagged {
             }
             None => Err(D::Error::missing_field(tag)),
         }
+    }
+
+    /// A tag naming no variant, reported at the tag's field (`controller.law: unknown variant`).
+    pub(super) fn unknown<E: Error>(tag: &str, got: &str, variants: &'static [&'static str]) -> E {
+        let inner = <serde_json::Error as Error>::unknown_variant(got, variants);
+        E::custom(format!("{INNER_PATH}{tag}`: {inner}"))
     }
 
     /// The variant's struct from the object's other fields; an error names its path inside.

@@ -147,7 +147,10 @@ fn closest_pair_grid<'a>(
         let mut grid = crate::sim::neighbors::Grid::new(n, cell);
         grid.build(&flat);
         let mut best = (f64::INFINITY, [0, 1]);
-        grid.for_each_candidate(|i, j| better(&mut best, dist(p(i), p(j)), i, j));
+        grid.for_each_candidate(|i, j| {
+            better(&mut best, dist(p(i), p(j)), i, j);
+            true
+        });
         if best.0 < cell * (1.0 - 1e-9) {
             return Some(best);
         }

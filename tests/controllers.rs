@@ -894,12 +894,12 @@ fn controller_validation_errors_name_the_field() {
         "{e}"
     );
 
-    // Unknown fields: a serde error at the controller object, naming the field and the
-    // accepted ones (also a field of the other law).
+    // Unknown fields: a serde error at the field's path, naming the accepted ones (also a field
+    // of the other law).
     let e = validation_error(json!({"law": "cbf", "kk": 1}));
-    assert!(e.starts_with("scenario JSON: controller: unknown field `kk`, expected one of `radius`, `k1`, `k0`, `slack_weight`"), "{e}");
+    assert!(e.starts_with("scenario JSON: controller.kk: unknown field `kk`, expected one of `radius`, `k1`, `k0`, `slack_weight`"), "{e}");
     let e = validation_error(json!({"law": "orca", "k1": 1}));
-    assert!(e.starts_with("scenario JSON: controller: unknown field `k1`, expected one of `radius`, `time_horizon`"), "{e}");
+    assert!(e.starts_with("scenario JSON: controller.k1: unknown field `k1`, expected one of `radius`, `time_horizon`"), "{e}");
 
     // Unknown law, wrong case, no law.
     let e = validation_error(json!({"law": "rvo"}));

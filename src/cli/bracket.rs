@@ -155,30 +155,52 @@ pub fn bracket_command(a: BracketArgs) -> Result<i32, Failure> {
     let corpus = (!a.no_save).then_some(a.corpus.as_path());
     let b = pool
         .install(|| bracket::bracket(case, &source, a.hypothesis, &opts, corpus, &progress))
-        .map_err(|e| match e {
-            bracket::BracketError::Save { .. } => Failure {
-                code: 2,
-                message: e.to_string(),
-            },
-            e => bad_input(e),
-        })?;
+        .map_err(bad_input)?;
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }
+    // Nothing the bracket found is lost to a failed write: the whole result goes to standard
+    // output as well, and the failures to standard error.
+    let mut unwritten: Vec<String> = b.falsified.save_error.iter().cloned().collect();
     let json = serde_json::to_string_pretty(&b).expect("serializable") + "\n";
     if let Some(p) = &a.out {
-        output::write_atomic(p, json.as_bytes())
-            .map_err(|e| bad_input(format!("cannot write {}: {e}", p.display())))?;
+        if let Err(e) = output::write_atomic(p, json.as_bytes()) {
+            unwritten.push(format!("cannot write {}: {e}", p.display()));
+        }
     }
     if let Some(p) = &a.svg {
         let svg = figure(&b).map_err(|e| bad_input(format!("figure: {e}")))?;
-        output::write_atomic(p, svg.as_bytes())
-            .map_err(|e| bad_input(format!("cannot write {}: {e}", p.display())))?;
+        if let Err(e) = output::write_atomic(p, svg.as_bytes()) {
+            unwritten.push(format!("cannot write {}: {e}", p.display()));
+        }
     }
     if a.json {
         print!("{json}");
     } else {
         print_bracket(&b);
+        if !unwritten.is_empty() {
+            println!("  the result, not written (what --out would hold):");
+            print!("{json}");
+        }
+    }
+    if !unwritten.is_empty() {
+        let unsaved = b.falsified.unsaved.is_some();
+        return Err(Failure {
+            code: if unsaved {
+                crate::error::EXIT_NOT_SAVED
+            } else {
+                crate::error::EXIT_BAD_INPUT
+            },
+            message: format!(
+                "{}; {} printed on standard output",
+                unwritten.join("; "),
+                if unsaved {
+                    "the counterexample (falsified.unsaved) is"
+                } else {
+                    "the result is"
+                }
+            ),
+        });
     }
     Ok(if b.contradiction { 1 } else { 0 })
 }

@@ -1,4 +1,5 @@
-//! The `cavoid` command-line tool. Exit codes: 0 ok, 1 a checked property failed, 2 bad input.
+//! The `cavoid` command-line tool. Exit codes: 0 ok, 1 a checked property failed, 2 bad input,
+//! 3 numerical breakdown, 4 nothing checked, 5 a counterexample not saved (printed instead).
 
 pub mod bracket;
 pub mod falsify;
@@ -27,8 +28,11 @@ Control for Multiple Lagrangian Systems with Bounded Sensing Uncertainties' (equ
 and checks whether agents keep their separation r.\n\nWith no command it runs the default audit: the paper's \
 Example A (embedded), with figures and a JSON summary written to cavoid-out/.\n\nExit codes: 0 ok, 1 a checked \
 property failed (separation >= r or |u_i| <= mu_i), 2 bad input (the message names the field and the constraint), \
-3 numerical breakdown of an accepted scenario (nothing decided), 130 interrupted.\n\nOutput files are written \
-atomically (temporary file + rename); `-` is stdout; devices and FIFOs are written through.",
+3 numerical breakdown of an accepted scenario (nothing decided; also an integrator that cannot make progress), \
+4 nothing was checked (e.g. no simulation completed within falsify's time limit: not a pass), 5 a counterexample \
+was found but could not be saved (it is printed on standard output instead), 130 interrupted.\n\nOutput files are written \
+atomically (temporary file + rename); `-` is stdout; devices and FIFOs are written through; an output path that \
+is one of the command's input files is refused.",
     after_help = "Examples:\n  cavoid                                  # audit of Example A -> cavoid-out/\n  cavoid simulate scenarios/paper_example_b.json --json\n  cavoid simulate my.json --mode sampled --seed 7 --trace run.csv\n  cavoid scenario example-a > my.json    # start a scenario from the paper's"
 )]
 pub struct Cli {
@@ -121,19 +125,22 @@ pub enum Command {
     /// Search for a separation (or input-bound, or V-rate) violation by minimizing robustness
     /// over initial conditions, targets and sensing errors (random / CMA-ES / local). Exit 0 if
     /// none is found within the budget, 1 if a confirmed violation is found (and saved to the
-    /// corpus), 2 on bad input.
+    /// corpus), 2 on bad input, 3 if every simulation broke down, 4 if no simulation completed
+    /// (nothing was checked), 5 if the violation could not be saved (it is printed instead).
     Falsify(falsify::FalsifyArgs),
     /// Bracket one hypothesis of Theorem 5.1 between its certified bound (bisection on certify
     /// verdicts) and the first confirmed separation / collision violation the falsifier finds
     /// (scan + bisection over values, a stated budget and seed per value; the counterexample is
     /// saved to --corpus and replayed by cargo test). Text table, --json, --svg. Exit 0 when the
     /// bracket is computed (whether or not a violation was found), 1 on a confirmed violation
-    /// at a certified value (a contradiction), 2 on bad input or an inapplicable hypothesis.
+    /// at a certified value (a contradiction), 2 on bad input or an inapplicable hypothesis, 5
+    /// if its counterexample could not be saved (it is printed instead, `falsified.unsaved`).
     Bracket(bracket::BracketArgs),
     /// Merge the JSON results (`falsify --out`) of the shards of one sweep. The files must be
     /// shards of one sweep (same scenario and box, method, property, budget, seed, time limit,
-    /// shard count N), each shard once; exit 2 otherwise. Exit 1 if a shard found a confirmed
-    /// violation, 0 if none did.
+    /// shard count N), each shard once, with counts a search can produce; exit 2 otherwise.
+    /// Exit 1 if a shard found a confirmed violation, 0 if none did, 4 if the shards simulated
+    /// nothing.
     Merge {
         #[arg(required = true)]
         results: Vec<PathBuf>,
@@ -214,7 +221,7 @@ pub struct RunArgs {
     /// table of more than 2016 pairs (those of 64 agents) shows its 2016 closest pairs, closest
     /// first, and counts the rest in `pairs_omitted`.
     #[arg(long)]
-    pub all_pairs: bool,
+    pub every_pair: bool,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -605,7 +612,7 @@ fn print_summary(s: &Summary) {
     if let Some(pairs) = &s.pairs {
         if s.pairs_omitted > 0 {
             println!(
-                "\nthe {} closest of {} pairs, closest first (--all-pairs for every pair):",
+                "\nthe {} closest of {} pairs, closest first (--every-pair for all of them):",
                 pairs.len(),
                 pairs.len() as u64 + s.pairs_omitted
             );
@@ -955,7 +962,13 @@ fn corpus_command(c: CorpusCommand) -> Result<i32, Failure> {
                     ))
                 })?
                 .with_controller(law);
-            let (_, v) = crate::fuzzing::check(&case).ok_or_else(|| bad_input("invalid case"))?;
+            let (_, v) = crate::fuzzing::check(&case).ok_or_else(|| {
+                bad_input(format!(
+                    "{}: the case it decodes to is not valid with --controller {controller}: {}",
+                    input.display(),
+                    why_no_system(&case)
+                ))
+            })?;
             println!(
                 "{}",
                 serde_json::to_string_pretty(&serde_json::json!({ "case": case, "violations": v }))
@@ -963,6 +976,19 @@ fn corpus_command(c: CorpusCommand) -> Result<i32, Failure> {
             );
             Ok(if v.is_empty() { 0 } else { 1 })
         }
+    }
+}
+
+/// Why a case has no system ([`crate::fuzzing::Case::system`] is None): its scenario's
+/// validation error, or a planted defect that takes no other controller.
+fn why_no_system(case: &crate::fuzzing::Case) -> String {
+    match case.scenario.validate() {
+        Err(e) => e.to_string(),
+        Ok(_) => format!(
+            "the planted defect {:?} modifies the paper's law and takes no other controller ({})",
+            case.stress,
+            case.scenario.controller.law_name()
+        ),
     }
 }
 
@@ -1000,7 +1026,7 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
             let sys = s.validate().map_err(bad_input)?;
             prepare_out_dir(&out, scenario.as_deref())?;
             let mut r = run(&sys, None, true)?;
-            if !args.all_pairs {
+            if !args.every_pair {
                 r.summary.keep_closest_pairs(crate::sim::PAIR_TABLE_ROWS);
             }
             let checks = check::numeric_checks(&sys);
@@ -1049,7 +1075,7 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
                 None => None,
             };
             let mut r = run(&sys, csv.as_mut(), out.is_some())?;
-            if !args.all_pairs {
+            if !args.every_pair {
                 r.summary.keep_closest_pairs(crate::sim::PAIR_TABLE_ROWS);
             }
             if let (Some(c), Some(p)) = (csv, &trace) {
@@ -1116,7 +1142,9 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
             }
             let (case, _) = falsify::read_case(&scenario)?;
             case.scenario.validate().map_err(bad_input)?;
-            let sys = case.system().ok_or_else(|| bad_input("invalid case"))?;
+            let sys = case
+                .system()
+                .ok_or_else(|| bad_input(format!("{scenario}: {}", why_no_system(&case))))?;
             let spinner = std::io::stderr().is_terminal().then(|| {
                 let b = indicatif::ProgressBar::new_spinner();
                 b.set_message(format!(
@@ -1166,6 +1194,33 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
                         eprintln!("{line}");
                     }
                 }
+            }
+            let unsaved: Vec<&crate::attack::AttackRun> = report
+                .iter()
+                .flat_map(|r| &r.runs)
+                .filter(|r| r.save_error.is_some())
+                .collect();
+            if !unsaved.is_empty() {
+                if !json {
+                    println!("\nthe contradictions, not saved:");
+                    for r in &unsaved {
+                        println!(
+                            "{}",
+                            serde_json::to_string_pretty(&r.unsaved).expect("serializable")
+                        );
+                    }
+                }
+                return Err(Failure {
+                    code: crate::error::EXIT_NOT_SAVED,
+                    message: format!(
+                        "{}; the counterexample is printed on standard output",
+                        unsaved
+                            .iter()
+                            .filter_map(|r| r.save_error.as_deref())
+                            .collect::<Vec<_>>()
+                            .join("; ")
+                    ),
+                });
             }
             Ok(if rep.all_hold && contradictions == 0 {
                 0

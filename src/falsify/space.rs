@@ -82,6 +82,14 @@ pub enum SpaceError {
     },
     #[error("the scenario does not validate: {0}")]
     Scenario(String),
+    /// Knots shorter than a sampling period (the sensing sequence holds each for at least one).
+    #[error("--knots {knots} makes each knot's period horizon / knots = {period} s shorter than the sampling period simulation.step = {step} s: use at most {most} knots, or a longer --horizon")]
+    Knots {
+        knots: usize,
+        period: f64,
+        step: f64,
+        most: u64,
+    },
 }
 
 fn check(field: &'static str, x: Option<f64>, positive: bool) -> Result<(), SpaceError> {
@@ -230,6 +238,20 @@ impl SearchSpace {
             NoiseChoice::Farther => adversary(crate::sensing::Adversary::Farther),
             NoiseChoice::LyapunovAscent => adversary(crate::sensing::Adversary::LyapunovAscent),
         };
+        if let Noise::Knots { knots, period, .. } = &noise {
+            let (knots, period) = (*knots, *period);
+            // Each knot holds for horizon / knots, at least one sampling period (the sequence
+            // model's own constraint, said here in the search's terms).
+            let step = sc.simulation.step;
+            if period < step {
+                return Err(SpaceError::Knots {
+                    knots,
+                    period,
+                    step,
+                    most: (sc.simulation.horizon / step).floor().max(1.0) as u64,
+                });
+            }
+        }
         let knot_dim = match noise {
             Noise::Knots { knots, .. } => na * (na - 1) * knots * n,
             _ => 0,

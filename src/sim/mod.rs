@@ -74,6 +74,12 @@ use crate::vecops;
 use dp54::Dp54;
 use neighbors::Grid;
 use rhs::{ContinuousRhs, HeldErrors};
+/// Most pairs of agents within R + skin at once on the grid (its Verlet list, 8 bytes a pair,
+/// and the neighbour lists built from it): a crowd packed tighter ends the run at the next sample
+/// instant ([`crate::error::SimError::Crowded`], exit 3). A million agents with ten neighbours
+/// each are 5e6 pairs. (The all-pairs search is bounded by `scenario::MAX_AGENTS_ALL_PAIRS`.)
+pub const MAX_NEIGHBOUR_PAIRS: usize = 20_000_000;
+
 /// Most trial steps (accepted, rejected, shortened to an event) the adaptive integrator takes
 /// per sampling period before the run ends as a numerical breakdown
 /// ([`crate::error::SimError::NoProgress`], exit 3). The runs of the test suite, the committed
@@ -520,7 +526,7 @@ impl<'s> Engine<'s> {
         self.edges.clear();
         self.va_sum = 0.0;
         if self.grid.is_some() {
-            self.refresh_verlet();
+            self.refresh_verlet(t);
             let list = std::mem::take(&mut self.verlet);
             for &p in &list {
                 self.visit((p >> 32) as usize, (p & 0xffff_ffff) as usize, t, interval);
@@ -739,7 +745,7 @@ impl<'s> Engine<'s> {
     /// Verlet list (grid mode): all pairs within R + skin at the last rebuild, sorted. It is
     /// rebuilt (with the uniform grid, cell side R + skin) as soon as some agent has moved more
     /// than skin/2 since then, so every pair within R now is on the list.
-    fn refresh_verlet(&mut self) {
+    fn refresh_verlet(&mut self, t: f64) {
         let n = self.n;
         let skin = self.skin;
         if self.verlet_valid {
@@ -762,11 +768,19 @@ impl<'s> Engine<'s> {
         let q = &self.q;
         let list = &mut self.verlet;
         list.clear();
-        grid.for_each_candidate(|i, j| {
+        let complete = grid.for_each_candidate(|i, j| {
             if vecops::dist(&q[i * n..(i + 1) * n], &q[j * n..(j + 1) * n]) <= reach {
                 list.push(((i as u64) << 32) | j as u64);
             }
+            list.len() < MAX_NEIGHBOUR_PAIRS
         });
+        if !complete && self.overflow.is_none() {
+            // Lists that would not fit in memory: the run ends at the next sample instant.
+            self.overflow = Some(SimError::Crowded {
+                time: t,
+                pairs: list.len() as u64,
+            });
+        }
         list.sort_unstable();
         self.q_build.copy_from_slice(&self.q);
         self.verlet_valid = true;

@@ -93,16 +93,17 @@ impl Grid {
         std::mem::swap(&mut fill, &mut self.bucket_of);
     }
 
-    /// Call `f(i, j)` (i < j) for every pair of agents in the same or in adjacent cells.
+    /// Call `f(i, j)` (i < j) for every pair of agents in the same or in adjacent cells, until
+    /// `f` returns false (then this returns false; true when every pair was visited).
     /// Each pair is produced exactly once; the caller filters by distance. Agents are visited
     /// bucket by bucket; the half-shell neighbour buckets are computed once per run of agents in
     /// the same cell.
-    pub fn for_each_candidate(&self, mut f: impl FnMut(usize, usize)) {
+    pub fn for_each_candidate(&self, mut f: impl FnMut(usize, usize) -> bool) -> bool {
         let n = self.n;
         let mut cell = vec![0i64; n];
         let mut cached: Vec<i64> = vec![i64::MIN; n];
         let mut buckets: Vec<(u32, usize)> = Vec::with_capacity(self.offsets.len() / n.max(1));
-        let pair = |f: &mut dyn FnMut(usize, usize), a: usize, b: usize| {
+        let pair = |f: &mut dyn FnMut(usize, usize) -> bool, a: usize, b: usize| {
             if a < b {
                 f(a, b)
             } else {
@@ -116,8 +117,8 @@ impl Grid {
             // Same cell: the agents after i in i's bucket that share its cell.
             let b_end = self.starts[self.bucket_of[i] as usize + 1] as usize;
             for &j in &self.order[pos + 1..b_end] {
-                if same(j as usize) {
-                    pair(&mut f, i, j as usize);
+                if same(j as usize) && !pair(&mut f, i, j as usize) {
+                    return false;
                 }
             }
             if ci != &cached[..] {
@@ -140,11 +141,12 @@ impl Grid {
                     let j = j as usize;
                     // Only agents in exactly that cell (buckets can collide).
                     let cj = &self.coords[j * n..(j + 1) * n];
-                    if (0..n).all(|k| cj[k] == ci[k] + off[k]) {
-                        pair(&mut f, i, j);
+                    if (0..n).all(|k| cj[k] == ci[k] + off[k]) && !pair(&mut f, i, j) {
+                        return false;
                     }
                 }
             }
         }
+        true
     }
 }
