@@ -607,7 +607,7 @@ pub struct AdversarySpec {
 /// derive for internally tagged enums buffers the object and loses the path of an error inside
 /// it: `controller: invalid type ...` instead of `controller.k1: invalid type ...`.)
 mod tagged {
-    use serde::de::{Deserialize, DeserializeOwned, Deserializer, Error};
+    use serde::de::{DeserializeOwned, Deserializer, Error};
     use serde_json::{Map, Value};
 
     /// Prefix of an error message that carries the path inside a variant; [`super::join_path`]
@@ -619,12 +619,41 @@ mod tagged {
     #[serde(deny_unknown_fields)]
     pub(super) struct NoFields {}
 
+    /// An object's fields; a field given twice is refused (as serde's derive refuses it), not
+    /// overwritten by its last value.
+    struct Fields;
+
+    impl<'de> serde::de::Visitor<'de> for Fields {
+        type Value = Map<String, Value>;
+
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a map")
+        }
+
+        fn visit_map<A: serde::de::MapAccess<'de>>(
+            self,
+            mut a: A,
+        ) -> Result<Self::Value, A::Error> {
+            let mut map = Map::new();
+            while let Some(k) = a.next_key::<String>()? {
+                let v: Value = a.next_value()?;
+                if map.contains_key(&k) {
+                    return Err(A::Error::custom(format!(
+                        "{INNER_PATH}{k}`: duplicate field `{k}`"
+                    )));
+                }
+                map.insert(k, v);
+            }
+            Ok(map)
+        }
+    }
+
     /// The object's fields without its tag, and the tag.
     pub(super) fn object<'de, D: Deserializer<'de>>(
         d: D,
         tag: &'static str,
     ) -> Result<(String, Map<String, Value>), D::Error> {
-        let mut map = Map::<String, Value>::deserialize(d)?;
+        let mut map = d.deserialize_map(Fields)?;
         match map.remove(tag) {
             Some(Value::String(s)) => Ok((s, map)),
             Some(other) => {

@@ -640,6 +640,12 @@ fn type_errors_inside_tagged_objects_name_the_field_path() {
         let e = validation_error(&v);
         assert!(e.starts_with(expected), "{e}\nexpected {expected}");
     }
+    // A field given twice is refused, not overwritten by its last value.
+    let mut text = example("a").to_string();
+    text.pop();
+    text.push_str(r#","controller":{"law":"cbf","k1":1,"k1":2}}"#);
+    let e = Scenario::from_json(&text).unwrap_err().to_string();
+    assert!(e.starts_with("scenario JSON: controller.k1: duplicate field `k1`"), "{e}");
     let mut v = example("a");
     v["agents"][2]["dynamics"] = json!({"model": "point_mass", "mass": "1", "damping": 0});
     let e = validation_error(&v);
