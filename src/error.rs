@@ -70,8 +70,8 @@ pub enum SimError {
     },
     /// More than [`crate::sim::MAX_NEIGHBOUR_PAIRS`] pairs of agents came within reach of each
     /// other at once (a crowd packed so tightly that its neighbour lists would not fit).
-    #[error("the run cannot be carried: more than {pairs} pairs of agents were within R (plus the lists' skin) at once at t = {time} s; the neighbour lists are bounded by {} pairs (a crowd that dense needs N^2 memory)", crate::sim::MAX_NEIGHBOUR_PAIRS)]
-    Crowded { time: f64, pairs: u64 },
+    #[error("the run cannot be carried: more than {} pairs of agents were within R (plus the neighbour lists' skin of R/10) at once at t = {time} s, the most the neighbour lists hold (a crowd that dense needs memory for N^2 pairs)", crate::sim::MAX_NEIGHBOUR_PAIRS)]
+    Crowded { time: f64 },
     /// The run passed its deadline ([`crate::sim::RunOptions::deadline`]) at this sample time.
     #[error("interrupted at t = {time} s: the time limit passed")]
     Interrupted { time: f64 },

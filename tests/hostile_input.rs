@@ -1,7 +1,7 @@
 //! Hostile input: edited result files, files that ask for more memory than a machine has, laws
 //! stiffer than the integrator can follow, runs that check nothing, results a full disk would
-//! lose, and messages that must name the field. Each test names what it guards; every case here
-//! crashed, ran away, passed silently, lost a result or named the wrong field before.
+//! lose, and messages that must name the field. Each test names what it guards: no crash, no
+//! unbounded run or allocation, no pass without a check, no lost result, the field named.
 
 use cavoid::scenario::Scenario;
 use serde_json::{json, Value};
@@ -58,7 +58,7 @@ fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
-// ------------------------------------------------------------------ 1. edited result files
+// ------------------------------------------------------------------ edited result files
 
 /// Two shards of a small falsify sweep, written with `--out`.
 fn falsify_shards(dir: &Path) -> [Value; 2] {
@@ -190,7 +190,7 @@ fn bracket_merge_bounds_the_shard_count_read_from_a_file() {
     }
 }
 
-// ------------------------------------------------------------------ 2. memory a file asks for
+// ------------------------------------------------------------------ memory a file asks for
 
 #[test]
 fn a_delay_history_beyond_the_sensing_table_limit_is_refused_with_what_it_would_need() {
@@ -278,10 +278,10 @@ fn a_crowd_packed_beyond_the_neighbour_list_limit_ends_the_run_instead_of_the_me
         .validate()
         .unwrap();
     match cavoid::sim::simulate(&sys) {
-        Err(e @ cavoid::error::SimError::Crowded { time, pairs }) => {
+        Err(e @ cavoid::error::SimError::Crowded { time }) => {
             assert!(e.is_breakdown());
             assert_eq!(time, 0.0);
-            assert_eq!(pairs, cavoid::sim::MAX_NEIGHBOUR_PAIRS as u64);
+            assert!(e.to_string().contains("more than 20000000 pairs"), "{e}");
         }
         other => panic!("{other:?}"),
     }
@@ -313,7 +313,7 @@ fn per_pair_tables_above_2016_rows_are_summarized_unless_asked_for() {
     assert!(text.contains("the 2016 closest of 2415 pairs"), "{text}");
 }
 
-// ------------------------------------------------------------------ 3. runaways
+// ------------------------------------------------------------------ runaways
 
 #[test]
 fn laws_stiffer_than_the_continuous_loop_can_follow_are_refused_with_the_stiffness() {
@@ -402,7 +402,7 @@ fn an_integrator_that_cannot_make_progress_ends_the_run_as_a_breakdown() {
     }
 }
 
-// ------------------------------------------------------------------ 4. silent passes
+// ------------------------------------------------------------------ silent passes
 
 #[test]
 fn a_falsifier_that_completed_no_simulation_exits_4_not_as_a_pass() {
@@ -427,8 +427,11 @@ fn a_falsifier_that_completed_no_simulation_exits_4_not_as_a_pass() {
     let dir = tempfile::tempdir().unwrap();
     let [mut a, mut b] = falsify_shards(dir.path());
     for p in [&mut a, &mut b] {
-        p["outcome"]["simulations"] = json!(0);
+        for field in ["simulations", "unconfirmed", "breakdowns", "restarts"] {
+            p["outcome"][field] = json!(0);
+        }
         p["outcome"]["best"] = Value::Null;
+        p["outcome"]["others"] = json!([]);
     }
     let (fa, fb) = (
         write(dir.path(), "a.json", &a),
@@ -472,7 +475,7 @@ fn a_sensing_table_that_lists_a_pair_twice_is_refused() {
     );
 }
 
-// ------------------------------------------------------------------ 5. lost results
+// ------------------------------------------------------------------ lost results
 
 #[test]
 fn an_output_path_that_names_an_input_file_is_refused() {
@@ -612,16 +615,17 @@ fn a_counterexample_that_cannot_be_saved_is_printed_whole_and_exits_5() {
         );
         assert!(v["saved"].is_null());
     }
-    // --out on a full device: the result is printed, the exit says it was not written.
+    // --out on a full device: the result is printed; the counterexample was saved into the
+    // corpus, so only the result file is missing (exit 2), unless it was not saved (exit 5).
     let (c, so, se) = falsify_planted(&first, &["--out", "/dev/full"]);
+    assert_eq!(c, Some(2), "{so}\n{se}");
+    assert!(se.contains("cannot write /dev/full") && se.contains("the result is printed") && so.contains("\"found\""), "{se}");
+    let (c, so, se) = falsify_planted(&first, &["--out", "/dev/full", "--no-save"]);
     assert_eq!(c, Some(5), "{so}\n{se}");
-    assert!(
-        se.contains("cannot write /dev/full") && so.contains("\"found\""),
-        "{se}"
-    );
+    assert!(se.contains("the counterexample is printed") && so.contains("\"case\""), "{se}");
 }
 
-// ------------------------------------------------------------------ 6. messages
+// ------------------------------------------------------------------ messages
 
 #[test]
 fn type_errors_inside_tagged_objects_name_the_field_path() {

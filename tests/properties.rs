@@ -158,13 +158,23 @@ proptest! {
         let mut grid = Grid::new(n, radius);
         grid.build(&q);
         let mut got = Vec::new();
-        grid.for_each_candidate(|i, j| if vecops::dist(&q[i*n..(i+1)*n], &q[j*n..(j+1)*n]) <= radius { got.push((i, j)) });
+        let complete = grid.for_each_candidate(|i, j| {
+            if vecops::dist(&q[i*n..(i+1)*n], &q[j*n..(j+1)*n]) <= radius { got.push((i, j)) }
+            true
+        });
+        prop_assert!(complete);
         got.sort();
         let mut want = Vec::new();
         for i in 0..na { for j in i+1..na {
             if vecops::dist(&q[i*n..(i+1)*n], &q[j*n..(j+1)*n]) <= radius { want.push((i, j)); }
         }}
-        prop_assert_eq!(got, want);
+        prop_assert_eq!(&got, &want);
+        // Stopped after k candidates, it reports so and visits no more.
+        let mut visited = 0usize;
+        let stop = 1 + (seed % 7) as usize;
+        let complete = grid.for_each_candidate(|_, _| { visited += 1; visited < stop });
+        prop_assert!(complete == (visited < stop));
+        prop_assert!(visited <= stop);
     }
 
     /// Every model with a declared bound stays within it, on random states.

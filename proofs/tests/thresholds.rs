@@ -1412,8 +1412,8 @@ fn every_numeric_condition_id_has_a_threshold_test() {
 
 /// property_2_2 with Model::AddedMassField and a negative added mass a around -m/n: the
 /// eigenvalues of m I + a w w^T lie between m + a n and m, so Property 2.2 holds iff
-/// m + a n > 0. (The ledger used to take lambda_min = m, lambda_bar = m + a n whatever the sign
-/// of a, and certified a < 0 with a lambda_bar below lambda_min.)
+/// m + a n > 0 (lambda_min and lambda_bar follow the sign of a: for a < 0, lambda_bar = m is
+/// the larger).
 #[test]
 fn threshold_property_2_2_added_mass() {
     let make = |a: f64| {
@@ -1464,9 +1464,8 @@ fn threshold_mu_bar_law_4_positivity() {
 }
 
 /// sensing_bound with SensingBound::Quantization(s), s around -sqrt(2) Delta: rounding to
-/// multiples of s has errors up to |s| sqrt(n)/2, so the claim is s^2/2 <= Delta^2; the ledger
-/// used to enclose s sqrt(n)/2 (negative) and certify Holds for every s < 0; it now uses |s|
-/// (and decides n s^2 / 4 <= Delta^2 exactly: band 0).
+/// multiples of s has errors up to |s| sqrt(n)/2, so the claim is s^2/2 <= Delta^2 (|s|, not s:
+/// a negative step certifies nothing for free), decided as n s^2 / 4 <= Delta^2 exactly (band 0).
 #[test]
 fn threshold_sensing_bound_negative_step() {
     let dl = rat(0.15);

@@ -294,6 +294,7 @@ pub fn falsify_command(a: FalsifyArgs) -> Result<i32, Failure> {
     // The counterexample is the one result the run existed for: a failed write loses nothing
     // (the whole result goes to standard output, the failure to standard error).
     let mut unwritten = Vec::new();
+    let mut unsaved = false;
     let saved = match (&outcome.found, a.no_save) {
         (Some(f), false) => match falsify::save(&a.corpus, f) {
             Ok(p) => Some(p),
@@ -302,6 +303,7 @@ pub fn falsify_command(a: FalsifyArgs) -> Result<i32, Failure> {
                     "cannot save the counterexample into {}: {e}",
                     a.corpus.display()
                 ));
+                unsaved = true;
                 None
             }
         },
@@ -331,18 +333,24 @@ pub fn falsify_command(a: FalsifyArgs) -> Result<i32, Failure> {
         }
     }
     if !unwritten.is_empty() {
-        let what = if outcome.found.is_some() {
-            "the counterexample is printed on standard output"
-        } else {
-            "the result is printed on standard output"
-        };
+        // 5 only when the counterexample itself is nowhere but on standard output (not saved
+        // into the corpus: a --no-save run that found one keeps it only in --out).
+        let lost = outcome.found.is_some() && (unsaved || a.no_save);
         return Err(Failure {
-            code: if outcome.found.is_some() {
+            code: if lost {
                 crate::error::EXIT_NOT_SAVED
             } else {
                 crate::error::EXIT_BAD_INPUT
             },
-            message: format!("{}; {what}", unwritten.join("; ")),
+            message: format!(
+                "{}; {} printed on standard output",
+                unwritten.join("; "),
+                if lost {
+                    "the counterexample is"
+                } else {
+                    "the result is"
+                }
+            ),
         });
     }
     outcome_exit(&outcome, "simulations")

@@ -856,7 +856,7 @@ pub enum MergeError {
         of: u64,
     },
     /// A result whose own numbers cannot come from `cavoid falsify` (an edited or damaged file).
-    #[error("result {index}: {field} must be {constraint}, got {got} (the file is not a result `cavoid falsify --out` wrote)")]
+    #[error("result {index}: {field} must be {constraint}, got {got} (no search produces this: the file was edited or damaged)")]
     Invalid {
         /// 1-based position of the offending result.
         index: usize,
@@ -945,7 +945,17 @@ impl Outcome {
             }
         };
         if let Some(b) = &self.best {
-            within("best.simulation", b.simulation)?;
+            // The best candidate may be one outside the hypotheses, found before any simulation.
+            if b.simulation > self.simulations || (b.simulation == 0 && b.score.feasible) {
+                return bad(
+                    "best.simulation",
+                    format!(
+                        "in 1..={} (the simulations; 0 only for an infeasible candidate)",
+                        self.simulations
+                    ),
+                    b.simulation.to_string(),
+                );
+            }
         }
         if let Some(f) = &self.found {
             within("found.simulations", f.simulations)?;

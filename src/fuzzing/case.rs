@@ -501,9 +501,8 @@ pub fn decode(target: Target, data: &[u8]) -> Option<Case> {
             }
         })
         .collect();
-    // A whole number of sampling periods (validation refuses any other horizon): the count is
-    // the nearest to the drawn length, as the simulator's rounding chose it before horizons had
-    // to be whole, so a committed input simulates the same periods.
+    // A whole number of sampling periods (validation refuses any other horizon), the nearest to
+    // the drawn length.
     let horizon = (range(&mut u, 2.0, 10.0) / step).round().max(1.0) * step;
     let scenario = Scenario {
         name: format!("fuzz_{}", target.name()),

@@ -770,16 +770,16 @@ impl<'s> Engine<'s> {
         list.clear();
         let complete = grid.for_each_candidate(|i, j| {
             if vecops::dist(&q[i * n..(i + 1) * n], &q[j * n..(j + 1) * n]) <= reach {
+                if list.len() == MAX_NEIGHBOUR_PAIRS {
+                    return false;
+                }
                 list.push(((i as u64) << 32) | j as u64);
             }
-            list.len() < MAX_NEIGHBOUR_PAIRS
+            true
         });
         if !complete && self.overflow.is_none() {
             // Lists that would not fit in memory: the run ends at the next sample instant.
-            self.overflow = Some(SimError::Crowded {
-                time: t,
-                pairs: list.len() as u64,
-            });
+            self.overflow = Some(SimError::Crowded { time: t });
         }
         list.sort_unstable();
         self.q_build.copy_from_slice(&self.q);
