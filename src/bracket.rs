@@ -563,8 +563,11 @@ impl Base {
                 } else {
                     sc.simulation.mode = Mode::Sampled;
                     sc.simulation.step = v;
-                    // The horizon is a whole number of periods: the nearest one to the file's.
-                    sc.simulation.horizon = (sc.simulation.horizon / v).round().max(1.0) * v;
+                    // The horizon is a whole number of periods, the nearest to the file's (a
+                    // period longer than the file's horizon stays refused: step > horizon).
+                    if v <= sc.simulation.horizon {
+                        sc.simulation.horizon = (sc.simulation.horizon / v).round() * v;
+                    }
                 }
             }
             Hypothesis::Alpha => {
@@ -868,10 +871,12 @@ fn probe(
         let o = match falsify::falsify(&space, &fo, &|_| {}) {
             Ok(o) => o,
             // The search box at this value lies outside the hypotheses: a limit of the scan.
-            Err(
-                e @ (falsify::FalsifyError::MostlyInfeasible { .. }
-                | falsify::FalsifyError::Space(_)),
-            ) => return Ok(Err(e.to_string())),
+            // (Not for the shards of a grid: whether a box is mostly infeasible depends on the
+            // shard's own candidates, and shards must probe the same values to merge.)
+            Err(e @ falsify::FalsifyError::MostlyInfeasible { .. }) if opts.shard.1 == 1 => {
+                return Ok(Err(e.to_string()))
+            }
+            Err(e @ falsify::FalsifyError::Space(_)) => return Ok(Err(e.to_string())),
             Err(e) => {
                 return Err(BracketError::Falsify {
                     hypothesis: h.name(),

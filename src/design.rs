@@ -104,7 +104,7 @@ fn in_spec_terms(e: ScenarioError) -> ScenarioError {
         "mu_bar",
         "gamma",
     ];
-    if derived.contains(&leaf) || field.ends_with("objective.alpha") {
+    if derived.contains(&leaf) {
         return ScenarioError::Invalid {
             field: format!("the design's {field} (derived from the specification)"),
             constraint,
@@ -205,10 +205,10 @@ pub fn synthesize(spec: &DesignSpec, variant: Variant) -> Result<Synthesis, Desi
     let r_star = spec.safe_distance;
     // What the derived fields need of the specification, said in its own terms.
     let rd = theory::r_delta(big_r, delta);
-    if r_star.is_finite() && big_r.is_finite() && delta.is_finite() && !(r_star < rd) {
+    if r_star.is_finite() && big_r.is_finite() && delta.is_finite() && !(r_star + delta < rd) {
         return Err(DesignError::Input(ScenarioError::invalid(
             "safe_distance",
-            format!("< detection_radius - sensing_error_bound ({rd}): the design places r and h with r* <= r < h < R - Delta"),
+            format!("< detection_radius - 2 sensing_error_bound ({}): the design places r and h with r* <= r and r + Delta < h < R - Delta", rd - delta),
             crate::scenario::num(r_star),
         )));
     }
@@ -353,7 +353,7 @@ pub fn synthesize(spec: &DesignSpec, variant: Variant) -> Result<Synthesis, Desi
     }
     let Some((eps, l_bar, r, h, alpha, alpha_budget)) = best else {
         return Err(DesignError::Infeasible(format!(
-            "for no epsilon in (0, 1) do r, h exist with r* = {r_star} <= r < h < R - Delta = {rd} and a positive alpha budget (try a larger R or smaller Delta, eta)"
+            "for no epsilon in (0, 1) do r, h exist with r* = {r_star} <= r, r + Delta < h < R - Delta = {rd} and a positive alpha budget (try a larger R or smaller Delta, eta)"
         )));
     };
     let scenario = build(spec, eps, l_bar, r, h, alpha, &units);

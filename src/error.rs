@@ -41,9 +41,10 @@ pub enum SimError {
     /// 0-based index; the message names it 1-based.
     #[error("numerical breakdown: the state of agent {} became non-finite at t = {time} s", agent + 1)]
     NonFinite { time: f64, agent: usize },
-    /// The adaptive integrator could not meet its tolerance: its step fell below 1e-14 of the
-    /// sampling period (or of the hold, for an agent integrated on its own).
-    #[error("numerical breakdown: the integrator's step size fell to {step:e} s at t = {time} s, below 1e-14 of the sampling period, without meeting its tolerance")]
+    /// The adaptive integrator could not meet its tolerance: its step fell below its floor,
+    /// 1e-14 of the sampling period in the continuous loop, 1e-14 of the period or of 1 s (the
+    /// larger) for an agent integrated on its own over a hold.
+    #[error("numerical breakdown: the integrator's step size fell to {step:e} s at t = {time} s, below its floor (1e-14 of the sampling period, or of 1 s for an agent integrated over a hold), without meeting its tolerance")]
     StepUnderflow { time: f64, step: f64 },
     /// The adaptive integrator took [`crate::sim::MAX_TRIALS_PER_PERIOD`] trial steps per
     /// sampling period without reaching the period's end: the closed loop is stiffer than an

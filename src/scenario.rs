@@ -40,12 +40,13 @@ pub const MAX_GRID_DIMENSION: usize = 6;
 pub const MAX_SENSING_NUMBERS: usize = 50_000_000;
 /// Largest stiffness of a law in the continuous loop, as (its fastest rate [1/s]) x
 /// `simulation.step`: an explicit integrator needs about rate / 3 steps per second, so beyond
-/// this the loop would take more than ~30 steps per sampling period for stiffness alone (ORCA's
-/// 1 / tracking_time, the CBF's max(k1, sqrt(k0))).
-pub const MAX_STIFFNESS_PER_STEP: f64 = 100.0;
+/// this the loop would take more than ~300 steps per sampling period for stiffness alone (ORCA's
+/// 1 / tracking_time, the CBF's max(k1, sqrt(k0))), 100 times the work of the same run without.
+pub const MAX_STIFFNESS_PER_STEP: f64 = 1e3;
 /// Largest omega L of the added-mass model: M(q) = m I + a w w^T, w_k = cos(omega q_k), varies on
-/// the length 1/omega, and an agent crossing the scenario's extent L (the largest coordinate of
-/// a position or a target, plus R) meets about omega L / pi extrema of it, each a few steps.
+/// the length 1/omega, and an agent crossing the scenario's extent L (the widest side of the box
+/// around every position and target, plus R) meets about omega L / pi extrema of it, each a few
+/// steps.
 pub const MAX_WAVES_ACROSS: f64 = 1e4;
 
 /// Largest N for the all-pairs neighbour search, which keeps statistics for each of the
@@ -218,6 +219,7 @@ impl ControllerSpec {
         // cost per sampling period is refused there (the sampled loop holds the input instead).
         let stiffness = |field: &str,
                          got: f64,
+                         stated: bool,
                          rate: f64,
                          what: &str|
          -> Result<(), ScenarioError> {
@@ -225,10 +227,15 @@ impl ControllerSpec {
                 return Err(ScenarioError::invalid(
                     format!("controller.{field}"),
                     format!(
-                        "such that {what} x simulation.step <= {MAX_STIFFNESS_PER_STEP} in mode \"continuous\" (here {} /s x {} s = {}: a stiffness the explicit integrator cannot follow; use mode \"sampled\" or a gentler law)",
+                        "such that {what} x simulation.step <= {MAX_STIFFNESS_PER_STEP:e} in mode \"continuous\" (here {} /s x {} s = {}: a stiffness the explicit integrator cannot follow; use mode \"sampled\" or a gentler law{})",
                         num4(rate),
                         num(step),
-                        num4(rate * step)
+                        num4(rate * step),
+                        if stated {
+                            ""
+                        } else {
+                            "; the value is the default derived from the scenario: state one"
+                        }
                     ),
                     num(got),
                 ));
@@ -310,6 +317,7 @@ impl ControllerSpec {
                     stiffness(
                         "tracking_time",
                         *t,
+                        tracking.is_some(),
                         1.0 / t,
                         "the tracking rate 1 / tracking_time",
                     )?;
@@ -346,6 +354,7 @@ impl ControllerSpec {
                     .map(|a| a.dynamics.inertia_bounds().lambda_max)
                     .fold(0.0, f64::max);
                 let p = (mu_min / (lambda * big_r)).sqrt();
+                let (k1_stated, k0_stated) = (k1.is_some(), k0.is_some());
                 let k1 = opt("k1", *k1)?.unwrap_or(2.0 * p);
                 let k0 = opt("k0", *k0)?.unwrap_or(p * p);
                 let slack_weight = opt("slack_weight", *slack_weight)?.unwrap_or(1e6);
@@ -365,15 +374,16 @@ impl ControllerSpec {
                         ));
                     }
                 }
-                let (field, got) = if k1 >= k0.sqrt() {
-                    ("k1", k1)
+                let (field, got, stated) = if k1 >= k0.sqrt() {
+                    ("k1", k1, k1_stated)
                 } else {
-                    ("k0", k0)
+                    ("k0", k0, k0_stated)
                 };
                 let rate = k1.max(k0.sqrt());
                 stiffness(
                     field,
                     got,
+                    stated,
                     rate,
                     "the barrier's fastest rate max(k1, sqrt(k0))",
                 )?;
@@ -1123,11 +1133,20 @@ impl Scenario {
         }
 
         // The added-mass model's inertia varies on the length 1/omega: across the scenario's
-        // extent L it must not oscillate more often than an integrator can follow.
-        let extent = agents
-            .iter()
-            .flat_map(|a| a.q0.iter().chain(&a.objective.target))
-            .fold(0.0f64, |m, x| m.max(x.abs()))
+        // extent L (the widest side of the box around every position and target, plus R) it
+        // must not oscillate more often than an integrator can follow (in both loops: the
+        // sampled one integrates such an agent over each hold).
+        let extent = (0..n)
+            .map(|k| {
+                let (lo, hi) = agents
+                    .iter()
+                    .flat_map(|a| [a.q0[k], a.objective.target[k]])
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+                        (lo.min(x), hi.max(x))
+                    });
+                hi - lo
+            })
+            .fold(0.0f64, f64::max)
             + big_r;
         for (i, a) in agents.iter().enumerate() {
             if let Dynamics::AddedMassField(m) = &a.dynamics {
@@ -1136,7 +1155,7 @@ impl Scenario {
                     return Err(ScenarioError::invalid(
                         format!("agents[{i}].dynamics.wavenumber"),
                         format!(
-                            "such that |wavenumber| L <= {MAX_WAVES_ACROSS:e}, with L = {} m the scenario's extent (largest coordinate of a position or target, plus R); here {}: M(q) would vary faster along the way than an integrator can follow",
+                            "such that |wavenumber| L <= {MAX_WAVES_ACROSS:e}, with L = {} m the scenario's extent (the widest side of the box around the positions and targets, plus R); here {}: M(q) would vary faster along the way than an integrator can follow",
                             num4(extent),
                             num4(waves)
                         ),

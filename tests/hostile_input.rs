@@ -320,15 +320,16 @@ fn laws_stiffer_than_the_continuous_loop_can_follow_are_refused_with_the_stiffne
     let mut v = example("a");
     v["controller"] = json!({"law": "orca", "tracking_time": 1e-9});
     let e = validation_error(&v);
-    assert!(e.starts_with("controller.tracking_time must be such that the tracking rate 1 / tracking_time x simulation.step <= 100 in mode \"continuous\""), "{e}");
+    assert!(e.starts_with("controller.tracking_time must be such that the tracking rate 1 / tracking_time x simulation.step <= 1e3 in mode \"continuous\""), "{e}");
     assert!(e.ends_with("got 1e-9"), "{e}");
     for (k1, k0, field) in [(1e6, 1e6, "k1"), (1.0, 1e12, "k0")] {
         v["controller"] = json!({"law": "cbf", "k1": k1, "k0": k0});
         let e = validation_error(&v);
-        assert!(e.starts_with(&format!("controller.{field} must be such that the barrier's fastest rate max(k1, sqrt(k0)) x simulation.step <= 100")), "{e}");
+        assert!(e.starts_with(&format!("controller.{field} must be such that the barrier's fastest rate max(k1, sqrt(k0)) x simulation.step <= 1e3")), "{e}");
+        assert!(!e.contains("default derived"), "{e}");
     }
     // At the limit, and in the sampled loop (which holds the input), they are accepted.
-    v["controller"] = json!({"law": "cbf", "k1": 1e4, "k0": 1.0});
+    v["controller"] = json!({"law": "cbf", "k1": 1e5, "k0": 1.0});
     Scenario::from_json(&v.to_string())
         .unwrap()
         .validate()
@@ -350,13 +351,27 @@ fn an_inertia_varying_faster_than_the_scenario_scale_allows_is_refused() {
     let e = validation_error(&v);
     assert!(
         e.starts_with(
-            "agents[0].dynamics.wavenumber must be such that |wavenumber| L <= 1e4, with L = 55 m"
+            "agents[0].dynamics.wavenumber must be such that |wavenumber| L <= 1e4, with L = 90 m"
         ),
         "{e}"
     );
     v["agents"][0]["dynamics"]["wavenumber"] = json!(0.5);
     v["agents"][1]["dynamics"]["wavenumber"] = json!(-1e10);
     assert!(validation_error(&v).starts_with("agents[1].dynamics.wavenumber"));
+    // The extent does not depend on where the origin is: the same geometry 1e5 m away.
+    for a in v["agents"].as_array_mut().unwrap() {
+        a["dynamics"]["wavenumber"] = json!(0.5);
+        for key in ["initial_position"] {
+            let x = a[key][0].as_f64().unwrap();
+            a[key][0] = json!(x + 1e5);
+        }
+        let x = a["objective"]["target"][0].as_f64().unwrap();
+        a["objective"]["target"][0] = json!(x + 1e5);
+    }
+    Scenario::from_json(&v.to_string())
+        .unwrap()
+        .validate()
+        .unwrap();
 }
 
 /// A law the validation cannot see through (a custom one: u = -K q_dot with K = 1e9, within
@@ -619,10 +634,18 @@ fn a_counterexample_that_cannot_be_saved_is_printed_whole_and_exits_5() {
     // corpus, so only the result file is missing (exit 2), unless it was not saved (exit 5).
     let (c, so, se) = falsify_planted(&first, &["--out", "/dev/full"]);
     assert_eq!(c, Some(2), "{so}\n{se}");
-    assert!(se.contains("cannot write /dev/full") && se.contains("the result is printed") && so.contains("\"found\""), "{se}");
+    assert!(
+        se.contains("cannot write /dev/full")
+            && se.contains("the result is printed")
+            && so.contains("\"found\""),
+        "{se}"
+    );
     let (c, so, se) = falsify_planted(&first, &["--out", "/dev/full", "--no-save"]);
     assert_eq!(c, Some(5), "{so}\n{se}");
-    assert!(se.contains("the counterexample is printed") && so.contains("\"case\""), "{se}");
+    assert!(
+        se.contains("the counterexample is printed") && so.contains("\"case\""),
+        "{se}"
+    );
 }
 
 // ------------------------------------------------------------------ messages
@@ -649,7 +672,10 @@ fn type_errors_inside_tagged_objects_name_the_field_path() {
     text.pop();
     text.push_str(r#","controller":{"law":"cbf","k1":1,"k1":2}}"#);
     let e = Scenario::from_json(&text).unwrap_err().to_string();
-    assert!(e.starts_with("scenario JSON: controller.k1: duplicate field `k1`"), "{e}");
+    assert!(
+        e.starts_with("scenario JSON: controller.k1: duplicate field `k1`"),
+        "{e}"
+    );
     let mut v = example("a");
     v["agents"][2]["dynamics"] = json!({"model": "point_mass", "mass": "1", "damping": 0});
     let e = validation_error(&v);
@@ -681,7 +707,7 @@ fn design_errors_name_the_fields_of_the_specification() {
     let (_, se) = expect(
         &["design", s(&f)],
         2,
-        "safe_distance must be < detection_radius - sensing_error_bound",
+        "safe_distance must be < detection_radius - 2 sensing_error_bound (19.7)",
     );
     assert!(!se.contains("h must be"), "{se}");
     let mut e = spec.clone();

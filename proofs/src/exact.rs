@@ -43,6 +43,20 @@ pub fn quantization_le(step: f64, n: usize, bound: f64) -> Option<Verdict> {
     weighted_norm_le(&[step], Rational::from((n as u64, 4u64)), bound)
 }
 
+/// a + b < c for f64 data, decided exactly (`None`: a non-finite input).
+pub fn sum_lt(a: f64, b: f64, c: f64) -> Option<Verdict> {
+    let (a, b, c) = (
+        Rational::from_f64(a)?,
+        Rational::from_f64(b)?,
+        Rational::from_f64(c)?,
+    );
+    Some(if a + b < c {
+        Verdict::Holds
+    } else {
+        Verdict::Fails
+    })
+}
+
 /// The margin enclosure `m` of a claim `margin >= 0`, intersected with the sign an exact
 /// decision `v` proved (`[0, inf)` for holds, `(-inf, 0]` for fails): still an enclosure of the
 /// true margin, and consistent with the verdict next to it in the report.

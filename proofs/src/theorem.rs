@@ -410,7 +410,10 @@ impl Design {
             // (sum_k q_dot_ik(0)^2 <= eta_i^2 in rationals), so a speed equal to its bound
             // holds; the enclosure of the square root is the reported margin.
             let margin = pt(a.eta) - s;
-            let v = exact::norm_le(&a.qd0, a.eta).unwrap_or(Verdict::of_margin(margin, false));
+            let v = match Verdict::of_margin(margin, false) {
+                Verdict::Undecided => exact::norm_le(&a.qd0, a.eta).unwrap_or(Verdict::Undecided),
+                v => v,
+            };
             out.push(
                 Certificate::with_verdict(
                     "initial_speed",
@@ -426,7 +429,12 @@ impl Design {
         let delta = pt(self.delta);
         let c = match self.sensing_bound() {
             Some(b) => {
-                let v = self.sensing_bound_exact().unwrap_or(Verdict::le(b, delta));
+                // Exactly only where the enclosure cannot decide (a table of 5e7 numbers in
+                // rationals costs what a file asks for).
+                let v = match Verdict::le(b, delta) {
+                    Verdict::Undecided => self.sensing_bound_exact().unwrap_or(Verdict::Undecided),
+                    v => v,
+                };
                 Certificate::with_verdict(
                     "sensing_bound",
                     format!(
@@ -746,6 +754,9 @@ impl Design {
         // only, so the entry belongs to its ledger too. Strict: holds iff sup(r + Delta) < h,
         // fails iff inf(r + Delta) >= h.
         let r_plus_delta = r + delta;
+        // r, Delta and h are f64 data: r + Delta < h is decided exactly.
+        let h_verdict =
+            exact::sum_lt(self.r, self.delta, self.h).unwrap_or(Verdict::lt(r_plus_delta, h));
         conditions.push(cert(
             "h_above_r_plus_delta",
             "Section II (r_bar in (r, R)) and (5): h = r_bar + Delta > r + Delta",
@@ -756,8 +767,8 @@ impl Design {
                 fmt(r_plus_delta),
                 self.h
             ),
-            h - r_plus_delta,
-            Verdict::lt(r_plus_delta, h),
+            exact::sharpen(h - r_plus_delta, h_verdict),
+            h_verdict,
         ));
 
         let kinetic = self.kinetic();

@@ -244,11 +244,17 @@ impl SearchSpace {
             // model's own constraint, said here in the search's terms).
             let step = sc.simulation.step;
             if period < step {
+                // The most knots whose period (computed as above) is still a sampling period.
+                let h = sc.simulation.horizon;
+                let mut most = (h / step).floor() as usize + 1;
+                while most > 1 && h / (most as f64) < step {
+                    most -= 1;
+                }
                 return Err(SpaceError::Knots {
                     knots,
                     period,
                     step,
-                    most: (sc.simulation.horizon / step).floor().max(1.0) as u64,
+                    most: most as u64,
                 });
             }
         }
