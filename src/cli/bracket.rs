@@ -231,6 +231,9 @@ pub fn merge_brackets(
     } else {
         print_bracket(&b);
         println!("  merged all {} shards", b.options.shard.1);
+        if let Some(e) = &b.falsified.save_error {
+            println!("  the shard that found the counterexample could not save it ({e}): it is in falsified.unsaved (--json)");
+        }
     }
     Ok(if b.contradiction { 1 } else { 0 })
 }
