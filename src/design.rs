@@ -205,11 +205,13 @@ pub fn synthesize(spec: &DesignSpec, variant: Variant) -> Result<Synthesis, Desi
     let r_star = spec.safe_distance;
     // What the derived fields need of the specification, said in its own terms.
     let rd = theory::r_delta(big_r, delta);
+    // (A valid specification for which no design exists: infeasible, said in the
+    // specification's fields, not in those of the scenario the design would write.)
     if r_star.is_finite() && big_r.is_finite() && delta.is_finite() && !(r_star + delta < rd) {
-        return Err(DesignError::Input(ScenarioError::invalid(
-            "safe_distance",
-            format!("< detection_radius - 2 sensing_error_bound ({}): the design places r and h with r* <= r and r + Delta < h < R - Delta", rd - delta),
+        return Err(DesignError::Infeasible(format!(
+            "safe_distance = {} leaves no room for r and h (r* <= r and r + Delta < h < R - Delta need safe_distance < detection_radius - 2 sensing_error_bound = {})",
             crate::scenario::num(r_star),
+            rd - delta
         )));
     }
     for (i, a) in spec.agents.iter().enumerate() {

@@ -704,10 +704,11 @@ fn design_errors_name_the_fields_of_the_specification() {
     let mut e = spec.clone();
     e["safe_distance"] = json!(19.9);
     let f = write(dir.path(), "a.json", &e);
+    // A valid specification no design satisfies: exit 1, said in its own fields.
     let (_, se) = expect(
         &["design", s(&f)],
-        2,
-        "safe_distance must be < detection_radius - 2 sensing_error_bound (19.7)",
+        1,
+        "no design satisfies the conditions: safe_distance = 19.9 leaves no room for r and h (r* <= r and r + Delta < h < R - Delta need safe_distance < detection_radius - 2 sensing_error_bound = 19.7",
     );
     assert!(!se.contains("h must be"), "{se}");
     let mut e = spec.clone();
