@@ -455,6 +455,14 @@ impl LemmaParams {
             1e-12,
             budget,
         );
+        // The lower end must be a value attained in Y = {|z| >= r - Delta}: the domain starts at
+        // the enclosure's lower end of r - Delta, so a witness below its upper end may lie
+        // outside Y; the bound is then taken at rho_min.sup(), which is certainly in Y.
+        if e.witness.first().is_none_or(|&w| w < av.rho_min.sup()) {
+            let at = av.rho_min.sup();
+            e.lo = f(&vec![pt(at)]).map_or(f64::NEG_INFINITY, |y| y.inf());
+            e.witness = vec![at];
+        }
         // Lower bound from the paper's entries at z* on the first axis.
         let rho_star = e.witness.first().copied().unwrap_or(av.rho_min.sup());
         let mut z = vec![pt(0.0); self.n];
