@@ -264,26 +264,15 @@ pub fn attack(
         };
         let o = falsify::falsify(space, &opts, &|_| {})?;
         // A contradiction that cannot be saved is kept in the report, never dropped.
-        let (mut saved, mut save_error, mut unsaved) = (None, None, None);
+        let (saved, save_error, unsaved) = o
+            .found
+            .as_ref()
+            .map_or((None, None, None), |f| falsify::save_or_keep(corpus_dir, f));
         let (violation, case_certified) = match &o.found {
-            Some(f) => {
-                if let Some(dir) = corpus_dir {
-                    match falsify::save(dir, f) {
-                        Ok(p) => saved = Some(p),
-                        Err(e) => {
-                            save_error = Some(format!(
-                                "cannot save the counterexample into {}: {e}",
-                                dir.display()
-                            ));
-                            unsaved = Some(Box::new(f.clone()));
-                        }
-                    }
-                }
-                (
-                    Some(f.violation.clone()),
-                    Some(certifies(&f.case).unwrap_or(false)),
-                )
-            }
+            Some(f) => (
+                Some(f.violation.clone()),
+                Some(certifies(&f.case).unwrap_or(false)),
+            ),
             None => (None, None),
         };
         runs.push(AttackRun {

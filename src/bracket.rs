@@ -1052,19 +1052,9 @@ pub fn bracket(
     let simulations: u64 = probes.iter().map(|p| p.simulations).sum();
     let found = falsified_at.and_then(|v| founds.into_iter().find(|(w, _)| *w == v));
     // A counterexample that cannot be saved is kept in the result, never dropped.
-    let (mut saved, mut save_error, mut unsaved) = (None, None, None);
-    if let (Some((_, f)), Some(dir)) = (&found, corpus) {
-        match falsify::save(dir, f) {
-            Ok(p) => saved = Some(p),
-            Err(e) => {
-                save_error = Some(format!(
-                    "cannot save the counterexample into {}: {e}",
-                    dir.display()
-                ));
-                unsaved = Some(Box::new(f.clone()));
-            }
-        }
-    }
+    let (saved, save_error, unsaved) = found.as_ref().map_or((None, None, None), |(_, f)| {
+        falsify::save_or_keep(corpus, f)
+    });
     let status = status_of(
         h,
         opts,

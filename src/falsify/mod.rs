@@ -1165,6 +1165,30 @@ pub fn default_property(stress: crate::fuzzing::Stress) -> Property {
 /// `falsify-<hash>.bin` (the candidate's cube coordinates, little-endian f64) and
 /// `falsify-<hash>.json` (a [`crate::fuzzing::CorpusEntry`] with the case and the violation), both
 /// written atomically. Returns the JSON path.
+/// Where a counterexample ended up: saved into the corpus, or kept whole with the reason the
+/// save failed (a full disk): never dropped.
+pub type Kept = (
+    Option<std::path::PathBuf>,
+    Option<String>,
+    Option<Box<Found>>,
+);
+
+/// [`save`] into `dir` (None: not asked to save), keeping the finding when the save fails.
+pub fn save_or_keep(dir: Option<&std::path::Path>, found: &Found) -> Kept {
+    match dir.map(|d| (d, save(d, found))) {
+        None => (None, None, None),
+        Some((_, Ok(p))) => (Some(p), None, None),
+        Some((d, Err(e))) => (
+            None,
+            Some(format!(
+                "cannot save the counterexample into {}: {e}",
+                d.display()
+            )),
+            Some(Box::new(found.clone())),
+        ),
+    }
+}
+
 pub fn save(dir: &std::path::Path, found: &Found) -> std::io::Result<std::path::PathBuf> {
     use crate::fuzzing::corpus::{content_hash, write_entry};
     use crate::fuzzing::{CorpusEntry, ExpectedVerdict};
