@@ -111,3 +111,23 @@ pub const EXIT_NOTHING_CHECKED: i32 = 4;
 /// full disk, a vanished directory): the whole result is printed on standard output instead,
 /// and the message on standard error says which write failed.
 pub const EXIT_NOT_SAVED: i32 = 5;
+
+/// A number as short text that reads back to it: as Rust displays it (0.1, 20, -0.5), and in
+/// exponent form when very large or small (1e308, not 309 digits).
+pub fn num(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-5..1e16).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        x.to_string()
+    }
+}
+/// [`num`] of `x` rounded to 4 significant digits (for derived quantities in a message, where
+/// 999999999.9999999 would only distract from 1e9).
+pub fn num4(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return num(x);
+    }
+    let p = 10f64.powi(3 - x.abs().log10().floor() as i32);
+    let r = (x * p).round() / p;
+    num(if r.is_finite() { r } else { x })
+}

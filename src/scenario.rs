@@ -18,41 +18,8 @@ use crate::regions::Regions;
 use crate::sensing::{Adversary, SensingModel};
 use serde::{Deserialize, Serialize};
 
-/// Largest supported dimension n (direction sets and stack scratch are sized for it).
-pub const MAX_DIMENSION: usize = 16;
-/// Largest N in continuous mode, where sensing errors are tabulated for all ordered pairs.
-pub const MAX_AGENTS_CONTINUOUS: usize = 512;
-/// Largest N at all.
-pub const MAX_AGENTS: usize = 1_000_000;
-/// Largest magnitude of any number in a scenario (positions, radii, gains, masses, times): the
-/// squares of distances (V^a (5), the neighbour test |z|^2 <= R^2) and the products of the law
-/// stay far inside f64 (~1.8e308). Products that still overflow during a run are reported as a
-/// numerical breakdown (exit 3), never printed as inf/NaN.
-pub const MAX_MAGNITUDE: f64 = 1e100;
-/// Smallest value of a quantity that must be > 0 (radii, masses, gains, sigma, times).
-pub const MIN_POSITIVE_MAGNITUDE: f64 = 1e-100;
-/// Most sample periods of a horizon (horizon / step).
-pub const MAX_STEPS: f64 = 1e9;
-/// Largest n for the uniform grid (it visits 3^n cells per agent).
-pub const MAX_GRID_DIMENSION: usize = 6;
-/// Largest table a sensing model keeps, in f64 numbers (5e7, 400 MB): the explicit sequence's
-/// dense table N N knots n, the delay's history of (samples + 1) N n positions.
-pub const MAX_SENSING_NUMBERS: usize = 50_000_000;
-/// Largest stiffness of a law in the continuous loop, as (its fastest rate [1/s]) x
-/// `simulation.step`: an explicit integrator needs about rate / 3 steps per second, so beyond
-/// this the loop would take more than ~300 steps per sampling period for stiffness alone (ORCA's
-/// 1 / tracking_time, the CBF's max(k1, sqrt(k0))), 100 times the work of the same run without.
-pub const MAX_STIFFNESS_PER_STEP: f64 = 1e3;
-/// Largest omega L of the added-mass model: M(q) = m I + a w w^T, w_k = cos(omega q_k), varies on
-/// the length 1/omega, and an agent crossing the scenario's extent L (the widest side of the box
-/// around every position and target, plus R) meets about omega L / pi extrema of it, each a few
-/// steps.
-pub const MAX_WAVES_ACROSS: f64 = 1e4;
-
-/// Largest N for the all-pairs neighbour search, which keeps statistics for each of the
-/// N (N - 1) / 2 pairs (about 128 bytes each: 4096 agents, 8.4e6 pairs, 1.1 GB). It serves
-/// `neighbor_search: "all_pairs"`, and `"auto"` for n > [`MAX_GRID_DIMENSION`].
-pub const MAX_AGENTS_ALL_PAIRS: usize = 4096;
+pub use crate::limits::*;
+pub(crate) use crate::error::{num, num4};
 
 /// `count` f64 numbers as a size a reader takes in at a glance ("3.2e10 numbers, 256 GB").
 fn numbers_size(count: f64) -> String {
@@ -875,25 +842,6 @@ pub fn path_message(e: serde_path_to_error::Error<serde_json::Error>) -> String 
     }
 }
 
-/// A number as short text that reads back to it: as Rust displays it (0.1, 20, -0.5), and in
-/// exponent form when very large or small (1e308, not 309 digits).
-pub(crate) fn num(x: f64) -> String {
-    if x != 0.0 && x.is_finite() && !(1e-5..1e16).contains(&x.abs()) {
-        format!("{x:e}")
-    } else {
-        x.to_string()
-    }
-}
-/// [`num`] of `x` rounded to 4 significant digits (for derived quantities in a message, where
-/// 999999999.9999999 would only distract from 1e9).
-pub(crate) fn num4(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return num(x);
-    }
-    let p = 10f64.powi(3 - x.abs().log10().floor() as i32);
-    let r = (x * p).round() / p;
-    num(if r.is_finite() { r } else { x })
-}
 fn finite(field: &str, x: f64) -> Result<f64, ScenarioError> {
     if !x.is_finite() {
         Err(ScenarioError::invalid(field, "a finite number", num(x)))
