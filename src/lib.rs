@@ -60,7 +60,6 @@ pub mod cli;
 pub mod controller;
 #[cfg(feature = "cli")]
 pub mod design;
-pub mod dynamics;
 pub mod error;
 #[cfg(feature = "falsify")]
 pub mod falsify;
@@ -68,11 +67,11 @@ pub mod falsify;
 pub mod fuzzing;
 pub mod generators;
 pub mod limits;
+pub mod model;
+pub use model::{dynamics, objective, theory};
 pub mod lyapunov;
-pub mod objective;
 pub mod regions;
 pub mod scenario;
 pub mod sensing;
 pub mod sim;
-pub mod theory;
 pub mod vecops;

@@ -19,6 +19,7 @@ use crate::sensing::{Adversary, SensingModel};
 use serde::{Deserialize, Serialize};
 
 pub use crate::limits::*;
+pub use crate::model::agent::{Agent, Origin};
 pub(crate) use crate::error::{num, num4};
 
 /// `count` f64 numbers as a size a reader takes in at a glance ("3.2e10 numbers, 256 GB").
@@ -736,27 +737,6 @@ fn default_tolerance() -> f64 {
     1e-9
 }
 
-/// Where a gain came from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Origin {
-    Stated,
-    Derived,
-}
-
-/// A validated agent.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Agent {
-    pub dynamics: Dynamics,
-    pub gains: Gains,
-    pub eta: f64,
-    pub objective: Objective,
-    pub q0: Vec<f64>,
-    pub qd0: Vec<f64>,
-    pub beta_origin: Origin,
-    pub mu_bar_origin: Origin,
-    pub gamma_origin: Origin,
-}
 
 /// A validated scenario, ready to simulate.
 #[derive(Debug, Clone, PartialEq)]

@@ -11,7 +11,7 @@
 //! at a sample does not depend on the order in which pairs are visited, on the neighbour
 //! search, or on threads: same scenario and seed give bit-identical runs.
 
-use crate::controller::AvoidanceFunction;
+use crate::model::avoidance::AvoidanceFunction;
 use crate::vecops;
 use rand::{Rng, RngCore};
 
@@ -570,7 +570,7 @@ mod tests {
     /// The fixed-size search gives the slice search's result bit for bit.
     #[test]
     fn ascent_fixed_matches_the_general_search() {
-        use crate::controller::AvoidanceFunction;
+        use crate::model::avoidance::AvoidanceFunction;
         for n in [2usize, 3] {
             for k in 0..300u64 {
                 let mut rng = PairRng::new(5, k, n, 0);

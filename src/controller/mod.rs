@@ -27,7 +27,9 @@ pub mod cbf;
 pub mod orca;
 pub mod paper;
 
-pub use paper::{AvoidanceFunction, ControlLaw, ControlTerms, Gains};
+pub use crate::model::agent::Gains;
+pub use crate::model::avoidance::AvoidanceFunction;
+pub use paper::{ControlLaw, ControlTerms};
 
 use crate::scenario::{Agent, System};
 use std::sync::Arc;

@@ -17,88 +17,11 @@
 //! factor returned by [`AvoidanceFunction::gradient_factor`].
 
 use super::{AgentView, Controller, Neighbours, Output};
+use crate::model::agent::Gains;
+use crate::model::avoidance::AvoidanceFunction;
 use crate::objective::Objective;
 use crate::scenario::System;
 use crate::vecops;
-
-/// The avoidance function (5) and its gradient (6), for given h and R_Delta = R - Delta.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AvoidanceFunction {
-    pub h: f64,
-    pub r_delta: f64,
-    /// 1 / (R_Delta - h), precomputed for the hot loop.
-    inv_band: f64,
-}
-
-impl AvoidanceFunction {
-    /// Requires 0 < h < r_delta (checked by scenario validation).
-    pub fn new(h: f64, r_delta: f64) -> Self {
-        AvoidanceFunction {
-            h,
-            r_delta,
-            inv_band: 1.0 / (r_delta - h),
-        }
-    }
-
-    /// V^a_ij as a function of the distance d = ||q_i - q_j||, equation (5).
-    #[inline]
-    pub fn value(&self, d: f64) -> f64 {
-        let (h, rd) = (self.h, self.r_delta);
-        if d >= rd {
-            0.0
-        } else if d < h {
-            (rd + h) / 2.0 - d
-        } else {
-            (d - rd) * (d - rd) / (2.0 * (rd - h))
-        }
-    }
-
-    /// The scalar s(d) with dV^a/dq_i = s(d) (q_i - q_j), equation (6):
-    /// 0 for d >= R_Delta; -1/d for 0 < d < h; (1 - R_Delta/d)/(R_Delta - h) otherwise.
-    /// (6) is "not defined" at d = 0; we return 0 there (coincident agents have no direction
-    /// to repel along), and the simulator reports such a state as a collision anyway.
-    #[inline]
-    pub fn gradient_factor(&self, d: f64) -> f64 {
-        let (h, rd) = (self.h, self.r_delta);
-        if d >= rd || d == 0.0 {
-            0.0
-        } else if d < h {
-            -1.0 / d
-        } else {
-            (1.0 - rd / d) * self.inv_band
-        }
-    }
-
-    /// out = dV^a_ij/dq_i at relative position z = q_i - q_j, equation (6).
-    pub fn gradient(&self, z: &[f64], out: &mut [f64]) {
-        let s = self.gradient_factor(vecops::norm(z));
-        for k in 0..z.len() {
-            out[k] = s * z[k];
-        }
-    }
-}
-
-/// Per-agent gains of (3)-(4): the input bound mu_i, beta_i (Property 4.2), mu_bar_i and gamma_i.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct Gains {
-    pub mu: f64,
-    pub beta: f64,
-    pub mu_bar: f64,
-    pub gamma: f64,
-}
-
-impl Gains {
-    /// mu_bar = mu / (N - 1 + eps + beta), gamma = eps * mu_bar (the definitions under (4)).
-    pub fn derived(mu: f64, beta: f64, n_agents: usize, epsilon: f64) -> Self {
-        let mu_bar = crate::theory::mu_bar_law_4(mu, n_agents, epsilon, beta);
-        Gains {
-            mu,
-            beta,
-            mu_bar,
-            gamma: crate::theory::gamma_law_4(epsilon, mu_bar),
-        }
-    }
-}
 
 /// The group-wide part of the law: N, R, epsilon and the avoidance function.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -225,38 +148,5 @@ impl Controller for ControlLaw {
     /// theta's neighbour count switches at R; nothing to lock when every gamma_i = 0.
     fn locks_neighbour_modes(&self, sys: &System) -> bool {
         sys.agents.iter().any(|a| a.gains.gamma != 0.0)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn avoidance_function_hand_values() {
-        // R = 20, Delta = 0.15 -> R_Delta = 19.85; h = 10.19 (Example A).
-        let f = AvoidanceFunction::new(10.19, 19.85);
-        assert_eq!(f.value(25.0), 0.0);
-        assert_eq!(f.value(19.85), 0.0);
-        // inner branch: (19.85 + 10.19)/2 - 4 = 11.02
-        assert!((f.value(4.0) - 11.02).abs() < 1e-12);
-        // middle branch: (15 - 19.85)^2 / (2 * 9.66)
-        assert!((f.value(15.0) - 4.85f64.powi(2) / 19.32).abs() < 1e-12);
-        // continuity at h: (R_D - h)/2 from both sides
-        let a = f.value(10.19 - 1e-12);
-        let b = f.value(10.19);
-        assert!((a - b).abs() < 1e-9 && (b - 9.66 / 2.0).abs() < 1e-12);
-        assert_eq!(f.gradient_factor(0.0), 0.0);
-        assert!((f.gradient_factor(2.0) + 0.5).abs() < 1e-15);
-    }
-
-    #[test]
-    fn mu_bar_and_gamma_reproduce_example_a_rounding() {
-        let g = Gains::derived(100.0, 0.234, 4, 0.16);
-        assert!((g.mu_bar - 29.46).abs() < 0.005);
-        assert!((g.gamma - 4.71).abs() < 0.005);
-        let g = Gains::derived(100.0, 0.15, 3, 0.0);
-        assert!((g.mu_bar - 46.51).abs() < 0.005);
-        assert_eq!(g.gamma, 0.0);
     }
 }
