@@ -66,6 +66,8 @@ pub mod falsify;
 #[cfg(feature = "fuzzing")]
 pub mod fuzzing;
 pub mod generators;
+pub mod field;
+pub mod json;
 pub mod limits;
 pub mod model;
 pub use model::{dynamics, objective, theory};

@@ -21,6 +21,9 @@ use serde::{Deserialize, Serialize};
 pub use crate::limits::*;
 pub use crate::model::agent::{Agent, Origin};
 pub(crate) use crate::error::{num, num4};
+pub use crate::json::{from_json_object, path_message};
+use crate::json::tagged;
+use crate::field::{check_vector, finite, nonneg, positive, vector};
 
 /// `count` f64 numbers as a size a reader takes in at a glance ("3.2e10 numbers, 256 GB").
 fn numbers_size(count: f64) -> String {
@@ -580,98 +583,6 @@ pub struct AdversarySpec {
     pub allow_exceeding_bound: bool,
 }
 
-/// Internally tagged objects (`{"law": "orca", ...}`, `{"model": ...}`) read in two steps: the
-/// object and its tag, then the variant's own struct with the field path tracked. (serde's
-/// derive for internally tagged enums buffers the object and loses the path of an error inside
-/// it: `controller: invalid type ...` instead of `controller.k1: invalid type ...`.)
-mod tagged {
-    use serde::de::{DeserializeOwned, Deserializer, Error};
-    use serde_json::{Map, Value};
-
-    /// Prefix of an error message that carries the path inside a variant; [`super::join_path`]
-    /// appends it to the path of the object.
-    pub(super) const INNER_PATH: &str = "field `";
-
-    /// A variant without parameters (`{"law": "paper"}`): nothing else is accepted.
-    #[derive(serde::Deserialize)]
-    #[serde(deny_unknown_fields)]
-    pub(super) struct NoFields {}
-
-    /// An object's fields; a field given twice is refused (as serde's derive refuses it), not
-    /// overwritten by its last value.
-    struct Fields;
-
-    impl<'de> serde::de::Visitor<'de> for Fields {
-        type Value = Map<String, Value>;
-
-        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-            f.write_str("a map")
-        }
-
-        fn visit_map<A: serde::de::MapAccess<'de>>(
-            self,
-            mut a: A,
-        ) -> Result<Self::Value, A::Error> {
-            let mut map = Map::new();
-            while let Some(k) = a.next_key::<String>()? {
-                let v: Value = a.next_value()?;
-                if map.contains_key(&k) {
-                    return Err(A::Error::custom(format!(
-                        "{INNER_PATH}{k}`: duplicate field `{k}`"
-                    )));
-                }
-                map.insert(k, v);
-            }
-            Ok(map)
-        }
-    }
-
-    /// The object's fields without its tag, and the tag.
-    pub(super) fn object<'de, D: Deserializer<'de>>(
-        d: D,
-        tag: &'static str,
-    ) -> Result<(String, Map<String, Value>), D::Error> {
-        let mut map = d.deserialize_map(Fields)?;
-        match map.remove(tag) {
-            Some(Value::String(s)) => Ok((s, map)),
-            Some(other) => {
-                let got = match other {
-                    Value::Null => "null".to_string(),
-                    Value::Bool(b) => format!("boolean `{b}`"),
-                    Value::Number(n) => format!("number {n}"),
-                    Value::String(s) => format!("string {s:?}"),
-                    Value::Array(_) => "a sequence".to_string(),
-                    Value::Object(_) => "a map".to_string(),
-                };
-                Err(D::Error::custom(format!(
-                    "{INNER_PATH}{tag}`: invalid type: {got}, expected a string"
-                )))
-            }
-            None => Err(D::Error::missing_field(tag)),
-        }
-    }
-
-    /// A tag naming no variant, reported at the tag's field (`controller.law: unknown variant`).
-    pub(super) fn unknown<E: Error>(tag: &str, got: &str, variants: &'static [&'static str]) -> E {
-        let inner = <serde_json::Error as Error>::unknown_variant(got, variants);
-        E::custom(format!("{INNER_PATH}{tag}`: {inner}"))
-    }
-
-    /// The variant's struct from the object's other fields; an error names its path inside.
-    pub(super) fn variant<T: DeserializeOwned, E: Error>(
-        fields: Map<String, Value>,
-    ) -> Result<T, E> {
-        serde_path_to_error::deserialize(Value::Object(fields)).map_err(|e| {
-            let path = e.path().to_string();
-            let inner = e.into_inner();
-            if path.is_empty() || path == "." {
-                E::custom(inner)
-            } else {
-                E::custom(format!("{INNER_PATH}{path}`: {inner}"))
-            }
-        })
-    }
-}
 
 /// d_ij on consecutive periods for one ordered pair (i senses j); 0-based agent indices.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -768,118 +679,6 @@ impl System {
     }
 }
 
-/// Parse a JSON document that must be an object (`what`, e.g. "a scenario"), with errors that
-/// name the field path (`agents[2].mu: invalid type: ...`): a leading UTF-8 byte-order mark is
-/// skipped, and any other top-level value is refused as such.
-pub fn from_json_object<T: serde::de::DeserializeOwned>(
-    text: &str,
-    what: &str,
-) -> Result<T, String> {
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let first = text.trim_start().chars().next();
-    if first != Some('{') {
-        let got = match first {
-            None => "an empty document".to_string(),
-            Some('[') => "an array".to_string(),
-            Some('"') => "a string".to_string(),
-            Some(c) if c == '-' || c.is_ascii_digit() => "a number".to_string(),
-            Some('t' | 'f') => "a boolean".to_string(),
-            Some('n') => "null".to_string(),
-            Some(c) => format!("text starting with {c:?}"),
-        };
-        return Err(format!("{what} must be a JSON object {{ ... }}, got {got}"));
-    }
-    let mut de = serde_json::Deserializer::from_str(text);
-    let v: T = serde_path_to_error::deserialize(&mut de).map_err(path_message)?;
-    de.end().map_err(|e| e.to_string())?;
-    Ok(v)
-}
-
-/// The message of a deserialization error with its field path (`agents[2].mu: invalid type:
-/// ...`), the path inside an internally tagged object included (`controller.k1: ...`).
-pub fn path_message(e: serde_path_to_error::Error<serde_json::Error>) -> String {
-    let outer = e.path().to_string();
-    let outer = if outer == "." { String::new() } else { outer };
-    let inner = e.into_inner().to_string();
-    let (path, message) = match inner
-        .strip_prefix(tagged::INNER_PATH)
-        .and_then(|rest| rest.split_once("`: "))
-    {
-        Some((inside, message)) => (
-            match (outer.is_empty(), inside.starts_with('[')) {
-                (true, _) => inside.to_string(),
-                (false, true) => format!("{outer}{inside}"),
-                (false, false) => format!("{outer}.{inside}"),
-            },
-            message.to_string(),
-        ),
-        None => (outer, inner),
-    };
-    if path.is_empty() {
-        message
-    } else {
-        format!("{path}: {message}")
-    }
-}
-
-fn finite(field: &str, x: f64) -> Result<f64, ScenarioError> {
-    if !x.is_finite() {
-        Err(ScenarioError::invalid(field, "a finite number", num(x)))
-    } else if x.abs() > MAX_MAGNITUDE {
-        Err(ScenarioError::invalid(
-            field,
-            format!("at most {MAX_MAGNITUDE:e} in magnitude (squares and products of the scenario's numbers must stay finite in f64)"),
-            num(x),
-        ))
-    } else {
-        Ok(x)
-    }
-}
-fn positive(field: &str, x: f64) -> Result<f64, ScenarioError> {
-    finite(field, x)?;
-    if !(x > 0.0) {
-        Err(ScenarioError::invalid(field, "> 0", num(x)))
-    } else if x < MIN_POSITIVE_MAGNITUDE {
-        Err(ScenarioError::invalid(
-            field,
-            format!("at least {MIN_POSITIVE_MAGNITUDE:e} (a positive quantity whose square or reciprocal f64 can carry)"),
-            num(x),
-        ))
-    } else {
-        Ok(x)
-    }
-}
-fn nonneg(field: &str, x: f64) -> Result<f64, ScenarioError> {
-    finite(field, x)?;
-    if x >= 0.0 {
-        Ok(x)
-    } else {
-        Err(ScenarioError::invalid(field, ">= 0", num(x)))
-    }
-}
-fn vector(field: &str, v: &[f64], n: usize) -> Result<Vec<f64>, ScenarioError> {
-    check_vector(|| field.to_string(), v, n)?;
-    Ok(v.to_vec())
-}
-
-/// [`vector`]'s checks without the copy, naming the field (`field()`) only when one fails: the
-/// fuzz targets validate every decoded case, with up to N (N - 1) x 8 knot vectors.
-fn check_vector(field: impl Fn() -> String, v: &[f64], n: usize) -> Result<(), ScenarioError> {
-    if v.len() != n {
-        return Err(ScenarioError::invalid(
-            field(),
-            format!("a vector of length {n} (the dimension)"),
-            format!("length {}", v.len()),
-        ));
-    }
-    for (k, x) in v.iter().enumerate() {
-        // What `finite` accepts, tested before its message is built.
-        if !(x.is_finite() && x.abs() <= MAX_MAGNITUDE) {
-            finite(&format!("{}[{k}]", field()), *x)?;
-        }
-    }
-    Ok(())
-}
 
 impl Scenario {
     /// Parse a scenario from JSON text (no validation; see [`Scenario::validate`]).
