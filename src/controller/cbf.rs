@@ -32,7 +32,10 @@
 //! already satisfies every condition and the bound it is the QP's solution and no QP is solved.
 //! Neighbours' velocities are exact; their positions carry the sensing error.
 
-use super::{AgentView, Controller, Neighbours, Output};
+use super::{AgentView, Controller, Law, LawContext, Neighbours, Output};
+use crate::error::{num, ScenarioError};
+use crate::limits::MIN_POSITIVE_MAGNITUDE;
+use serde::{Deserialize, Serialize};
 use crate::vecops;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -54,7 +57,7 @@ pub struct Cbf {
 }
 
 /// Largest n of the stack scratch.
-const N_MAX: usize = crate::scenario::MAX_DIMENSION;
+const N_MAX: usize = crate::limits::MAX_DIMENSION;
 
 impl Cbf {
     /// The barrier condition's row for one neighbour: (g, c) with g.u >= c (before the slack).
@@ -209,4 +212,103 @@ fn brake(qd: &[f64], mu: f64, u: &mut [f64]) {
         *x = if v > 0.0 { -mu * q / v } else { 0.0 };
     }
     super::saturate(u, mu);
+}
+
+/// The parameters of `"law": "cbf"`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CbfSpec {
+    /// r_c of h_ij = |q_i - q^_j|^2 - r_c^2; default r.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// k1 > 0; default 2 p with p = sqrt(min_i mu_i / (max_i lambda_max_i R)). In mode
+    /// "continuous" max(k1, sqrt(k0)) x step is at most [`MAX_STIFFNESS_PER_STEP`](crate::limits::MAX_STIFFNESS_PER_STEP).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k1: Option<f64>,
+    /// k0 > 0; default p^2 (a double pole at -p); s^2 + k1 s + k0 must be Hurwitz.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k0: Option<f64>,
+    /// Weight of the slack's square in the QP (the barrier rows are normalized, so a row is
+    /// missed by at most 1/(1 + w) of the correction it asks for); default 1e6.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slack_weight: Option<f64>,
+}
+
+impl Law for Cbf {
+    const NAME: &'static str = "cbf";
+    type Spec = CbfSpec;
+
+    /// The defaults of [`CbfSpec`]; refused: r_c >= R - Delta, a slack weight above 1e12, a
+    /// non-positive or non-finite derived gain, a barrier too stiff for the continuous loop.
+    fn build(spec: &CbfSpec, ctx: &LawContext<'_>) -> Result<Cbf, ScenarioError> {
+        let CbfSpec {
+            radius,
+            k1,
+            k0,
+            slack_weight,
+        } = spec;
+        let LawContext {
+            big_r,
+            delta,
+            r,
+            agents,
+            ..
+        } = *ctx;
+        let radius = ctx.positive("radius", *radius)?.unwrap_or(r);
+        if !(radius < big_r - delta) {
+            return Err(ScenarioError::invalid(
+                "controller.radius",
+                format!("< detection_radius - sensing_error_bound ({}) (beyond it a neighbour enters already violating the barrier)", big_r - delta),
+                num(radius),
+            ));
+        }
+        let mu_min = agents
+            .iter()
+            .map(|a| a.gains.mu)
+            .fold(f64::INFINITY, f64::min);
+        let lambda = agents
+            .iter()
+            .map(|a| a.dynamics.inertia_bounds().lambda_max)
+            .fold(0.0, f64::max);
+        let p = (mu_min / (lambda * big_r)).sqrt();
+        let (k1_stated, k0_stated) = (k1.is_some(), k0.is_some());
+        let k1 = ctx.positive("k1", *k1)?.unwrap_or(2.0 * p);
+        let k0 = ctx.positive("k0", *k0)?.unwrap_or(p * p);
+        let slack_weight = ctx.positive("slack_weight", *slack_weight)?.unwrap_or(1e6);
+        if slack_weight > 1e12 {
+            return Err(ScenarioError::invalid(
+                "controller.slack_weight",
+                "<= 1e12 (the QP's conditioning)",
+                num(slack_weight),
+            ));
+        }
+        for (field, x) in [("k1", k1), ("k0", k0)] {
+            if !(x.is_finite() && x >= MIN_POSITIVE_MAGNITUDE) {
+                return Err(ScenarioError::invalid(
+                    format!("controller.{field}"),
+                    "a positive finite value (the default derived from the scenario is not; state it)",
+                    num(x),
+                ));
+            }
+        }
+        let (field, got, stated) = if k1 >= k0.sqrt() {
+            ("k1", k1, k1_stated)
+        } else {
+            ("k0", k0, k0_stated)
+        };
+        let rate = k1.max(k0.sqrt());
+        ctx.stiffness(
+            field,
+            got,
+            stated,
+            rate,
+            "the barrier's fastest rate max(k1, sqrt(k0))",
+        )?;
+        Ok(Cbf {
+            radius,
+            k1,
+            k0,
+            slack_weight,
+        })
+    }
 }

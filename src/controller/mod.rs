@@ -24,6 +24,7 @@
 //! the integrator's error control.
 
 pub mod cbf;
+pub mod law;
 pub mod orca;
 pub mod paper;
 
@@ -31,8 +32,9 @@ pub use crate::model::agent::Gains;
 pub use crate::model::avoidance::AvoidanceFunction;
 pub use paper::{ControlLaw, ControlTerms};
 
-use crate::scenario::{Agent, System};
-use std::sync::Arc;
+pub use law::{Law, LawContext};
+
+use crate::model::agent::Agent;
 
 /// Agent i as its controller sees it.
 #[derive(Debug, Clone, Copy)]
@@ -130,7 +132,7 @@ pub trait Controller: Send + Sync + std::fmt::Debug {
     fn input(&self, me: &AgentView<'_>, neighbours: &Neighbours<'_>, u: &mut [f64]) -> Output;
     /// True when the input switches per neighbour where |q_i - q_j| or |z^_j| crosses R (see the
     /// module docs). Default: false.
-    fn locks_neighbour_modes(&self, _sys: &System) -> bool {
+    fn locks_neighbour_modes(&self, _agents: &[Agent]) -> bool {
         false
     }
     /// True when, with no neighbour, the input is exactly the objective control (3),
@@ -162,89 +164,8 @@ pub fn saturate(u: &mut [f64], mu: f64) {
     }
 }
 
-/// The controller of a [`System`]: the built-in laws dispatched statically (the hot paths stay
-/// monomorphic), any other through the [`Controller`] trait object.
-#[derive(Debug, Clone)]
-pub enum ControllerChoice {
-    /// The paper's law (2)-(6) with the system's [`ControlLaw`] (`System::law`).
-    Paper,
-    Orca(orca::Orca),
-    Cbf(cbf::Cbf),
-    Custom(Arc<dyn Controller>),
-}
-
-impl PartialEq for ControllerChoice {
-    fn eq(&self, other: &Self) -> bool {
-        match (self, other) {
-            (ControllerChoice::Paper, ControllerChoice::Paper) => true,
-            (ControllerChoice::Orca(a), ControllerChoice::Orca(b)) => a == b,
-            (ControllerChoice::Cbf(a), ControllerChoice::Cbf(b)) => a == b,
-            (ControllerChoice::Custom(a), ControllerChoice::Custom(b)) => Arc::ptr_eq(a, b),
-            _ => false,
-        }
-    }
-}
-
-impl ControllerChoice {
-    /// The controller's name ("paper", "orca", "cbf", or the custom one's).
-    pub fn name(&self) -> &str {
-        match self {
-            ControllerChoice::Paper => "paper",
-            ControllerChoice::Orca(_) => "orca",
-            ControllerChoice::Cbf(_) => "cbf",
-            ControllerChoice::Custom(c) => c.name(),
-        }
-    }
-
-    /// The paper's law, the one Theorem 5.1 is about.
-    pub fn is_paper(&self) -> bool {
-        matches!(self, ControllerChoice::Paper)
-    }
-
-    /// Agent i's input; `law` is the system's [`ControlLaw`].
-    #[inline(always)]
-    pub fn input(
-        &self,
-        law: &ControlLaw,
-        me: &AgentView<'_>,
-        neighbours: &Neighbours<'_>,
-        u: &mut [f64],
-    ) -> Output {
-        match self {
-            ControllerChoice::Paper => law.input(me, neighbours, u),
-            ControllerChoice::Orca(c) => c.input(me, neighbours, u),
-            ControllerChoice::Cbf(c) => c.input(me, neighbours, u),
-            ControllerChoice::Custom(c) => c.input(me, neighbours, u),
-        }
-    }
-
-    /// See [`Controller::alone_is_objective_control`].
-    pub fn alone_is_objective_control(&self) -> bool {
-        match self {
-            ControllerChoice::Paper => true,
-            ControllerChoice::Orca(c) => c.alone_is_objective_control(),
-            ControllerChoice::Cbf(c) => c.alone_is_objective_control(),
-            ControllerChoice::Custom(c) => c.alone_is_objective_control(),
-        }
-    }
-
-    /// See [`Controller::claims_lyapunov`].
-    pub fn claims_lyapunov(&self) -> bool {
-        match self {
-            ControllerChoice::Paper => true,
-            ControllerChoice::Orca(c) => c.claims_lyapunov(),
-            ControllerChoice::Cbf(c) => c.claims_lyapunov(),
-            ControllerChoice::Custom(c) => c.claims_lyapunov(),
-        }
-    }
-
-    /// See [`Controller::locks_neighbour_modes`].
-    pub fn locks_neighbour_modes(&self, sys: &System) -> bool {
-        match self {
-            ControllerChoice::Paper => sys.law.locks_neighbour_modes(sys),
-            ControllerChoice::Orca(c) => c.locks_neighbour_modes(sys),
-            ControllerChoice::Cbf(c) => c.locks_neighbour_modes(sys),
-            ControllerChoice::Custom(c) => c.locks_neighbour_modes(sys),
-        }
-    }
+// The laws a scenario file can name besides the paper's: one line per law (see [`law`]).
+crate::laws! {
+    Orca => orca::Orca,
+    Cbf => cbf::Cbf,
 }

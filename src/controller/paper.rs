@@ -20,7 +20,7 @@ use super::{AgentView, Controller, Neighbours, Output};
 use crate::model::agent::Gains;
 use crate::model::avoidance::AvoidanceFunction;
 use crate::objective::Objective;
-use crate::scenario::System;
+use crate::model::agent::Agent;
 use crate::vecops;
 
 /// The group-wide part of the law: N, R, epsilon and the avoidance function.
@@ -44,6 +44,11 @@ pub struct ControlTerms {
 }
 
 impl ControlLaw {
+    /// Theorem 5.1: V_dot <= 0 under (i)-(iii).
+    pub const CLAIMS_LYAPUNOV: bool = true;
+    /// No neighbour: no avoidance sum, no theta (4), so u = (3).
+    pub const ALONE_IS_OBJECTIVE_CONTROL: bool = true;
+
     /// Magnitude of the theta term of (4) for `theta_count` active neighbours:
     /// ||sum_j gamma theta_ij|| = gamma * count / (N - 1) when ||q_dot|| > 0.
     #[inline]
@@ -135,18 +140,16 @@ impl Controller for ControlLaw {
         }
     }
 
-    /// Theorem 5.1: V_dot <= 0 under (i)-(iii).
     fn claims_lyapunov(&self) -> bool {
-        true
+        Self::CLAIMS_LYAPUNOV
     }
 
-    /// No neighbour: no avoidance sum, no theta (4), so u = (3).
     fn alone_is_objective_control(&self) -> bool {
-        true
+        Self::ALONE_IS_OBJECTIVE_CONTROL
     }
 
     /// theta's neighbour count switches at R; nothing to lock when every gamma_i = 0.
-    fn locks_neighbour_modes(&self, sys: &System) -> bool {
-        sys.agents.iter().any(|a| a.gains.gamma != 0.0)
+    fn locks_neighbour_modes(&self, agents: &[Agent]) -> bool {
+        agents.iter().any(|a| a.gains.gamma != 0.0)
     }
 }

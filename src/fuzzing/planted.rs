@@ -6,7 +6,7 @@
 //! planted defects (`CAVOID_PLANTED=theta_wrong_sign`) must find it.
 
 use crate::controller::{AgentView, ControlLaw, Controller, Neighbours, Output};
-use crate::scenario::System;
+use crate::model::agent::Agent;
 
 /// The paper's law with theta's sign flipped (a deliberately wrong controller).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -35,7 +35,7 @@ impl Controller for WrongSignTheta {
         self.0.alone_is_objective_control()
     }
 
-    fn locks_neighbour_modes(&self, sys: &System) -> bool {
-        self.0.locks_neighbour_modes(sys)
+    fn locks_neighbour_modes(&self, agents: &[Agent]) -> bool {
+        self.0.locks_neighbour_modes(agents)
     }
 }

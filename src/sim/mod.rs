@@ -1062,7 +1062,7 @@ impl<'s> Engine<'s> {
             zh: vec![0.0; na * n],
             neighbours_seen: false,
             modes: vec![false; na * na],
-            locking: sys.controller.locks_neighbour_modes(sys),
+            locking: sys.controller.locks_neighbour_modes(&sys.law, &sys.agents),
             nb_index: vec![0; na],
             nb_modes: vec![false; na],
         };

@@ -23,7 +23,10 @@
 
 pub mod lp;
 
-use super::{AgentView, Controller, Neighbours, Output};
+use super::{AgentView, Controller, Law, LawContext, Neighbours, Output};
+use crate::error::{num, ScenarioError};
+use crate::limits::MIN_POSITIVE_MAGNITUDE;
+use serde::{Deserialize, Serialize};
 use std::cell::RefCell;
 
 /// ORCA's parameters (validated by the scenario).
@@ -94,5 +97,134 @@ impl Controller for Orca {
         }
         super::saturate(u, a.gains.mu);
         Output::default()
+    }
+}
+
+/// The parameters of `"law": "orca"`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OrcaSpec {
+    /// Agent radius r_a; default r/2 (a pair keeps r apart).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// ORCA's time horizon tau; default (R - 2 r_a) / (2 v_max), the time two agents at the
+    /// largest v_max need to close the gap between R and contact.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_horizon: Option<f64>,
+    /// Largest planned speed, one value for every agent; default per agent
+    /// sqrt(mu_i (R - r) / (4 lambda_max_i)), the speed from which agent i can stop within
+    /// (R - r)/8 at full input (ORCA assumes velocities change at once; an inertial agent
+    /// needs the margin for its tracking lag).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_speed: Option<f64>,
+    /// Time constant of the velocity-tracking law; default per agent
+    /// lambda_max_i v_max_i / (4 mu_i) (a quarter of the time to reach v_max at full input).
+    /// In mode "continuous" 1 / tracking_time x step is at most [`MAX_STIFFNESS_PER_STEP`](crate::limits::MAX_STIFFNESS_PER_STEP).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tracking_time: Option<f64>,
+    /// Slow-down time scale of the preferred velocity near the target; default 4 x the
+    /// tracking time.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub settle_time: Option<f64>,
+}
+
+impl Law for Orca {
+    const NAME: &'static str = "orca";
+    type Spec = OrcaSpec;
+
+    /// The defaults of [`OrcaSpec`], derived per agent; refused: n != 2, 2 r_a >= R, a
+    /// non-positive or non-finite derived value, a tracking rate too stiff for the continuous
+    /// loop.
+    fn build(spec: &OrcaSpec, ctx: &LawContext<'_>) -> Result<Orca, ScenarioError> {
+        let OrcaSpec {
+            radius,
+            time_horizon,
+            max_speed,
+            tracking_time,
+            settle_time,
+        } = spec;
+        let LawContext {
+            n,
+            big_r,
+            r,
+            step,
+            agents,
+            ..
+        } = *ctx;
+        if n != 2 {
+            return Err(ScenarioError::invalid(
+                "controller.law",
+                "\"orca\" only for dimension 2 (ORCA's linear program is planar)",
+                format!("dimension {n}"),
+            ));
+        }
+        let radius = ctx.positive("radius", *radius)?.unwrap_or(r / 2.0);
+        if !(2.0 * radius < big_r) {
+            return Err(ScenarioError::invalid(
+                "controller.radius",
+                format!("< detection_radius / 2 ({})", big_r / 2.0),
+                num(radius),
+            ));
+        }
+        let max_speed_all = ctx.positive("max_speed", *max_speed)?;
+        let speeds: Vec<f64> = agents
+            .iter()
+            .map(|a| {
+                max_speed_all.unwrap_or_else(|| {
+                    (a.gains.mu * (big_r - r)
+                        / (4.0 * a.dynamics.inertia_bounds().lambda_max))
+                        .sqrt()
+                })
+            })
+            .collect();
+        let vmax = speeds.iter().cloned().fold(0.0, f64::max);
+        let time_horizon = ctx.positive("time_horizon", *time_horizon)?
+            .unwrap_or((big_r - 2.0 * radius) / (2.0 * vmax));
+        let tracking = ctx.positive("tracking_time", *tracking_time)?;
+        let tracking_time: Vec<f64> = agents
+            .iter()
+            .zip(&speeds)
+            .map(|(a, v)| {
+                tracking.unwrap_or_else(|| {
+                    a.dynamics.inertia_bounds().lambda_max * v / (4.0 * a.gains.mu)
+                })
+            })
+            .collect();
+        let settle = ctx.positive("settle_time", *settle_time)?;
+        let settle_time: Vec<f64> = tracking_time
+            .iter()
+            .map(|t| settle.unwrap_or(4.0 * t))
+            .collect();
+        for (field, x) in [("max_speed", vmax), ("time_horizon", time_horizon)]
+            .into_iter()
+            .chain(speeds.iter().map(|v| ("max_speed", *v)))
+            .chain(tracking_time.iter().map(|t| ("tracking_time", *t)))
+            .chain(settle_time.iter().map(|t| ("settle_time", *t)))
+        {
+            if !(x.is_finite() && x >= MIN_POSITIVE_MAGNITUDE) {
+                return Err(ScenarioError::invalid(
+                    format!("controller.{field}"),
+                    "a positive finite value (the default derived from the scenario is not; state it)",
+                    num(x),
+                ));
+            }
+        }
+        for t in &tracking_time {
+            ctx.stiffness(
+                "tracking_time",
+                *t,
+                tracking.is_some(),
+                1.0 / t,
+                "the tracking rate 1 / tracking_time",
+            )?;
+        }
+        Ok(Orca {
+            radius,
+            time_horizon,
+            time_step: step,
+            max_speed: speeds,
+            tracking_time,
+            settle_time,
+        })
     }
 }
