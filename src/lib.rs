@@ -24,7 +24,7 @@
 //!   `cavoid_proofs::quantities`.
 //! * [`check`]: `cavoid check`, the conditions of Theorem 5.1 / Corollary 5.1 evaluated in f64
 //!   (numbers for a quick look; certificates come from the `cavoid-proofs` crate).
-//! * `certify` and `design` (feature `cli`): `cavoid certify`, the hypothesis ledger of a
+//! * `certify` and `design` (feature `certify`, on by default): `cavoid certify`, the hypothesis ledger of a
 //!   scenario certified with interval arithmetic, and `cavoid design`, parameters synthesized to
 //!   satisfy it.
 //!
@@ -48,17 +48,17 @@
 #![forbid(unstable_features)]
 
 pub mod atomic;
-#[cfg(feature = "cli")]
+#[cfg(all(feature = "certify", feature = "falsify"))]
 pub mod attack;
-#[cfg(feature = "cli")]
+#[cfg(all(feature = "certify", feature = "falsify"))]
 pub mod bracket;
-#[cfg(feature = "cli")]
+#[cfg(feature = "certify")]
 pub mod certify;
 pub mod check;
 #[cfg(feature = "cli")]
 pub mod cli;
 pub mod controller;
-#[cfg(feature = "cli")]
+#[cfg(feature = "certify")]
 pub mod design;
 pub mod error;
 #[cfg(feature = "falsify")]
