@@ -9,8 +9,15 @@
 //! the velocity closest to the preferred one by the small 2-D linear program of Section 4.3
 //! (RVO2's linearProgram1/2, with linearProgram3 for the densely packed case of Section 4.4,
 //! when the half-planes have no common point).
-//! The planner is in [`lp`], a faithful port of RVO2's `Agent::computeNewVelocity` (agents
-//! only), checked against the C++ library on its Circle example.
+//!
+//! **The planner** is a faithful port of RVO2 (<https://gamma.cs.unc.edu/RVO2/>, Apache-2.0,
+//! (c) 2008 University of North Carolina at Chapel Hill), agents only, one file per RVO2 source:
+//! [`vector2`] (`Vector2.h`), [`line`](mod@line) (`Line.h`), [`agent`] (`Agent.cc`: linearProgram1/2/3,
+//! the ORCA half-planes and `computeNewVelocity`), [`kd_tree`] (`KdTree.cc`) and [`simulator`]
+//! (`RVOSimulator.cc`), over the scalar [`real`] (`float`, `RVO_EPSILON`). The arithmetic follows
+//! RVO2's operation order (including `std::min`/`std::max` tie semantics), so the `f32`
+//! instantiation reproduces RVO2 bit for bit when fed the same inputs in the same order: the
+//! simulator replays the C++ library's Circle example step for step (its tests).
 //!
 //! **Driving a Lagrangian agent.** ORCA assumes the agent takes the new velocity at once; our
 //! agents have inertia and a bounded input. The velocity is tracked by
@@ -21,9 +28,18 @@
 //! with their exact velocities; every agent has radius r_a (`radius`, by default r/2, so a
 //! pair keeps r apart).
 
-pub mod lp;
+pub mod agent;
+pub mod kd_tree;
+pub mod line;
+pub mod real;
+pub mod simulator;
+#[cfg(test)]
+mod testing;
+pub mod vector2;
 
 use super::{AgentView, Controller, Neighbours, Output};
+use agent::Neighbour;
+use line::Line;
 use std::cell::RefCell;
 
 /// ORCA's parameters (validated by the scenario).
@@ -44,7 +60,7 @@ pub struct Orca {
 }
 
 thread_local! {
-    static SCRATCH: RefCell<(Vec<lp::Neighbour<f64>>, Vec<lp::Line<f64>>, Vec<lp::Line<f64>>)> =
+    static SCRATCH: RefCell<(Vec<Neighbour<f64>>, Vec<Line<f64>>, Vec<Line<f64>>)> =
         const { RefCell::new((Vec::new(), Vec::new(), Vec::new())) };
 }
 
@@ -67,7 +83,7 @@ impl Controller for Orca {
             0.0
         };
         let pref = [g[0] * scale, g[1] * scale];
-        let params = lp::Params {
+        let params = agent::Params {
             radius: self.radius,
             time_horizon: self.time_horizon,
             time_step: self.time_step,
@@ -79,13 +95,13 @@ impl Controller for Orca {
             for k in 0..nb.len() {
                 let z = nb.sensed(k);
                 let v = nb.velocity(k);
-                others.push(lp::Neighbour {
+                others.push(Neighbour {
                     rel_position: [-z[0], -z[1]],
                     velocity: [v[0], v[1]],
                     radius: self.radius,
                 });
             }
-            lp::new_velocity(&params, [qd[0], qd[1]], pref, others, lines, proj)
+            agent::new_velocity(&params, [qd[0], qd[1]], pref, others, lines, proj)
         });
         let lambda = a.dynamics.inertia_bounds().lambda_max;
         let rho = a.dynamics.as_lagrangian().dissipation();
