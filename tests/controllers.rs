@@ -788,7 +788,7 @@ fn orca_circle_controller() -> Value {
 fn orca_antipodal_circle_swap() {
     // Symmetry is broken by jittering the angles (up to 0.1 rad): perfectly symmetric circles
     // deadlock in ORCA itself (RVO2 jams on its 16-agent Circle, reproduced bit for bit in
-    // orca/lp.rs, and the f64 port jams on the 64-agent one), and this ORCA has no
+    // orca/simulator.rs, and the f64 port jams on the 64-agent one), and this ORCA has no
     // preferred-velocity perturbation to break it. Measured without jitter: 10 and 12 agents
     // stop in a ring around the centre (8 get through). 36 runs: 8, 10, 12 agents x 4
     // amplitudes x 3 phases.
