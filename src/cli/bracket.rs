@@ -2,8 +2,9 @@
 //! separation violation ([`crate::bracket`]).
 
 use super::falsify::{read_case, MethodArg, MAX_THREADS};
+use super::report::bracket::print_bracket;
 use super::{bad_input, output, Failure, VariantArg};
-use crate::bracket::{self, Bracket, Direction, Hypothesis, Options};
+use crate::bracket::{self, Bracket, Hypothesis, Options};
 use crate::falsify::Method;
 use clap::Args;
 use plotters::prelude::*;
@@ -229,106 +230,9 @@ pub fn merge_brackets(
             serde_json::to_string_pretty(&b).expect("serializable")
         );
     } else {
-        print_bracket(&b);
-        println!("  merged all {} shards", b.options.shard.1);
-        if let Some(e) = &b.falsified.save_error {
-            println!("  the shard that found the counterexample could not save it ({e}): it is in falsified.unsaved (--json)");
-        }
+        super::report::bracket::print_merged(&b);
     }
     Ok(if b.contradiction { 1 } else { 0 })
-}
-
-fn cmp_word(d: Direction) -> (&'static str, &'static str) {
-    match d {
-        Direction::Up => ("<=", ">="),
-        Direction::Down => (">=", "<="),
-    }
-}
-
-fn print_bracket(b: &Bracket) {
-    let name = b.hypothesis.name();
-    let (le, ge) = cmp_word(b.direction);
-    println!(
-        "cavoid bracket: {}, hypothesis {name} ({}; harsher {}), file's value {}",
-        b.scenario,
-        b.parameter,
-        match b.direction {
-            Direction::Up => "up",
-            Direction::Down => "down",
-        },
-        b.nominal
-    );
-    match b.certified.value {
-        Some(v) => {
-            print!("  certified   {name} {le} {v}");
-            if let Some(f) = &b.certified.first_not {
-                print!(
-                    "   (at {} not certified: {})",
-                    f.value,
-                    f.not_holding.join(", ")
-                );
-            }
-            println!();
-        }
-        None => println!(
-            "  certified   none: the file's design is not certified ({})",
-            b.certified
-                .first_not
-                .as_ref()
-                .map(|f| f.not_holding.join(", "))
-                .unwrap_or_default()
-        ),
-    }
-    if let Some(n) = &b.certified.note {
-        println!("              {n}");
-    }
-    match (b.falsified.value, &b.falsified.violation) {
-        (Some(v), Some(viol)) => {
-            println!("  falsified   {name} {ge} {v}   ({viol})");
-            if let Some(p) = &b.falsified.saved {
-                println!(
-                    "              saved {} (replayed by cargo test)",
-                    p.display()
-                );
-            }
-        }
-        _ => println!("  falsified   none found"),
-    }
-    println!("  status      {}", b.falsified.status);
-    match b.ratio {
-        Some(r) => println!("  ratio       {r:.4}"),
-        None => println!("  ratio       -"),
-    }
-    if b.contradiction {
-        println!("  CONTRADICTION: a confirmed violation on the certified side (the certificate or the simulator is wrong)");
-    }
-    println!(
-        "  {} simulations in {:.1} s; per value {} candidates, seed {}, {:?}",
-        b.falsified.simulations, b.wall_seconds, b.options.budget, b.options.seed, b.options.method
-    );
-    println!(
-        "  {:>14}  {:>7}  {:>16}  violation",
-        "value", "sims", "least rho"
-    );
-    let mut ps: Vec<_> = b.probes.iter().collect();
-    ps.sort_by(|x, y| x.value.total_cmp(&y.value));
-    for p in ps {
-        println!(
-            "  {:>14}  {:>7}  {:>16}  {}",
-            if p.value == 0.0 || p.value.abs() >= 1e-3 {
-                format!("{:.6}", p.value)
-            } else {
-                format!("{:.4e}", p.value)
-            },
-            p.simulations,
-            p.least_robustness
-                .map_or("-".into(), |r| format!("{r:.6e}")),
-            p.violation.as_ref().map_or("-".into(), |v| format!(
-                "{:?} at t = {:.3} s",
-                v.kind, v.time
-            ))
-        );
-    }
 }
 
 /// The least separation robustness found against the value, the certified bound and the
