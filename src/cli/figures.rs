@@ -6,6 +6,9 @@ use crate::scenario::System;
 use crate::sim::OwnedFrame;
 use plotters::prelude::*;
 
+/// Largest N drawn in trajectories.svg / distances.svg.
+pub(crate) const FIGURE_MAX_AGENTS: usize = 64;
+
 const PALETTE: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),

@@ -1,28 +1,40 @@
 //! The `cavoid` command-line tool. Exit codes: 0 ok, 1 a checked property failed, 2 bad input,
 //! 3 numerical breakdown, 4 nothing checked, 5 a counterexample not saved (printed instead).
 
+pub mod args;
 pub mod bracket;
+pub mod bracket_figure;
+pub mod exit;
 pub mod falsify;
 pub mod figures;
+pub mod input;
+pub mod merge;
+mod out_dir;
 pub mod output;
+mod preflight;
 mod report;
+mod simulation;
+pub mod sweep;
+
+pub use args::{MethodArg, ModeArg, RunArgs, VariantArg};
+pub use exit::Failure;
+pub use input::{EXAMPLE_A, EXAMPLE_B};
 
 use crate::check;
+use crate::scenario::Scenario;
+use args::parse_seed;
+use clap::{Parser, Subcommand, ValueEnum};
+use exit::{bad_input, verdict};
+use input::{read_case, read_scenario, why_no_system};
+use out_dir::{prepare_out_dir, write_outputs};
+use preflight::{check_output, refuse_overwriting};
 use report::attack::{contradiction_line, print_attack};
 use report::certificate::print_certificate;
 use report::checks::print_checks;
 use report::design::print_design;
 use report::summary::print_summary;
-use crate::scenario::{Mode, Scenario, System};
-use crate::sim::{self, Frame, MemoryTrace, Recorder, RunOptions, Summary};
-use clap::{Parser, Subcommand, ValueEnum};
 use std::io::{IsTerminal, Write as _};
 use std::path::{Path, PathBuf};
-
-/// The paper's Example A (Section VI.A), embedded so that `cavoid` runs with no files.
-pub const EXAMPLE_A: &str = include_str!("../../scenarios/paper_example_a.json");
-/// The paper's Example B (Section VI.B).
-pub const EXAMPLE_B: &str = include_str!("../../scenarios/paper_example_b.json");
 
 #[derive(Parser, Debug)]
 #[command(
@@ -147,15 +159,7 @@ pub enum Command {
     /// shard count N), each shard once, with counts a search can produce; exit 2 otherwise.
     /// Exit 1 if a shard found a confirmed violation, 0 if none did, 4 if the shards simulated
     /// nothing.
-    Merge {
-        #[arg(required = true)]
-        results: Vec<PathBuf>,
-        /// Merge an incomplete set of shards (reported as partial, with the missing shards).
-        #[arg(long)]
-        partial: bool,
-        #[arg(long)]
-        json: bool,
-    },
+    Merge(merge::MergeArgs),
 }
 
 #[derive(Subcommand, Debug)]
@@ -187,364 +191,9 @@ pub enum CorpusCommand {
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum VariantArg {
-    Paper,
-    Tight,
-    Both,
-}
-
-impl VariantArg {
-    pub(crate) fn variant(self) -> cavoid_proofs::Variant {
-        match self {
-            VariantArg::Paper => cavoid_proofs::Variant::Paper,
-            VariantArg::Tight => cavoid_proofs::Variant::Tight,
-            VariantArg::Both => cavoid_proofs::Variant::Both,
-        }
-    }
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
 pub enum Embedded {
     ExampleA,
     ExampleB,
-}
-
-#[derive(clap::Args, Debug, Clone, Default)]
-pub struct RunArgs {
-    /// Seed of the random sensing errors (overrides the scenario's), 0..=2^64-1.
-    #[arg(long, allow_hyphen_values = true, value_parser = parse_seed)]
-    pub seed: Option<u64>,
-    /// Closed loop: sampled (zero-order hold) or continuous (overrides the scenario's).
-    #[arg(long, value_enum)]
-    pub mode: Option<ModeArg>,
-    /// Simulated time in seconds (overrides the scenario's).
-    #[arg(long, allow_negative_numbers = true)]
-    pub horizon: Option<f64>,
-    /// Sample period in seconds (overrides the scenario's).
-    #[arg(long, allow_negative_numbers = true)]
-    pub step: Option<f64>,
-    /// Report every pair in the per-pair table (text, --json and summary.json). By default a
-    /// table of more than 2016 pairs (those of 64 agents) shows its 2016 closest pairs, closest
-    /// first, and counts the rest in `pairs_omitted`.
-    #[arg(long)]
-    pub every_pair: bool,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum ModeArg {
-    Sampled,
-    Continuous,
-}
-
-/// An error with its exit code.
-/// `--seed`: an integer in 0..=2^64-1, with a message that says so (clap's own suggests
-/// `-- -1` for a negative value, which would not help).
-pub(crate) fn parse_seed(s: &str) -> Result<u64, String> {
-    s.trim()
-        .parse::<u64>()
-        .map_err(|_| format!("a seed must be an integer in 0..=18446744073709551615, got {s}"))
-}
-
-#[derive(Debug)]
-pub struct Failure {
-    pub code: i32,
-    pub message: String,
-}
-
-fn bad_input(m: impl std::fmt::Display) -> Failure {
-    Failure {
-        code: 2,
-        message: m.to_string(),
-    }
-}
-
-/// Refuse an output path that names one of the command's input files (by file identity, see
-/// [`crate::atomic::overwrites`]): a result never replaces what it was computed from.
-pub(crate) fn refuse_overwriting(out: &Path, flag: &str, inputs: &[&Path]) -> Result<(), Failure> {
-    match inputs.iter().find(|i| crate::atomic::overwrites(out, i)) {
-        Some(i) => Err(bad_input(format!(
-            "{flag} {} is the input file {}: refusing to write over it (choose another path)",
-            out.display(),
-            i.display()
-        ))),
-        None => Ok(()),
-    }
-}
-
-/// The files `--out <dir>` of `simulate` and `audit` may write.
-const OUT_DIR_FILES: [&str; 5] = [
-    "summary.json",
-    "trajectories.svg",
-    "distances.svg",
-    "lyapunov.svg",
-    "certificate.json",
-];
-
-fn read_scenario(arg: &str) -> Result<(Scenario, String), Failure> {
-    match arg {
-        "example-a" => {
-            return Ok((
-                Scenario::from_json(EXAMPLE_A).map_err(bad_input)?,
-                "example-a (embedded)".into(),
-            ))
-        }
-        "example-b" => {
-            return Ok((
-                Scenario::from_json(EXAMPLE_B).map_err(bad_input)?,
-                "example-b (embedded)".into(),
-            ))
-        }
-        _ => {}
-    }
-    let text = std::fs::read_to_string(arg)
-        .map_err(|e| bad_input(format!("cannot read scenario {arg}: {e}")))?;
-    let s = Scenario::from_json(&text).map_err(|e| bad_input(format!("{arg}: {e}")))?;
-    Ok((s, arg.to_string()))
-}
-
-fn apply_overrides(s: &mut Scenario, run: &RunArgs) {
-    if let Some(seed) = run.seed {
-        s.simulation.seed = seed;
-    }
-    if let Some(m) = run.mode {
-        s.simulation.mode = match m {
-            ModeArg::Sampled => Mode::Sampled,
-            ModeArg::Continuous => Mode::Continuous,
-        };
-    }
-    if let Some(h) = run.horizon {
-        s.simulation.horizon = h;
-    }
-    if let Some(st) = run.step {
-        s.simulation.step = st;
-    }
-}
-
-/// What the figures need in memory.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Keep {
-    /// No figure is drawn: nothing is kept (a run of 1M agents streams).
-    Nothing,
-    /// Only t and V, for lyapunov.svg (more than 64 agents: no trajectory figures).
-    Lyapunov,
-    /// Whole frames, for the trajectory and distance figures.
-    Full,
-}
-
-impl Keep {
-    fn for_figures(figures: bool, sys: &System) -> Keep {
-        match (figures, sys.n_agents() <= FIGURE_MAX_AGENTS) {
-            (false, _) => Keep::Nothing,
-            (true, true) => Keep::Full,
-            (true, false) => Keep::Lyapunov,
-        }
-    }
-}
-
-/// Largest N drawn in trajectories.svg / distances.svg.
-const FIGURE_MAX_AGENTS: usize = 64;
-
-/// Records into memory every `every`-th frame (as much of it as `keep` says) and optionally all
-/// frames into a CSV file.
-struct Tee<'a> {
-    memory: &'a mut MemoryTrace,
-    keep: Keep,
-    every: u64,
-    count: u64,
-    /// The latest frame that was not kept, so the final state always reaches the figures.
-    skipped: MemoryTrace,
-    csv: Option<&'a mut output::CsvTrace>,
-}
-
-impl Tee<'_> {
-    fn finish(&mut self) {
-        if let Some(f) = self.skipped.frames.pop() {
-            self.memory.frames.push(f);
-        }
-    }
-}
-
-fn keep_frame(keep: Keep, into: &mut MemoryTrace, f: &Frame<'_>) {
-    match keep {
-        Keep::Nothing => {}
-        Keep::Full => into.frame(f),
-        Keep::Lyapunov => into.frames.push(sim::OwnedFrame {
-            t: f.t,
-            q: Vec::new(),
-            qd: Vec::new(),
-            u: Vec::new(),
-            lyapunov: f.lyapunov,
-            pair_distances: Vec::new(),
-        }),
-    }
-}
-
-impl Recorder for Tee<'_> {
-    fn frame(&mut self, f: &Frame<'_>) {
-        if self.count.is_multiple_of(self.every) {
-            keep_frame(self.keep, self.memory, f);
-            self.skipped.frames.clear();
-        } else {
-            self.skipped.frames.clear();
-            keep_frame(self.keep, &mut self.skipped, f);
-        }
-        self.count += 1;
-        if let Some(c) = self.csv.as_deref_mut() {
-            c.frame(f);
-        }
-    }
-}
-
-struct Run {
-    summary: Summary,
-    frames: MemoryTrace,
-}
-
-fn run(sys: &System, csv: Option<&mut output::CsvTrace>, figures: bool) -> Result<Run, Failure> {
-    // Figures need about 20 frames per second of simulated time, at most ~6000 frames.
-    let per_frame = (sys.horizon / 6000.0).max(0.05);
-    let every_mem = ((per_frame / sys.step).round() as u64).max(1);
-    let mut memory = MemoryTrace::default();
-    let (record_every, tee_every) = if csv.is_some() {
-        (1, every_mem)
-    } else {
-        (every_mem, 1)
-    };
-    let show = std::io::stdout().is_terminal() && std::io::stderr().is_terminal();
-    let bar = if show {
-        let b = indicatif::ProgressBar::new(1000);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{spinner} simulating [{bar:40}] {percent:>3}% {elapsed_precise} eta {eta}",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        Some(b)
-    } else {
-        None
-    };
-    let mut progress = |f: f64| {
-        if let Some(b) = &bar {
-            b.set_position((f * 1000.0) as u64);
-        }
-    };
-    let keep = Keep::for_figures(figures, sys);
-    // A recorder that keeps nothing is not attached in the sampled loop, whose steps (exact ZOH
-    // steps of one period) and results do not depend on it (a frame only borrows the state, so
-    // this saves little). In the continuous loop every recorded sample ends a step, so it
-    // stays: `--json` and `--out` then give the same bits.
-    let attach =
-        csv.is_some() || keep != Keep::Nothing || sys.mode != crate::scenario::Mode::Sampled;
-    let summary = {
-        let mut tee = Tee {
-            memory: &mut memory,
-            keep,
-            every: tee_every,
-            count: 0,
-            skipped: MemoryTrace::default(),
-            csv,
-        };
-        let s = sim::simulate_with(
-            sys,
-            RunOptions {
-                recorder: if attach {
-                    Some(&mut tee as &mut dyn Recorder)
-                } else {
-                    None
-                },
-                record_every,
-                progress: Some(&mut progress),
-                ..Default::default()
-            },
-        )
-        .map_err(|e| Failure {
-            code: if e.is_breakdown() {
-                crate::error::EXIT_BREAKDOWN
-            } else {
-                crate::error::EXIT_FAILS
-            },
-            message: format!(
-                "{e} (the scenario is accepted but the floating-point arithmetic cannot carry this run; nothing was decided: exit {})",
-                crate::error::EXIT_BREAKDOWN
-            ),
-        })?;
-        tee.finish();
-        s
-    };
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
-    Ok(Run {
-        summary,
-        frames: memory,
-    })
-}
-
-/// Create the output directory and check that it takes files, before a long run.
-fn prepare_out_dir(dir: &Path, input: Option<&Path>) -> Result<(), Failure> {
-    if let Some(input) = input {
-        for f in OUT_DIR_FILES {
-            refuse_overwriting(&dir.join(f), "--out", &[input])?;
-        }
-    }
-    std::fs::create_dir_all(dir)
-        .and_then(|_| output::check_writable(&dir.join("summary.json")))
-        .map_err(|e| bad_input(format!("cannot write into {}: {e}", dir.display())))
-}
-
-fn write_outputs(
-    dir: &Path,
-    sys: &System,
-    r: &Run,
-    checks: &[check::Check],
-    source: &str,
-) -> Result<Vec<PathBuf>, Failure> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| bad_input(format!("cannot create {}: {e}", dir.display())))?;
-    let mut written = Vec::new();
-    let mut put = |name: &str, bytes: &[u8]| -> Result<(), Failure> {
-        let p = dir.join(name);
-        output::write_atomic(&p, bytes)
-            .map_err(|e| bad_input(format!("cannot write {}: {e}", p.display())))?;
-        written.push(p);
-        Ok(())
-    };
-    let doc = serde_json::json!({
-        "scenario_source": source,
-        "summary": r.summary,
-        "design_checks_f64": checks,
-    });
-    put(
-        "summary.json",
-        serde_json::to_string_pretty(&doc)
-            .expect("serializable")
-            .as_bytes(),
-    )?;
-    let frames = &r.frames.frames;
-    if sys.n_agents() <= FIGURE_MAX_AGENTS && !frames.is_empty() {
-        let marker = (sys.horizon / 240.0).max(sys.step);
-        let t = figures::trajectories(sys, frames, marker)
-            .map_err(|e| bad_input(format!("figure: {e}")))?;
-        put("trajectories.svg", t.as_bytes())?;
-        if frames[0].pair_distances.len() == sys.n_agents() * (sys.n_agents() - 1) / 2 {
-            let d =
-                figures::distances(sys, frames).map_err(|e| bad_input(format!("figure: {e}")))?;
-            put("distances.svg", d.as_bytes())?;
-        }
-    }
-    if !frames.is_empty() {
-        let v = figures::lyapunov(frames).map_err(|e| bad_input(format!("figure: {e}")))?;
-        put("lyapunov.svg", v.as_bytes())?;
-    }
-    Ok(written)
-}
-
-fn verdict(s: &Summary) -> i32 {
-    if s.separation_holds && s.input_bound_holds {
-        0
-    } else {
-        1
-    }
 }
 
 fn corpus_command(c: CorpusCommand) -> Result<i32, Failure> {
@@ -641,19 +290,6 @@ fn corpus_command(c: CorpusCommand) -> Result<i32, Failure> {
     }
 }
 
-/// Why a case has no system ([`crate::fuzzing::Case::system`] is None): its scenario's
-/// validation error, or a planted defect that takes no other controller.
-fn why_no_system(case: &crate::fuzzing::Case) -> String {
-    match case.scenario.validate() {
-        Err(e) => e.to_string(),
-        Ok(_) => format!(
-            "the planted defect {:?} modifies the paper's law and takes no other controller ({})",
-            case.stress,
-            case.scenario.controller.law_name()
-        ),
-    }
-}
-
 /// Run the CLI; returns the process exit code.
 pub fn main_with(cli: Cli) -> i32 {
     match dispatch(cli) {
@@ -684,10 +320,10 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
                     "paper Example A (embedded)".to_string(),
                 ),
             };
-            apply_overrides(&mut s, &args);
+            args.apply_overrides(&mut s);
             let sys = s.validate().map_err(bad_input)?;
             prepare_out_dir(&out, scenario.as_deref())?;
-            let mut r = run(&sys, None, true)?;
+            let mut r = simulation::run(&sys, None, true)?;
             if !args.every_pair {
                 r.summary.keep_closest_pairs(crate::sim::PAIR_TABLE_ROWS);
             }
@@ -721,7 +357,7 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
             json,
         } => {
             let (mut s, source) = read_scenario(&scenario)?;
-            apply_overrides(&mut s, &args);
+            args.apply_overrides(&mut s);
             let sys = s.validate().map_err(bad_input)?;
             if let Some(dir) = &out {
                 prepare_out_dir(dir, Some(Path::new(&scenario)))?;
@@ -736,7 +372,7 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
                 ),
                 None => None,
             };
-            let mut r = run(&sys, csv.as_mut(), out.is_some())?;
+            let mut r = simulation::run(&sys, csv.as_mut(), out.is_some())?;
             if !args.every_pair {
                 r.summary.keep_closest_pairs(crate::sim::PAIR_TABLE_ROWS);
             }
@@ -802,7 +438,7 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
             if attack == Some(0) {
                 return Err(bad_input("--attack must be >= 1 simulation, got 0"));
             }
-            let (case, _) = falsify::read_case(&scenario)?;
+            let (case, _) = read_case(&scenario)?;
             case.scenario.validate().map_err(bad_input)?;
             let sys = case
                 .system()
@@ -895,9 +531,7 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
                 .map_err(|e| bad_input(format!("cannot read {}: {e}", spec.display())))?;
             // Where the result goes is checked before the synthesis (which can take a minute).
             if let Some(p) = &out {
-                refuse_overwriting(p, "--out", &[&spec])?;
-                output::check_writable(p)
-                    .map_err(|e| bad_input(format!("cannot write {}: {e}", p.display())))?;
+                check_output(p, "--out", &[&spec])?;
             }
             let spec: crate::design::DesignSpec =
                 crate::scenario::from_json_object(&text, "a design specification")
@@ -922,13 +556,9 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
             Ok(if syn.all_hold { 0 } else { 1 })
         }
         Command::Corpus(c) => corpus_command(c),
-        Command::Falsify(a) => falsify::falsify_command(a),
-        Command::Bracket(a) => bracket::bracket_command(a),
-        Command::Merge {
-            results,
-            partial,
-            json,
-        } => falsify::merge_command(&results, partial, json),
+        Command::Falsify(a) => a.run(),
+        Command::Bracket(a) => a.run(),
+        Command::Merge(a) => a.run(),
         Command::Scenario { which } => {
             print!(
                 "{}",
@@ -939,37 +569,5 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
             );
             Ok(0)
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Without figures nothing is kept in memory (a 1M-agent run streams); with figures for
-    /// more than 64 agents only (t, V) is.
-    #[test]
-    fn frames_are_kept_only_as_far_as_the_figures_need_them() {
-        let mut s = crate::generators::crowd(100, 2, 6.0, 1);
-        s.simulation.horizon = 0.5;
-        let sys = s.validate().unwrap();
-        let none = run(&sys, None, false).unwrap();
-        assert!(none.frames.frames.is_empty());
-        let v = run(&sys, None, true).unwrap();
-        assert!(!v.frames.frames.is_empty());
-        assert!(v
-            .frames
-            .frames
-            .iter()
-            .all(|f| f.q.is_empty() && f.u.is_empty()));
-        assert_eq!(
-            none.summary.lyapunov.last.to_bits(),
-            v.summary.lyapunov.last.to_bits()
-        );
-        let mut s = crate::generators::crowd(10, 2, 6.0, 1);
-        s.simulation.horizon = 0.5;
-        let sys = s.validate().unwrap();
-        let full = run(&sys, None, true).unwrap();
-        assert!(full.frames.frames.iter().all(|f| f.q.len() == 20));
     }
 }
