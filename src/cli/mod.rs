@@ -24,7 +24,9 @@ mod out_dir;
 pub mod output;
 mod preflight;
 mod report;
+pub mod signals;
 mod simulation;
+pub mod stdout;
 pub mod sweep;
 
 pub use args::{MethodArg, ModeArg, RunArgs, VariantArg};
