@@ -62,6 +62,7 @@
 
 mod closest;
 pub mod dp54;
+mod record;
 pub mod neighbors;
 mod rhs;
 pub mod summary;
@@ -89,6 +90,7 @@ pub const MAX_NEIGHBOUR_PAIRS: usize = 20_000_000;
 /// constant is 1e-6 of the period needs millions.
 pub const MAX_TRIALS_PER_PERIOD: u64 = 100_000;
 
+pub use record::{Frame, MemoryTrace, OwnedFrame, Recorder};
 pub use summary::{
     AgentStats, IntegratorStats, LyapunovStats, PairStats, Summary, PAIR_TABLE_ROWS,
 };
@@ -98,55 +100,6 @@ pub use summary::{
 /// located (see the module docs: chattering at a surface where the switching rate vanishes). A
 /// pair that crosses R ordinarily switches once or twice per period.
 pub const MAX_SWITCHES_PER_PAIR: u32 = 32;
-
-/// One recorded instant.
-#[derive(Debug, Clone, Copy)]
-pub struct Frame<'a> {
-    pub t: f64,
-    pub q: &'a [f64],
-    pub qd: &'a [f64],
-    /// The input evaluated at this state (held over the next period in sampled mode).
-    pub u: &'a [f64],
-    /// V(t), the Lyapunov function (14).
-    pub lyapunov: f64,
-    /// Distances of all unordered pairs (i < j, row-major), when per-pair statistics are kept.
-    pub pair_distances: Option<&'a [f64]>,
-}
-
-/// Receives frames during a run (a CSV writer, an in-memory trace for figures, ...).
-pub trait Recorder {
-    fn frame(&mut self, f: &Frame<'_>);
-}
-
-/// An owned copy of a frame.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct OwnedFrame {
-    pub t: f64,
-    pub q: Vec<f64>,
-    pub qd: Vec<f64>,
-    pub u: Vec<f64>,
-    pub lyapunov: f64,
-    pub pair_distances: Vec<f64>,
-}
-
-/// Keeps every frame it is given in memory.
-#[derive(Debug, Clone, Default)]
-pub struct MemoryTrace {
-    pub frames: Vec<OwnedFrame>,
-}
-
-impl Recorder for MemoryTrace {
-    fn frame(&mut self, f: &Frame<'_>) {
-        self.frames.push(OwnedFrame {
-            t: f.t,
-            q: f.q.to_vec(),
-            qd: f.qd.to_vec(),
-            u: f.u.to_vec(),
-            lyapunov: f.lyapunov,
-            pair_distances: f.pair_distances.map(|d| d.to_vec()).unwrap_or_default(),
-        });
-    }
-}
 
 /// Options of [`simulate_with`].
 #[derive(Default)]
