@@ -1,0 +1,34 @@
+//! What a caller asks of a run besides the scenario: a recorder and its cadence, progress
+//! reports, a verdict-only run, a deadline.
+
+use super::Recorder;
+
+/// Options of [`simulate_with`](super::simulate_with).
+#[derive(Default)]
+pub struct RunOptions<'a> {
+    /// Frames go here, every `record_every` samples (and always the last one).
+    pub recorder: Option<&'a mut dyn Recorder>,
+    pub record_every: u64,
+    /// Called with the fraction done, about 200 times per run (at the first sample reached at
+    /// or after each 1/200 of the horizon).
+    pub progress: Option<&'a mut dyn FnMut(f64)>,
+    /// The run is for its verdict (the fuzz oracle): in the continuous loop it may end as soon
+    /// as [`isolation_certificate`](super::isolation_certificate) proves that no pair can come
+    /// within R before the horizon, it steps across sample instants at which the right-hand side does not change (holds of
+    /// a static sensing model), and it uses windows without interaction (see
+    /// `Engine::try_window`) at any N. The verdict is that of the full run; the trajectory
+    /// agrees with it to integration accuracy, not bit for bit, and the statistics are those of
+    /// the simulated part. Off by default: `simulate` integrates to the horizon and stops at
+    /// every sample instant at which some pair may interact; only stretches without
+    /// interaction (no pair within R, where the right-hand side depends neither on the sensing
+    /// errors nor on t) are integrated across sample instants, in runs of up to 64 agents with
+    /// a law whose lone agent gets the objective control. With a recorder, every recorded
+    /// sample is a step end, so the record cadence shapes the steps: results agree across
+    /// cadences to integration accuracy, not bit for bit. Inside a window the input-bound
+    /// statistic and V are taken at the window's step ends, not at each sample instant.
+    pub verdict_only: bool,
+    /// Give up at the first sample instant after this moment (checked every 16 sample instants
+    /// the loop stops at; a window or hold counts as one) with
+    /// [`SimError::Interrupted`](crate::error::SimError::Interrupted): how `falsify --time-limit` bounds one long simulation.
+    pub deadline: Option<std::time::Instant>,
+}
