@@ -1,6 +1,7 @@
 //! What a caller asks of a run besides the scenario: a recorder and its cadence, progress
 //! reports, a verdict-only run, a deadline.
 
+use super::engine::Engine;
 use super::Recorder;
 
 /// Options of [`simulate_with`](super::simulate_with).
@@ -31,4 +32,45 @@ pub struct RunOptions<'a> {
     /// the loop stops at; a window or hold counts as one) with
     /// [`SimError::Interrupted`](crate::error::SimError::Interrupted): how `falsify --time-limit` bounds one long simulation.
     pub deadline: Option<std::time::Instant>,
+}
+
+impl Engine<'_> {
+    /// Record sample k (every `record_every` samples, and the last) and report progress about
+    /// 200 times per run; true at the last sample.
+    pub(super) fn at_sample(&mut self, opts: &mut RunOptions<'_>, k: u64, t: f64) -> bool {
+        let steps = self.sys.steps;
+        // Sample k is recorded iff it is a multiple of `record_every` (or the last). The
+        // divisions run only from the next multiple after the last sample tested on (samples
+        // come in increasing order), not at every sample.
+        if k >= self.next_record || k == steps {
+            let every = opts.record_every.max(1);
+            if k.is_multiple_of(every) || k == steps {
+                self.record(opts, t);
+            }
+            self.next_record = (k / every).saturating_add(1).saturating_mul(every);
+        }
+        if k == steps || self.overflow.is_some() {
+            return true;
+        }
+        if let Some(d) = opts.deadline {
+            if self.deadline_countdown == 0 {
+                self.deadline_countdown = 16;
+                if std::time::Instant::now() >= d {
+                    self.interrupted = Some(t);
+                    return true;
+                }
+            }
+            self.deadline_countdown -= 1;
+        }
+        if let Some(p) = opts.progress.as_deref_mut() {
+            // At the first sample reached at or after each multiple of steps / 200 (windows
+            // and holds may step over the multiple itself).
+            if k >= self.next_progress {
+                let stride = (steps / 200).max(1);
+                p(k as f64 / steps as f64);
+                self.next_progress = (k / stride).saturating_add(1).saturating_mul(stride);
+            }
+        }
+        false
+    }
 }

@@ -1,6 +1,9 @@
 //! What a run hands to an observer: the frames it records (state, input, V (14), pair
 //! distances), the [`Recorder`] that receives them, and an in-memory trace.
 
+use super::engine::Engine;
+use super::RunOptions;
+
 /// One recorded instant.
 #[derive(Debug, Clone, Copy)]
 pub struct Frame<'a> {
@@ -47,5 +50,24 @@ impl Recorder for MemoryTrace {
             lyapunov: f.lyapunov,
             pair_distances: f.pair_distances.map(|d| d.to_vec()).unwrap_or_default(),
         });
+    }
+}
+
+impl Engine<'_> {
+    pub(super) fn record(&mut self, opts: &mut RunOptions<'_>, t: f64) {
+        if let Some(rec) = opts.recorder.as_deref_mut() {
+            rec.frame(&Frame {
+                t,
+                q: &self.q,
+                qd: &self.qd,
+                u: &self.u,
+                lyapunov: self.v_now,
+                pair_distances: if self.dense {
+                    Some(&self.pair_dist)
+                } else {
+                    None
+                },
+            });
+        }
     }
 }

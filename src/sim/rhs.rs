@@ -5,7 +5,11 @@
 //!
 //! [`Controller`]: crate::controller::Controller
 
-use super::*;
+use super::closest::closest_in_step;
+use crate::controller::{AgentView, Neighbours};
+use crate::scenario::System;
+use crate::sensing::{SenseContext, Sensor};
+use crate::vecops;
 
 /// Continuous mode: the sensing errors d_ij of the current sample (held over the period), the
 /// state at the sample instant they are computed from, and which ordered pairs have one yet.

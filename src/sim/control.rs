@@ -1,0 +1,92 @@
+//! The control pass of the sampled loop: sample the sensors at t_k and evaluate every agent's
+//! input (2)-(4), to be held over the period.
+
+use super::engine::Engine;
+use super::stats::note_input;
+use crate::controller::{AgentView, Neighbours};
+use crate::sensing::SenseContext;
+use crate::vecops;
+
+impl Engine<'_> {
+    /// Sample the sensors at t_k and evaluate (2)-(4) for every agent into `u`.
+    pub(super) fn control_pass(&mut self, k: u64, t: f64) {
+        let n = self.n;
+        let mut objective_sum = 0.0;
+        self.sensor.begin_sample(k, &self.q);
+        let sys = self.sys;
+        let ctx = SenseContext {
+            n,
+            n_agents: self.na,
+            q: &self.q,
+            qd: &self.qd,
+            avoidance: sys.law.avoidance,
+            big_r: sys.law.big_r,
+            epsilon: sys.law.epsilon,
+        };
+        for i in 0..self.na {
+            let qi = &self.q[i * n..(i + 1) * n];
+            let mut m = 0;
+            for idx in self.nbr_start[i]..self.nbr_start[i + 1] {
+                let j = self.nbr[idx] as usize;
+                self.sensor.error(&ctx, i, j, &mut self.dtmp);
+                let d2 = vecops::norm2(&self.dtmp);
+                if d2 > self.max_d * self.max_d {
+                    self.max_d = d2.sqrt();
+                }
+                let qj = &self.q[j * n..(j + 1) * n];
+                let zh = &mut self.zh[m * n..(m + 1) * n];
+                for c in 0..n {
+                    zh[c] = qi[c] - qj[c] - self.dtmp[c];
+                }
+                m += 1;
+            }
+            let a = &sys.agents[i];
+            let u = &mut self.u[i * n..(i + 1) * n];
+            let qdi = &self.qd[i * n..(i + 1) * n];
+            let out = sys.controller.input(
+                &sys.law,
+                &AgentView {
+                    index: i,
+                    agent: a,
+                    q: qi,
+                    qd: qdi,
+                },
+                &Neighbours {
+                    n,
+                    index: &self.nbr[self.nbr_start[i]..self.nbr_start[i + 1]],
+                    sensed_rel: &self.zh[..m * n],
+                    velocities: &self.qd,
+                    modes: None,
+                },
+                u,
+            );
+            add_coulomb_held(out.coulomb, qdi, u);
+            objective_sum += match out.objective_value {
+                Some(v) => v,
+                None => a.objective.value(qi),
+            };
+            note_input(
+                &mut self.agent_stats,
+                &mut self.max_ratio,
+                &mut self.ratio_skip,
+                i,
+                u,
+                a.gains.mu,
+                t,
+            );
+        }
+        self.note_lyapunov(t, objective_sum);
+    }
+}
+
+/// The declared Coulomb-like term of a held input (sampled loop): u -= f q_dot/|q_dot| when
+/// |q_dot| > 0, as (4) prints theta (0 at q_dot = 0).
+#[inline]
+pub(super) fn add_coulomb_held(f: f64, qd: &[f64], u: &mut [f64]) {
+    if f != 0.0 {
+        let v = vecops::norm(qd);
+        if v > 0.0 {
+            vecops::axpy(-(f / v), qd, u);
+        }
+    }
+}
