@@ -6,6 +6,7 @@ use super::neighbors::Grid;
 use super::summary::{AgentStats, IntegratorStats, LyapunovStats, PairStats};
 use crate::dynamics::{Dynamics, ZohCoefficients};
 use crate::error::SimError;
+use crate::lyapunov;
 use crate::scenario::{Mode, System};
 use crate::sensing::Sensor;
 use crate::vecops;
@@ -45,7 +46,6 @@ pub(super) struct Engine<'s> {
     pub(super) global_min: Option<(f64, usize, usize, f64)>,
     pub(super) va_sum: f64,
     pub(super) v_now: f64,
-    pub(super) v_partial: f64,
     pub(super) lyap_started: bool,
     /// The time of the last evaluation of V.
     pub(super) lyap_time: f64,
@@ -154,7 +154,6 @@ impl<'s> Engine<'s> {
             global_min: None,
             va_sum: 0.0,
             v_now: 0.0,
-            v_partial: 0.0,
             lyap_started: false,
             lyap_time: 0.0,
             lyap: LyapunovStats {
@@ -195,12 +194,7 @@ impl<'s> Engine<'s> {
     /// Which agent's term of V (14) left f64 (cold: the run ends with this error).
     #[cold]
     pub(super) fn lyapunov_overflow(&self, t: f64) -> SimError {
-        let n = self.n;
-        let agent = self.sys.agents.iter().enumerate().position(|(i, a)| {
-            let (q, qd) = (&self.q[i * n..(i + 1) * n], &self.qd[i * n..(i + 1) * n]);
-            !(a.dynamics.kinetic_energy(q, qd) / a.gains.mu_bar).is_finite()
-                || !a.objective.value(q).is_finite()
-        });
+        let agent = lyapunov::nonfinite_agent_term(self.sys, &self.q, &self.qd);
         SimError::Overflow {
             quantity: "V (14)",
             time: t,

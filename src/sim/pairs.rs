@@ -4,6 +4,7 @@
 use super::closest::closest_in_step;
 use super::engine::Engine;
 use crate::error::SimError;
+use crate::lyapunov;
 use crate::scenario::Mode;
 use crate::vecops;
 
@@ -40,25 +41,11 @@ impl Engine<'_> {
             self.build_neighbor_lists();
             self.prev_edges.clone_from(&self.edges);
         }
-        // V (14) = sum_{i<j} V^a + sum_i V^o_i + sum_i q_dot^T M q_dot / (2 mu_bar_i), with the
-        // V^a terms summed in `visit`.
-        let n = self.n;
-        let mut v = self.va_sum;
-        for (i, a) in self.sys.agents.iter().enumerate() {
-            let r = i * self.n..(i + 1) * self.n;
-            v += a.dynamics.kinetic_energy(&self.q[r.clone()], &self.qd[r]) / a.gains.mu_bar;
-        }
-        self.v_partial = v;
-        // In sampled mode the control pass at this same state evaluates (17) anyway and adds
-        // sum V^o_i before the value is recorded (one evaluation of sech per agent, not two).
+        // V (14) at this state. In sampled mode the control pass at this same state evaluates
+        // (17) anyway and completes V with its sum V^o_i before the value is recorded (one
+        // evaluation of sech per agent, not two).
         if self.sys.mode == Mode::Continuous {
-            let vo: f64 = self
-                .sys
-                .agents
-                .iter()
-                .enumerate()
-                .map(|(i, a)| a.objective.value(&self.q[i * n..(i + 1) * n]))
-                .sum();
+            let vo = lyapunov::objective_sum(self.sys, &self.q);
             self.note_lyapunov(t, vo);
         }
     }

@@ -3,6 +3,7 @@
 
 use super::engine::Engine;
 use super::summary::{AgentStats, Summary};
+use crate::lyapunov;
 use crate::vecops;
 
 impl Engine<'_> {
@@ -22,9 +23,10 @@ impl Engine<'_> {
         }
     }
 
-    /// Complete V(t) = (V^a + kinetic part) + sum V^o and update the statistics.
+    /// V(t) (14) at the current state, with the V^a sum of the last pair pass and the given
+    /// sum V^o, and the statistics of V.
     pub(super) fn note_lyapunov(&mut self, t: f64, objective_sum: f64) {
-        let v = self.v_partial + objective_sum;
+        let v = lyapunov::value(self.sys, &self.q, &self.qd, self.va_sum, objective_sum);
         self.v_now = v;
         if !v.is_finite() && self.overflow.is_none() {
             self.overflow = Some(self.lyapunov_overflow(t));
