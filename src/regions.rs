@@ -44,19 +44,39 @@ impl Regions {
         }
     }
     /// In T_ij.
+    #[inline]
     pub fn in_antitarget(&self, d: f64) -> bool {
         d <= self.r_star
     }
     /// In Omega_ij.
+    #[inline]
     pub fn in_avoidance(&self, d: f64) -> bool {
         d <= self.r
     }
     /// In W_ij (empty when r_bar <= r).
+    #[inline]
     pub fn in_conflict(&self, d: f64) -> bool {
         d > self.r && d <= self.r_bar
     }
+    /// Within the conflict radius, d <= r_bar: in W_ij or nearer (when r_bar <= r, where W_ij is
+    /// empty, only the part of Omega_ij within r_bar).
+    #[inline]
+    pub fn within_conflict_radius(&self, d: f64) -> bool {
+        d <= self.r_bar
+    }
     /// In D_ij.
+    #[inline]
     pub fn in_detection(&self, d: f64) -> bool {
         d <= self.big_r
+    }
+    /// Farther than r (outside Omega_ij): the separation Theorem 5.1 proves. False for NaN.
+    #[inline]
+    pub fn separated(&self, d: f64) -> bool {
+        d > self.r
+    }
+    /// Farther than r* (outside T_ij): no collision. False for NaN.
+    #[inline]
+    pub fn collision_free(&self, d: f64) -> bool {
+        d > self.r_star
     }
 }

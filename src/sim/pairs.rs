@@ -69,7 +69,6 @@ impl Engine<'_> {
     pub(super) fn visit_all_pairs_dim<const D: usize>(&mut self, t: f64, interval: Option<f64>) {
         let (n, na) = (if D == 0 { self.n } else { D }, self.na);
         let regions = self.sys.regions;
-        let big_r = regions.big_r;
         let mut idx = 0;
         for i in 0..na {
             for j in i + 1..na {
@@ -89,34 +88,34 @@ impl Engine<'_> {
                     Some(dt) if g0 < 0.0 && g1 > 0.0 => self.closest_in_step(i, j, d, t, dt),
                     _ => (d, t),
                 };
-                let was_inside = interval.is_some() && self.pair_dist[idx] <= big_r;
+                let was_inside = interval.is_some() && regions.in_detection(self.pair_dist[idx]);
                 self.pair_dist[idx] = d;
                 let ps = &mut self.pair_stats[idx];
                 if dm < ps.min_distance {
                     ps.min_distance = dm;
                     ps.min_distance_time = tm;
                 }
-                if dm <= big_r {
+                if regions.in_detection(dm) {
                     if !was_inside {
                         ps.detection_entries += 1;
                     }
                     if ps.first_detection.is_none() {
                         ps.first_detection = Some(tm);
                     }
-                    if dm <= regions.r_bar && ps.first_conflict.is_none() {
+                    if regions.within_conflict_radius(dm) && ps.first_conflict.is_none() {
                         ps.first_conflict = Some(tm);
                     }
-                    if dm <= regions.r && ps.first_avoidance.is_none() {
+                    if regions.in_avoidance(dm) && ps.first_avoidance.is_none() {
                         ps.first_avoidance = Some(tm);
                     }
-                    if dm <= regions.r_star && ps.first_antitarget.is_none() {
+                    if regions.in_antitarget(dm) && ps.first_antitarget.is_none() {
                         ps.first_antitarget = Some(tm);
                     }
                 }
                 if self.global_min.is_none_or(|g| dm < g.0) {
                     self.global_min = Some((dm, i, j, tm));
                 }
-                if dm <= big_r {
+                if regions.in_detection(dm) {
                     self.note_closest(i, j, dm, tm);
                 }
                 idx += 1;
@@ -138,6 +137,8 @@ impl Engine<'_> {
             d2 += e * e;
         }
         let regions = self.sys.regions;
+        // Most pairs on the Verlet list are beyond R: skipped before the square root (the
+        // region tests below are on d).
         if d2 > regions.big_r * regions.big_r {
             return;
         }
@@ -147,7 +148,7 @@ impl Engine<'_> {
             Some(dt) => self.closest_in_step(i, j, d, t, dt),
             None => (d, t),
         };
-        if dm <= regions.big_r {
+        if regions.in_detection(dm) {
             if self.global_min.is_none_or(|g| dm < g.0) {
                 self.global_min = Some((dm, i, j, tm));
             }
@@ -161,7 +162,7 @@ impl Engine<'_> {
     /// one runs.
     #[inline]
     pub(super) fn note_distance(&mut self, i: usize, j: usize, d: f64) {
-        if d <= self.sys.regions.big_r {
+        if self.sys.regions.in_detection(d) {
             self.edges.push((i as u32, j as u32));
             if d < self.sys.r_delta {
                 self.va_sum += self.sys.law.avoidance.value(d);

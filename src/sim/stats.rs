@@ -67,7 +67,6 @@ impl Engine<'_> {
             Some((d, i, j, t)) => (Some(d), Some([i, j]), Some(t)),
             None => (None, None, None),
         };
-        let r = sys.regions.r;
         let agent_steps = sys.steps * self.na as u64;
         Summary {
             scenario: sys.name.clone(),
@@ -81,11 +80,11 @@ impl Engine<'_> {
             min_distance,
             min_distance_pair: min_pair,
             min_distance_time: min_time,
-            r,
+            r: sys.regions.r,
             r_star: sys.regions.r_star,
             detection_radius: sys.regions.big_r,
-            separation_holds: min_distance.is_none_or(|d| d > r),
-            collision_free: min_distance.is_none_or(|d| d > sys.regions.r_star),
+            separation_holds: min_distance.is_none_or(|d| sys.regions.separated(d)),
+            collision_free: min_distance.is_none_or(|d| sys.regions.collision_free(d)),
             max_input_ratio: self.max_ratio.0,
             max_input_ratio_agent: self.max_ratio.1,
             max_input_ratio_time: self.max_ratio.2,

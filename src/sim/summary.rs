@@ -12,7 +12,7 @@ pub struct PairStats {
     pub first_detection: Option<f64>,
     /// How many times the pair entered D from outside (checked at every step end).
     pub detection_entries: u32,
-    /// First time r < d <= r_bar (conflict region W).
+    /// First time d <= r_bar (conflict region W, or nearer).
     pub first_conflict: Option<f64>,
     /// First time d <= r (avoidance region Omega).
     pub first_avoidance: Option<f64>,
