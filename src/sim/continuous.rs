@@ -92,10 +92,10 @@ impl Engine<'_> {
             errs.valid.iter_mut().for_each(|v| *v = false);
             errs.fill(&mut self.sensor, sys, hold as f64 * ts);
             for i in 0..na {
-                for j in self.nbr_start[i]..self.nbr_start[i + 1] {
-                    let j = self.nbr[j] as usize;
+                for &j in self.pairs.of(i) {
+                    let j = j as usize;
                     let e = vecops::norm(&errs.d[(i * na + j) * n..(i * na + j + 1) * n]);
-                    self.max_d = self.max_d.max(e);
+                    self.stats.max_sensing_error = self.stats.max_sensing_error.max(e);
                 }
             }
             // The input at t_k, for the record and the input-bound statistic.
@@ -105,7 +105,7 @@ impl Engine<'_> {
             rhs.eval(&y, &mut scratch, &errs);
             dp.set_first_derivative(&scratch);
             self.u.copy_from_slice(&rhs.u);
-            self.note_inputs(&rhs.u, t0);
+            self.stats.note_inputs(self.sys, &rhs.u, t0);
             if self.at_sample(opts, k, t0) {
                 break;
             }
@@ -113,7 +113,7 @@ impl Engine<'_> {
             if opts.verdict_only && k >= next_exit_check {
                 next_exit_check = k + 8;
                 if isolation_certificate(sys, &y[..dim], &y[dim..], t0) {
-                    self.stopped_at = Some(t0);
+                    self.end.stopped_at = Some(t0);
                     break;
                 }
             }
@@ -168,7 +168,7 @@ impl Engine<'_> {
                 if inner.is_multiple_of(1024) {
                     if let Some(d) = opts.deadline {
                         if std::time::Instant::now() >= d {
-                            self.interrupted = Some(t);
+                            self.end.interrupted = Some(t);
                             return Ok(());
                         }
                     }
@@ -179,7 +179,7 @@ impl Engine<'_> {
                 let mut f = |yy: &[f64], dy: &mut [f64]| rhs.eval(yy, dy, &errs);
                 let err = dp.try_step(&mut f, &y, hh, tol);
                 if err > 1.0 {
-                    self.integ.rejected_steps += 1;
+                    self.stats.integ.rejected_steps += 1;
                     h = hh * Dp54::factor(err);
                     if h < 1e-14 * ts {
                         return Err(SimError::StepUnderflow { time: t, step: h });
@@ -189,7 +189,7 @@ impl Engine<'_> {
                 // A pair without an error that came within R in this step: give it its error and
                 // redo the step.
                 if !errs.all_valid && errs.invalid_pairs_within(sys, &y, &dp.y_new, hh) {
-                    self.integ.late_errors += 1;
+                    self.stats.integ.late_errors += 1;
                     let pairs = std::mem::take(&mut errs.pending);
                     errs.fill_pairs(&mut self.sensor, sys, &pairs);
                     errs.pending = pairs;
@@ -217,8 +217,8 @@ impl Engine<'_> {
                                 h_smooth = h;
                             }
                             locate_iters += 1;
-                            self.integ.rejected_steps += 1;
-                            self.integ.theta_switch_locations += 1;
+                            self.stats.integ.rejected_steps += 1;
+                            self.stats.integ.theta_switch_locations += 1;
                             let h_new = (tau * hh * (1.0 + 1e-7)).max(1e-15 * ts);
                             if h_new < hh {
                                 h = h_new;
@@ -243,15 +243,15 @@ impl Engine<'_> {
                 }
                 if h_event < hh {
                     shortenings += 1;
-                    self.integ.rejected_steps += 1;
-                    self.integ.reversal_shortenings += 1;
+                    self.stats.integ.rejected_steps += 1;
+                    self.stats.integ.reversal_shortenings += 1;
                     h = h_event.max(1e-15 * ts);
                     continue;
                 }
                 self.q_prev.copy_from_slice(&y[..dim]);
                 self.qd_prev.copy_from_slice(&y[dim..]);
                 dp.accept(&mut y);
-                self.integ.accepted_steps += 1;
+                self.stats.integ.accepted_steps += 1;
                 t = if last { t_end } else { t + hh };
                 if !last {
                     h = hh * Dp54::factor(err);
@@ -268,7 +268,7 @@ impl Engine<'_> {
                     {
                         v.iter_mut().for_each(|x| *x = 0.0);
                         snapped = true;
-                        self.integ.stick_events += 1;
+                        self.stats.integ.stick_events += 1;
                     }
                 }
                 if snapped {
@@ -279,7 +279,7 @@ impl Engine<'_> {
                         Some((_, c)) => {
                             *c += 1;
                             if *c == MAX_SWITCHES_PER_PAIR {
-                                self.integ.theta_chatter_periods += 1;
+                                self.stats.integ.theta_chatter_periods += 1;
                             }
                         }
                         None => period_switches.push((pair, 1)),
@@ -289,7 +289,7 @@ impl Engine<'_> {
                     rhs.set_modes(&y, &errs);
                     rhs.eval(&y, &mut scratch, &errs);
                     dp.set_first_derivative(&scratch);
-                    self.integ.theta_switches += 1;
+                    self.stats.integ.theta_switches += 1;
                 }
                 if locate_iters > 0 && (switch_now.is_some() || locate_iters >= 40) {
                     // Back to the step size of the smooth stretch before the switch.
@@ -300,9 +300,9 @@ impl Engine<'_> {
                 self.qd.copy_from_slice(&y[dim..]);
                 self.check_finite(t)?;
                 self.pair_pass(t, Some(hh));
-                self.note_inputs(&rhs.u, t);
+                self.stats.note_inputs(self.sys, &rhs.u, t);
             }
-            self.integ.window_periods += hold - 1;
+            self.stats.integ.window_periods += hold - 1;
             k += hold;
         }
         Ok(())

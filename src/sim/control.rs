@@ -2,10 +2,30 @@
 //! input (2)-(4), to be held over the period.
 
 use super::engine::Engine;
-use super::stats::note_input;
 use crate::controller::{AgentView, Neighbours};
 use crate::sensing::SenseContext;
 use crate::vecops;
+
+/// The control pass's scratch: one sensing error d_ij, and agent i's sensed relative positions
+/// z^_ij = q_i - q_j - d_ij (n values per neighbour).
+pub(super) struct Sensed {
+    error: Vec<f64>,
+    rel: Vec<f64>,
+}
+
+impl Sensed {
+    pub(super) fn new(n: usize) -> Self {
+        Sensed {
+            error: vec![0.0; n],
+            rel: Vec::new(),
+        }
+    }
+
+    /// Room for `rows` neighbours.
+    pub(super) fn fit(&mut self, rows: usize) {
+        self.rel.resize(rows * self.error.len(), 0.0);
+    }
+}
 
 impl Engine<'_> {
     /// Sample the sensors at t_k and evaluate (2)-(4) for every agent into `u`.
@@ -23,22 +43,23 @@ impl Engine<'_> {
             big_r: sys.law.big_r,
             epsilon: sys.law.epsilon,
         };
+        let sensed = &mut self.sensed;
+        let stats = &mut self.stats;
         for i in 0..self.na {
             let qi = &self.q[i * n..(i + 1) * n];
-            let mut m = 0;
-            for idx in self.nbr_start[i]..self.nbr_start[i + 1] {
-                let j = self.nbr[idx] as usize;
-                self.sensor.error(&ctx, i, j, &mut self.dtmp);
-                let d2 = vecops::norm2(&self.dtmp);
-                if d2 > self.max_d * self.max_d {
-                    self.max_d = d2.sqrt();
+            let neighbours = self.pairs.of(i);
+            for (m, &j) in neighbours.iter().enumerate() {
+                let j = j as usize;
+                self.sensor.error(&ctx, i, j, &mut sensed.error);
+                let d2 = vecops::norm2(&sensed.error);
+                if d2 > stats.max_sensing_error * stats.max_sensing_error {
+                    stats.max_sensing_error = d2.sqrt();
                 }
                 let qj = &self.q[j * n..(j + 1) * n];
-                let zh = &mut self.zh[m * n..(m + 1) * n];
+                let zh = &mut sensed.rel[m * n..(m + 1) * n];
                 for c in 0..n {
-                    zh[c] = qi[c] - qj[c] - self.dtmp[c];
+                    zh[c] = qi[c] - qj[c] - sensed.error[c];
                 }
-                m += 1;
             }
             let a = &sys.agents[i];
             let u = &mut self.u[i * n..(i + 1) * n];
@@ -53,8 +74,8 @@ impl Engine<'_> {
                 },
                 &Neighbours {
                     n,
-                    index: &self.nbr[self.nbr_start[i]..self.nbr_start[i + 1]],
-                    sensed_rel: &self.zh[..m * n],
+                    index: neighbours,
+                    sensed_rel: &sensed.rel[..neighbours.len() * n],
                     velocities: &self.qd,
                     modes: None,
                 },
@@ -65,15 +86,7 @@ impl Engine<'_> {
                 Some(v) => v,
                 None => a.objective.value(qi),
             };
-            note_input(
-                &mut self.agent_stats,
-                &mut self.max_ratio,
-                &mut self.ratio_skip,
-                i,
-                u,
-                a.gains.mu,
-                t,
-            );
+            stats.note_input(i, u, a.gains.mu, t);
         }
         self.note_lyapunov(t, objective_sum);
     }
@@ -82,7 +95,7 @@ impl Engine<'_> {
 /// The declared Coulomb-like term of a held input (sampled loop): u -= f q_dot/|q_dot| when
 /// |q_dot| > 0, as (4) prints theta (0 at q_dot = 0).
 #[inline]
-pub(super) fn add_coulomb_held(f: f64, qd: &[f64], u: &mut [f64]) {
+fn add_coulomb_held(f: f64, qd: &[f64], u: &mut [f64]) {
     if f != 0.0 {
         let v = vecops::norm(qd);
         if v > 0.0 {

@@ -109,10 +109,10 @@ pub fn simulate_with(sys: &System, mut opts: RunOptions<'_>) -> Result<Summary, 
         Mode::Sampled => e.run_sampled(&mut opts)?,
         Mode::Continuous => e.run_continuous(&mut opts)?,
     }
-    if let Some(err) = e.overflow.take() {
+    if let Some(err) = e.end.overflow.take() {
         return Err(err);
     }
-    if let Some(time) = e.interrupted {
+    if let Some(time) = e.end.interrupted {
         return Err(SimError::Interrupted { time });
     }
     let s = e.summary(start.elapsed().as_secs_f64());

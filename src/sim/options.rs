@@ -34,6 +34,15 @@ pub struct RunOptions<'a> {
     pub deadline: Option<std::time::Instant>,
 }
 
+/// When the loops next serve the options: the next sample that can be recorded or reported, and
+/// the sample instants left before the deadline is checked again.
+#[derive(Default)]
+pub(super) struct Cadence {
+    next_record: u64,
+    next_progress: u64,
+    deadline_countdown: u32,
+}
+
 impl Engine<'_> {
     /// Record sample k (every `record_every` samples, and the last) and report progress about
     /// 200 times per run; true at the last sample.
@@ -42,33 +51,33 @@ impl Engine<'_> {
         // Sample k is recorded iff it is a multiple of `record_every` (or the last). The
         // divisions run only from the next multiple after the last sample tested on (samples
         // come in increasing order), not at every sample.
-        if k >= self.next_record || k == steps {
+        if k >= self.cadence.next_record || k == steps {
             let every = opts.record_every.max(1);
             if k.is_multiple_of(every) || k == steps {
                 self.record(opts, t);
             }
-            self.next_record = (k / every).saturating_add(1).saturating_mul(every);
+            self.cadence.next_record = (k / every).saturating_add(1).saturating_mul(every);
         }
-        if k == steps || self.overflow.is_some() {
+        if k == steps || self.end.overflow.is_some() {
             return true;
         }
         if let Some(d) = opts.deadline {
-            if self.deadline_countdown == 0 {
-                self.deadline_countdown = 16;
+            if self.cadence.deadline_countdown == 0 {
+                self.cadence.deadline_countdown = 16;
                 if std::time::Instant::now() >= d {
-                    self.interrupted = Some(t);
+                    self.end.interrupted = Some(t);
                     return true;
                 }
             }
-            self.deadline_countdown -= 1;
+            self.cadence.deadline_countdown -= 1;
         }
         if let Some(p) = opts.progress.as_deref_mut() {
             // At the first sample reached at or after each multiple of steps / 200 (windows
             // and holds may step over the multiple itself).
-            if k >= self.next_progress {
+            if k >= self.cadence.next_progress {
                 let stride = (steps / 200).max(1);
                 p(k as f64 / steps as f64);
-                self.next_progress = (k / stride).saturating_add(1).saturating_mul(stride);
+                self.cadence.next_progress = (k / stride).saturating_add(1).saturating_mul(stride);
             }
         }
         false

@@ -54,6 +54,7 @@ impl Recorder for MemoryTrace {
 }
 
 impl Engine<'_> {
+    /// Hand the current frame to the recorder, if there is one.
     pub(super) fn record(&mut self, opts: &mut RunOptions<'_>, t: f64) {
         if let Some(rec) = opts.recorder.as_deref_mut() {
             rec.frame(&Frame {
@@ -61,9 +62,9 @@ impl Engine<'_> {
                 q: &self.q,
                 qd: &self.qd,
                 u: &self.u,
-                lyapunov: self.v_now,
-                pair_distances: if self.dense {
-                    Some(&self.pair_dist)
+                lyapunov: self.stats.lyapunov.now,
+                pair_distances: if self.stats.dense {
+                    Some(&self.stats.pair_dist)
                 } else {
                     None
                 },

@@ -1,10 +1,51 @@
 //! The sampled loop (a digital implementation): the input held over each period, the plant
 //! advanced by its exact zero-order-hold solution for (16), by Dormand-Prince 5(4) otherwise.
 
-use super::dp54;
+use super::dp54::{self, Dp54};
 use super::engine::Engine;
 use super::RunOptions;
+use crate::dynamics::{Dynamics, ZohCoefficients};
 use crate::error::SimError;
+use crate::scenario::{Mode, System};
+
+/// How the sampled loop advances each agent with its input held: by the exact zero-order-hold
+/// solution of (16), or by adaptive Dormand-Prince 5(4) for other dynamics.
+pub(super) struct ZohPlant {
+    /// Per agent: the exact solution's coefficients over one period (None: not (16), or not the
+    /// sampled loop).
+    zoh: Vec<Option<ZohCoefficients>>,
+    /// The integrator of the agents without one, and each one's step size carried over.
+    agent_dp: Option<Dp54>,
+    agent_h: Vec<f64>,
+}
+
+impl ZohPlant {
+    pub(super) fn new(sys: &System) -> Self {
+        let zoh = sys
+            .agents
+            .iter()
+            .map(|a| match (&a.dynamics, sys.mode) {
+                (Dynamics::PointMass(p), Mode::Sampled) => Some(p.zoh_coefficients(sys.step)),
+                _ => None,
+            })
+            .collect::<Vec<_>>();
+        let needs_agent_dp = sys.mode == Mode::Sampled && zoh.iter().any(|z| z.is_none());
+        ZohPlant {
+            zoh,
+            agent_dp: if needs_agent_dp {
+                Some(Dp54::new(2 * sys.n))
+            } else {
+                None
+            },
+            agent_h: vec![sys.step; sys.n_agents()],
+        }
+    }
+
+    /// Some agent is advanced by the integrator (sampled loop only).
+    pub(super) fn has_general_agents(&self) -> bool {
+        self.agent_dp.is_some()
+    }
+}
 
 impl Engine<'_> {
     pub(super) fn run_sampled(&mut self, opts: &mut RunOptions<'_>) -> Result<(), SimError> {
@@ -26,7 +67,7 @@ impl Engine<'_> {
             {
                 let (q, qd) = (&mut self.q, &mut self.qd);
                 let (qp, qdp, u) = (&self.q_prev, &self.qd_prev, &self.u);
-                for (i, zoh) in self.zoh.iter().enumerate() {
+                for (i, zoh) in self.plant.zoh.iter().enumerate() {
                     let Some(c) = zoh else {
                         general = true;
                         continue;
@@ -45,7 +86,7 @@ impl Engine<'_> {
             }
             if general {
                 for i in 0..self.na {
-                    if self.zoh[i].is_none() {
+                    if self.plant.zoh[i].is_none() {
                         let r = i * n..(i + 1) * n;
                         self.q[r.clone()].copy_from_slice(&self.q_prev[r.clone()]);
                         self.qd[r.clone()].copy_from_slice(&self.qd_prev[r]);
@@ -53,7 +94,7 @@ impl Engine<'_> {
                     }
                 }
             }
-            self.integ.accepted_steps += 1;
+            self.stats.integ.accepted_steps += 1;
             if general || !finite {
                 self.check_finite(t + dt)?;
             }
@@ -63,11 +104,11 @@ impl Engine<'_> {
     }
 
     /// Advance a general Lagrangian agent over dt with its input held (adaptive DP5(4)).
-    pub(super) fn step_agent_held(&mut self, i: usize, dt: f64, t: f64) -> Result<(), SimError> {
+    fn step_agent_held(&mut self, i: usize, dt: f64, t: f64) -> Result<(), SimError> {
         let n = self.n;
         let sys = self.sys;
         let dynm = &sys.agents[i].dynamics;
-        let dp = self.agent_dp.as_mut().expect("allocated when needed");
+        let dp = self.plant.agent_dp.as_mut().expect("allocated when needed");
         let mut y = [0.0f64; 2 * crate::scenario::MAX_DIMENSION];
         let y = &mut y[..2 * n];
         y[..n].copy_from_slice(&self.q[i * n..(i + 1) * n]);
@@ -77,22 +118,27 @@ impl Engine<'_> {
             dy[..n].copy_from_slice(&y[n..]);
             dynm.acceleration(&y[..n], &y[n..], u, &mut dy[n..]);
         };
-        let (acc, rej) =
-            dp54::integrate(dp, &mut f, y, dt, &mut self.agent_h[i], self.sys.tolerance).map_err(
-                |s| match s {
-                    dp54::Stall::Underflow { time } => SimError::StepUnderflow {
-                        time: t + time,
-                        step: self.agent_h[i],
-                    },
-                    dp54::Stall::NoProgress { time, trials } => SimError::NoProgress {
-                        start: t,
-                        time: t + time,
-                        step: self.agent_h[i],
-                        trials,
-                    },
-                },
-            )?;
-        self.integ.rejected_steps += rej;
+        let (acc, rej) = dp54::integrate(
+            dp,
+            &mut f,
+            y,
+            dt,
+            &mut self.plant.agent_h[i],
+            self.sys.tolerance,
+        )
+        .map_err(|s| match s {
+            dp54::Stall::Underflow { time } => SimError::StepUnderflow {
+                time: t + time,
+                step: self.plant.agent_h[i],
+            },
+            dp54::Stall::NoProgress { time, trials } => SimError::NoProgress {
+                start: t,
+                time: t + time,
+                step: self.plant.agent_h[i],
+                trials,
+            },
+        })?;
+        self.stats.integ.rejected_steps += rej;
         let _ = acc;
         self.q[i * n..(i + 1) * n].copy_from_slice(&y[..n]);
         self.qd[i * n..(i + 1) * n].copy_from_slice(&y[n..]);

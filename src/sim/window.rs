@@ -118,7 +118,7 @@ impl Engine<'_> {
             return Ok(false);
         }
         // Commit: the bookkeeping of each accepted step, in order.
-        self.integ.rejected_steps += rejected;
+        self.stats.integ.rejected_steps += rejected;
         let mut t = t_start;
         let stride = 3 * dim;
         for (s, &hh) in buf.steps.iter().enumerate() {
@@ -127,7 +127,7 @@ impl Engine<'_> {
             self.qd_prev.copy_from_slice(&self.qd);
             self.q.copy_from_slice(&rec[..dim]);
             self.qd.copy_from_slice(&rec[dim..2 * dim]);
-            self.integ.accepted_steps += 1;
+            self.stats.integ.accepted_steps += 1;
             t = if s + 1 == buf.steps.len() {
                 t_end
             } else {
@@ -135,9 +135,9 @@ impl Engine<'_> {
             };
             self.check_finite(t)?;
             self.pair_pass(t, Some(hh));
-            self.note_inputs(&rec[2 * dim..], t);
+            self.stats.note_inputs(self.sys, &rec[2 * dim..], t);
         }
-        self.integ.window_periods += periods;
+        self.stats.integ.window_periods += periods;
         Ok(true)
     }
 }
