@@ -11,7 +11,7 @@
 //!   every T_s and held (they are piecewise constant), and steps end at the sample instants,
 //!   except in stretches without interaction (no pair within R: the right-hand side depends
 //!   neither on the errors nor on t, so a sample instant is no discontinuity), which are
-//!   integrated in windows of up to 256 periods (`Engine::try_window`).
+//!   integrated in windows of up to 256 periods.
 //!
 //! **The theta term.** theta_ij = q_dot_i/((N-1)|q_dot_i|) is a Coulomb-friction-like force of
 //! magnitude f_i = gamma_i k_i/(N-1) (k_i active neighbours) that switches at q_dot_i = 0. An
@@ -25,8 +25,8 @@
 //! until |F_i| > f_i and then breaks away along F_i). Using the breakaway direction inside the
 //! band, not q_dot/|q_dot|, matters when |F_i| is barely above f_i: the agent then creeps, the
 //! direction of a tiny velocity turns arbitrarily fast, and an explicit integrator would need
-//! steps of ~1e-8 s. The band changes positions by at most v_band times the time spent in it. The paper's theta = 0 at q_dot = 0 is a measure-zero choice that has no
-//! effect except here. Stick events are counted in the summary. In sampled mode theta is
+//! steps of ~1e-8 s. The band changes positions by at most v_band times the time spent in it.
+//! The paper's theta = 0 at q_dot = 0 is a measure-zero choice that has no effect except here. Stick events are counted in the summary. In sampled mode theta is
 //! evaluated at the sample and held, which is exactly what a digital controller does.
 //!
 //! **Theta switching (discontinuity locking).** Whether neighbour j counts in agent i's theta
@@ -59,6 +59,16 @@
 //! velocity changes sign inside the step (closest approach inside), minimized over the cubic
 //! Hermite interpolant of the relative motion (positions and velocities at both ends;
 //! interpolation error O(dt^4)).
+//!
+//! **Parts.** Both loops share the engine's state (`engine`), the pair pass with its
+//! neighbour lists (`pairs`, over the search of [`neighbors`]), the closest approach inside a
+//! step (`closest`), the running statistics (`stats`, reported as a [`Summary`]) and the
+//! service of the [`RunOptions`] at each sample (`options`, frames through a [`Recorder`]). The
+//! sampled loop (`sampled`) holds the input of the control pass (`control`); the continuous
+//! loop (`continuous`) integrates the right-hand side of `rhs` with the errors it holds, in
+//! windows where nothing interacts (`window`), and may end early on the
+//! [`isolation_certificate`]. V (14) itself is evaluated by [`crate::lyapunov::value`], the
+//! region tests by [`crate::regions::Regions`].
 
 mod closest;
 mod continuous;

@@ -15,9 +15,9 @@ pub struct RunOptions<'a> {
     pub progress: Option<&'a mut dyn FnMut(f64)>,
     /// The run is for its verdict (the fuzz oracle): in the continuous loop it may end as soon
     /// as [`isolation_certificate`](super::isolation_certificate) proves that no pair can come
-    /// within R before the horizon, it steps across sample instants at which the right-hand side does not change (holds of
-    /// a static sensing model), and it uses windows without interaction (see
-    /// `Engine::try_window`) at any N. The verdict is that of the full run; the trajectory
+    /// within R before the horizon, it steps across sample instants at which the right-hand
+    /// side does not change (holds of a static sensing model), and it uses windows without
+    /// interaction (see the module docs of [`sim`](super)) at any N. The verdict is that of the full run; the trajectory
     /// agrees with it to integration accuracy, not bit for bit, and the statistics are those of
     /// the simulated part. Off by default: `simulate` integrates to the horizon and stops at
     /// every sample instant at which some pair may interact; only stretches without
