@@ -231,10 +231,10 @@ impl Engine<'_> {
         Ok(())
     }
 
-    /// The sampling periods from sample k over which the held errors stay the same (static
-    /// sensors: none, bias, a sequence between knots; verdict-only runs): the right-hand side
-    /// does not change at those instants, so the integrator steps across them (a "hold" of
-    /// several periods). Else, or with a recorder at the next recorded sample, fewer; at least 1.
+    /// The sampling periods of the hold from sample k. In verdict-only runs, those over which
+    /// the held errors stay the same (static sensors: none, bias, a sequence between knots):
+    /// the right-hand side does not change at those instants, so the integrator steps across
+    /// them; else one. With a recorder the hold ends at the next recorded sample.
     fn hold_at(&mut self, opts: &RunOptions<'_>, k: u64) -> u64 {
         let steps = self.sys.steps;
         let mut hold = if opts.verdict_only {
