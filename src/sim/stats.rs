@@ -81,8 +81,8 @@ impl Stats {
     }
 
     /// The input-bound statistic for |u_i|: as [`Stats::note_ratio`] with |u_i| / mu_i, but
-    /// without its square root and division when |u_i|^2 <= skip[i] = (max ratio so far *
-    /// mu_i)^2 (1 - 1e-12): then the ratio cannot exceed agent i's maximum (nor the global one,
+    /// without its square root and division when |u_i|^2 <= `ratio_skip[i]` = (max ratio so
+    /// far * mu_i)^2 (1 - 1e-12): then the ratio cannot exceed agent i's maximum (nor the global one,
     /// which is at least as large), whatever the rounding, and `note_ratio` would change nothing.
     #[inline]
     pub(super) fn note_input(&mut self, i: usize, u: &[f64], mu: f64, t: f64) {
