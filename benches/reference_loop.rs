@@ -4,7 +4,7 @@
 //! else (no neighbour lists, no pair statistics, no V, no closest approach between samples, no
 //! checks). Shared by `benches/simulate.rs` and `examples/sampled_throughput.rs`.
 
-use cavoid::dynamics::Dynamics;
+use cavoid::model::dynamics::Dynamics;
 use cavoid::scenario::System;
 use cavoid::sensing::{uniform_in_ball, PairRng, SensingModel};
 use cavoid::vecops;

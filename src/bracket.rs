@@ -44,7 +44,7 @@ use crate::falsify::{SearchSpace, SpaceOptions};
 use crate::fuzzing::{Case, Stress, Violation};
 use crate::scenario::{DelaySpec, UniformBallSpec};
 use crate::scenario::{InitialVelocity, Mode, Scenario, SensingSpec};
-use crate::theory::{next_down, next_up};
+use crate::model::theory::{next_down, next_up};
 use cavoid_proofs::quantities as q;
 use cavoid_proofs::theorem::Variant;
 use serde::{Deserialize, Serialize};
@@ -407,7 +407,7 @@ fn rederive_gains(sc: &mut Scenario, stated_l_bar: bool) {
         // L_bar in (0, eps/((N-1) Delta)] is empty: leave it to the validator's default.
         sc.l_bar = None;
     } else if stated_l_bar && sc.sensing_error_bound > 0.0 {
-        sc.l_bar = Some(crate::theory::l_bar_max(eps, na, sc.sensing_error_bound) * (1.0 - 1e-9));
+        sc.l_bar = Some(crate::model::theory::l_bar_max(eps, na, sc.sensing_error_bound) * (1.0 - 1e-9));
     }
 }
 

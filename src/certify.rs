@@ -2,7 +2,7 @@
 //! (its parameters as the controller holds them, its dynamics models, its sensing model's
 //! guarantee and its loop) whose hypothesis ledger the proofs crate certifies.
 
-use crate::dynamics::Dynamics;
+use crate::model::dynamics::Dynamics;
 use crate::scenario::{Mode, System};
 use crate::sensing::SensingModel;
 use cavoid_proofs::bnb::Budget;

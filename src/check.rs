@@ -13,7 +13,7 @@
 //! $\Delta = 0$, Corollary 5.1's (15) with $R$ in place of $R_\Delta$ and $\varepsilon = 0$.
 
 use crate::scenario::System;
-use crate::theory;
+use crate::model::theory;
 use crate::vecops;
 use serde::Serialize;
 
@@ -53,7 +53,7 @@ fn check(id: &str, claim: String, margin: f64, agent: Option<usize>) -> Check {
     }
 }
 
-pub use crate::theory::printed_h_bounds;
+pub use crate::model::theory::printed_h_bounds;
 
 /// Evaluate every condition in f64.
 pub fn numeric_checks(sys: &System) -> Vec<Check> {

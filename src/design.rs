@@ -8,7 +8,7 @@ use crate::scenario::{AddedMassFieldSpec, PointMassSpec};
 use crate::scenario::{
     AgentSpec, DynamicsSpec, InitialVelocity, ObjectiveSpec, Scenario, SensingSpec, SimulationSpec,
 };
-use crate::theory;
+use crate::model::theory;
 use cavoid_proofs::objective::{BetaEnclosure, ObjectiveParams};
 use cavoid_proofs::quantities as q;
 use cavoid_proofs::theorem::Variant;

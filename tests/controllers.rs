@@ -7,8 +7,8 @@ use cavoid::controller::orca::Orca;
 use cavoid::controller::{
     AgentView, AvoidanceFunction, ControlLaw, Controller, ControllerChoice, Gains, Neighbours,
 };
-use cavoid::dynamics::{Dynamics, PointMass};
-use cavoid::objective::Objective;
+use cavoid::model::dynamics::{Dynamics, PointMass};
+use cavoid::model::objective::Objective;
 use cavoid::scenario::{Agent, Origin, Scenario, System};
 use cavoid::sim::{simulate, simulate_with, MemoryTrace, RunOptions, Summary};
 use cavoid::vecops;

@@ -4,7 +4,7 @@
 //! stated bound on it (64 ulps relative plus 1e-300 absolute) before the containment check.
 
 use cavoid::controller::AvoidanceFunction;
-use cavoid::objective::Objective;
+use cavoid::model::objective::Objective;
 use cavoid::sensing::{uniform_in_ball, PairRng};
 use cavoid_proofs::avoidance::AvoidanceParams;
 use cavoid_proofs::bnb::pt;
@@ -87,11 +87,11 @@ fn interval_enclosures_contain_the_core_f64_values() {
     assert!(checked > 3900);
 }
 
-/// One home for Theorem 5.1's arithmetic: every f64 twin in `cavoid::theory` lies within
+/// One home for Theorem 5.1's arithmetic: every f64 twin in `cavoid::model::theory` lies within
 /// rounding of the certified enclosure of `cavoid_proofs::quantities` at random inputs.
 #[test]
 fn theory_f64_twins_lie_in_the_certified_quantities() {
-    use cavoid::theory as t;
+    use cavoid::model::theory as t;
     use cavoid_proofs::quantities as q;
     for k in 0..2000u64 {
         let mut p = [0.0; 8];
@@ -152,7 +152,7 @@ fn theory_f64_twins_lie_in_the_certified_quantities() {
     }
 }
 
-/// The f64 printed h-bounds of condition (ii) (`cavoid::theory::printed_h_bounds`, used by the
+/// The f64 printed h-bounds of condition (ii) (`cavoid::model::theory::printed_h_bounds`, used by the
 /// fuzz suite's theorem designs and `cavoid check`) lie within rounding of the certified
 /// enclosures of `cavoid_proofs::hbounds::printed_bounds`, and both agree on whether they exist.
 #[test]
@@ -166,7 +166,7 @@ fn printed_h_bounds_f64_lie_in_their_certified_enclosures() {
         let n = 1 + (k % 6) as usize;
         let rd = 5.0 + 30.0 * p[0].abs();
         let l_bar = (0.01 + 3.0 * p[1].abs()) / rd * 10.0;
-        let f = cavoid::theory::printed_h_bounds(l_bar, rd, n);
+        let f = cavoid::model::theory::printed_h_bounds(l_bar, rd, n);
         let (status, lu, _) = printed_bounds(n, pt(rd), pt(l_bar));
         match (status, f, lu) {
             (PrintedStatus::Defined, Some((lo, hi)), Some((el, eh))) => {

@@ -3,8 +3,8 @@
 //! the neighbour grid and the sensing-error bounds.
 
 use cavoid::controller::{AvoidanceFunction, ControlLaw, Gains};
-use cavoid::dynamics::{AddedMassField, Lagrangian, PointMass};
-use cavoid::objective::Objective;
+use cavoid::model::dynamics::{AddedMassField, Lagrangian, PointMass};
+use cavoid::model::objective::Objective;
 use cavoid::sensing::{uniform_in_ball, Adversary, PairRng, SenseContext, SensingModel, Sensor};
 use cavoid::sim::dp54::{integrate, Dp54};
 use cavoid::sim::neighbors::Grid;

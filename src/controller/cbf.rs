@@ -18,7 +18,7 @@
 //!
 //! The acceleration is affine in the input for any Lagrangian model (1): a_i = a0 + B u_i with
 //! a0 = M^{-1}(-C q_dot - rho q_dot) and B = M(q)^{-1}, both obtained from the model's own
-//! `acceleration` (so the filter works for every [`crate::dynamics::Dynamics`]). The filter is
+//! `acceleration` (so the filter works for every [`crate::model::dynamics::Dynamics`]). The filter is
 //! the min-norm QP around the objective control (3), u_nom = -mu_bar_i dV^o_i/dq_i:
 //!
 //! ```text

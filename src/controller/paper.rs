@@ -19,7 +19,7 @@
 use super::{AgentView, Controller, Neighbours, Output};
 use crate::model::agent::Gains;
 use crate::model::avoidance::AvoidanceFunction;
-use crate::objective::Objective;
+use crate::model::objective::Objective;
 use crate::model::agent::Agent;
 use crate::vecops;
 
@@ -151,5 +151,52 @@ impl Controller for ControlLaw {
     /// theta's neighbour count switches at R; nothing to lock when every gamma_i = 0.
     fn locks_neighbour_modes(&self, agents: &[Agent]) -> bool {
         agents.iter().any(|a| a.gains.gamma != 0.0)
+    }
+}
+
+impl ControlLaw {
+    /// Every agent's input (2) at a state (q, q_dot) with sensing errors `d` (N N n values,
+    /// d[(i N + j) n..] = d_ij), written to `u` (N n values); neighbours: true distance <= R,
+    /// theta = 0 at q_dot = 0 as printed (the fuzz target `lyapunov_rate` checks V_dot (14)
+    /// with these inputs).
+    pub fn inputs_with_errors(
+        &self,
+        agents: &[Agent],
+        n: usize,
+        q: &[f64],
+        qd: &[f64],
+        d: &[f64],
+        u: &mut [f64],
+    ) {
+        let na = agents.len();
+        let mut zh = vec![0.0; na * n];
+        for i in 0..na {
+            let qi = &q[i * n..(i + 1) * n];
+            let qdi = &qd[i * n..(i + 1) * n];
+            let a = &agents[i];
+            let mut m = 0;
+            for j in 0..na {
+                if j == i {
+                    continue;
+                }
+                let qj = &q[j * n..(j + 1) * n];
+                if vecops::dist(qi, qj) > self.big_r {
+                    continue;
+                }
+                let dij = &d[(i * na + j) * n..(i * na + j + 1) * n];
+                for c in 0..n {
+                    zh[m * n + c] = (qi[c] - qj[c]) - dij[c];
+                }
+                m += 1;
+            }
+            self.control(
+                &a.gains,
+                &a.objective,
+                qi,
+                qdi,
+                zh[..m * n].chunks_exact(n),
+                &mut u[i * n..(i + 1) * n],
+            );
+        }
     }
 }

@@ -220,7 +220,7 @@ pub fn theorem_design(
     objectives: &[(f64, f64)],
     h_pos: f64,
 ) -> Option<(f64, f64, f64, f64, Vec<f64>, Vec<f64>)> {
-    use crate::theory;
+    use crate::model::theory;
     // The decoder's own R - Delta (round to nearest), kept so that every committed input decodes
     // to the same case bit for bit; the controller holds `theory::r_delta` (rounded down).
     let rd = big_r - delta;
@@ -228,7 +228,7 @@ pub fn theorem_design(
     let beta1: Vec<f64> = objectives
         .iter()
         .map(|&(sigma, dl)| {
-            crate::objective::Objective::new(1.0, sigma, dl, vec![0.0; n])
+            crate::model::objective::Objective::new(1.0, sigma, dl, vec![0.0; n])
                 .beta_estimate()
                 .value
                 * (1.0 + 1e-6)
@@ -238,7 +238,7 @@ pub fn theorem_design(
         let lbar = theory::l_bar_max(eps, na, delta) * (1.0 - 1e-6);
         let r = theory::r_min_paper(n, lbar, delta);
         let r_star = (r_star_frac * r).max(1e-3 * r);
-        let (lo, hi) = crate::theory::printed_h_bounds(lbar, rd, n)?;
+        let (lo, hi) = crate::model::theory::printed_h_bounds(lbar, rd, n)?;
         // Keep away from the ends of the printed interval and require r < h_lower.
         if !(r < lo && hi < rd && lo < hi) {
             return None;
@@ -442,7 +442,7 @@ pub fn decode(target: Target, data: &[u8]) -> Option<Case> {
         Stress::RBelowConditionI => {
             // The sensor is worse than the design assumed: Delta raised (declared and produced,
             // by the worst-case adversary) until r is well below what (i) requires for it.
-            let factor = crate::theory::c_n(n) * (na as f64 - 1.0) / (4.0 * eps) + 1.0;
+            let factor = crate::model::theory::c_n(n) * (na as f64 - 1.0) / (4.0 * eps) + 1.0;
             // (i) needs r >= factor * Delta; take Delta = k r / factor with k in [2, 10], capped
             // so that r - Delta and R - Delta - h stay positive.
             let k = range(&mut u, 2.0, 10.0);
@@ -479,7 +479,7 @@ pub fn decode(target: Target, data: &[u8]) -> Option<Case> {
         .map(|i| {
             // beta scales with alpha (only (iii) is broken by AlphaAboveBudget).
             let beta = betas[i] * alphas[i] / alpha_design[i];
-            let mu_bar = crate::theory::mu_bar_law_4(p.mus[i], na, eps, beta) * (1.0 - 1e-9);
+            let mu_bar = crate::model::theory::mu_bar_law_4(p.mus[i], na, eps, beta) * (1.0 - 1e-9);
             AgentSpec {
                 dynamics: DynamicsSpec::PointMass(PointMassSpec {
                     mass: p.masses[i],
@@ -495,7 +495,7 @@ pub fn decode(target: Target, data: &[u8]) -> Option<Case> {
                 },
                 beta: Some(beta),
                 mu_bar: Some(mu_bar),
-                gamma: Some(crate::theory::gamma_law_4(eps, mu_bar) * (1.0 - 1e-9)),
+                gamma: Some(crate::model::theory::gamma_law_4(eps, mu_bar) * (1.0 - 1e-9)),
                 initial_position: q0[i].clone(),
                 initial_velocity: InitialVelocity::Vector(v0[i].clone()),
             }

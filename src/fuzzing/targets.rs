@@ -205,8 +205,8 @@ pub fn lipschitz(data: &[u8]) -> Result<(), String> {
             ));
         }
     }
-    let paper = crate::theory::lemma_4_1_paper(n, r, delta, h, rd)[3];
-    let tight = crate::theory::lemma_4_1_tight(n, r, delta, h, rd);
+    let paper = crate::model::theory::lemma_4_1_paper(n, r, delta, h, rd)[3];
+    let tight = crate::model::theory::lemma_4_1_tight(n, r, delta, h, rd);
     let lhs = vecops::dist(&g1, &g2);
     let dist = vecops::norm(&dz);
     for (name, l) in [("paper", paper), ("tight", tight)] {
@@ -253,7 +253,18 @@ pub fn lyapunov_rate(data: &[u8]) -> Result<(), String> {
         }
         c.iter_mut().for_each(|x| *x *= sys.delta * (1.0 - 1e-9));
     }
-    let rate = crate::lyapunov::rate(&sys, &q, &qd, &d);
+    let mut inputs = vec![0.0; na * n];
+    sys.law
+        .inputs_with_errors(&sys.agents, n, &q, &qd, &d, &mut inputs);
+    let rate = crate::model::lyapunov::rate(
+        n,
+        &sys.agents,
+        &sys.law.avoidance,
+        sys.law.big_r,
+        &q,
+        &qd,
+        &inputs,
+    );
     let scale: f64 = qd.iter().map(|v| v.abs()).sum::<f64>()
         * (1.0 + sys.agents.iter().map(|a| a.gains.mu).fold(0.0, f64::max));
     if rate > 1e-9 * scale {

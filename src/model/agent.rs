@@ -1,8 +1,8 @@
 //! A validated agent: its dynamics (1), its gains of law (3)-(4), its speed bound eta and its
 //! objective (17), with where each gain came from.
 
-use crate::dynamics::Dynamics;
-use crate::objective::Objective;
+use crate::model::dynamics::Dynamics;
+use crate::model::objective::Objective;
 use serde::Serialize;
 
 /// Per-agent gains of (3)-(4): the input bound mu_i, beta_i (Property 4.2), mu_bar_i and gamma_i.
@@ -17,12 +17,12 @@ pub struct Gains {
 impl Gains {
     /// mu_bar = mu / (N - 1 + eps + beta), gamma = eps * mu_bar (the definitions under (4)).
     pub fn derived(mu: f64, beta: f64, n_agents: usize, epsilon: f64) -> Self {
-        let mu_bar = crate::theory::mu_bar_law_4(mu, n_agents, epsilon, beta);
+        let mu_bar = crate::model::theory::mu_bar_law_4(mu, n_agents, epsilon, beta);
         Gains {
             mu,
             beta,
             mu_bar,
-            gamma: crate::theory::gamma_law_4(epsilon, mu_bar),
+            gamma: crate::model::theory::gamma_law_4(epsilon, mu_bar),
         }
     }
 }

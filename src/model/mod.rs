@@ -5,5 +5,7 @@
 pub mod agent;
 pub mod avoidance;
 pub mod dynamics;
+pub mod lyapunov;
 pub mod objective;
+pub mod regions;
 pub mod theory;

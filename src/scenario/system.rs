@@ -4,7 +4,7 @@
 use super::{Mode, NeighborSearch};
 use crate::controller::{ControlLaw, ControllerChoice};
 use crate::model::agent::Agent;
-use crate::regions::Regions;
+use crate::model::regions::Regions;
 use crate::sensing::SensingModel;
 
 /// A validated scenario, ready to simulate.

@@ -2,11 +2,11 @@
 
 use super::*;
 use crate::controller::{AvoidanceFunction, ControlLaw, Gains, LawContext};
-use crate::dynamics::{AddedMassField, Dynamics, PointMass};
+use crate::model::dynamics::{AddedMassField, Dynamics, PointMass};
 use crate::error::ScenarioError;
 use crate::field::{finite, nonneg, positive, vector};
-use crate::objective::Objective;
-use crate::regions::Regions;
+use crate::model::objective::Objective;
+use crate::model::regions::Regions;
 
 impl Scenario {
     /// Parse a scenario from JSON text (no validation; see [`Scenario::validate`]).
@@ -91,7 +91,7 @@ impl Scenario {
             ));
         }
         // Rounded down, never above the real R - Delta (see `theory::r_delta`).
-        let r_delta = crate::theory::r_delta(big_r, delta);
+        let r_delta = crate::model::theory::r_delta(big_r, delta);
         let h = positive("h", self.h)?;
         if h >= r_delta {
             return Err(ScenarioError::invalid(

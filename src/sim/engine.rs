@@ -8,7 +8,7 @@ use super::pairs::PairLists;
 use super::sampled::ZohPlant;
 use super::stats::Stats;
 use crate::error::SimError;
-use crate::lyapunov;
+use crate::model::lyapunov;
 use crate::scenario::{Mode, System};
 use crate::sensing::Sensor;
 use crate::vecops;
@@ -88,7 +88,7 @@ impl<'s> Engine<'s> {
     /// Which agent's term of V (14) left f64 (cold: the run ends with this error).
     #[cold]
     pub(super) fn lyapunov_overflow(&self, t: f64) -> SimError {
-        let agent = lyapunov::nonfinite_agent_term(self.sys, &self.q, &self.qd);
+        let agent = lyapunov::nonfinite_agent_term(self.sys.n, &self.sys.agents, &self.q, &self.qd);
         SimError::Overflow {
             quantity: "V (14)",
             time: t,

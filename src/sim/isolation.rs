@@ -1,7 +1,7 @@
 //! The isolation certificate: a proof, from the state at one instant, that no pair can come
 //! within R before the horizon (what lets a verdict-only run end early).
 
-use crate::dynamics::Dynamics;
+use crate::model::dynamics::Dynamics;
 use crate::scenario::System;
 use crate::vecops;
 

@@ -67,8 +67,8 @@
 //! sampled loop (`sampled`) holds the input of the control pass (`control`); the continuous
 //! loop (`continuous`) integrates the right-hand side of `rhs` with the errors it holds, in
 //! windows where nothing interacts (`window`), and may end early on the
-//! [`isolation_certificate`]. V (14) itself is evaluated by [`crate::lyapunov::value`], the
-//! region tests by [`crate::regions::Regions`].
+//! [`isolation_certificate`]. V (14) itself is evaluated by [`crate::model::lyapunov::value`], the
+//! region tests by [`crate::model::regions::Regions`].
 
 mod closest;
 mod continuous;

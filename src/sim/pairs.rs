@@ -5,7 +5,7 @@ use super::closest::closest_in_step;
 use super::engine::Engine;
 use super::neighbors::Grid;
 use crate::error::SimError;
-use crate::lyapunov;
+use crate::model::lyapunov;
 use crate::scenario::{Mode, System};
 use crate::vecops;
 
@@ -184,7 +184,7 @@ impl Engine<'_> {
         // (17) anyway and completes V with its sum V^o_i before the value is recorded (one
         // evaluation of sech per agent, not two).
         if self.sys.mode == Mode::Continuous {
-            let vo = lyapunov::objective_sum(self.sys, &self.q);
+            let vo = lyapunov::objective_sum(self.sys.n, &self.sys.agents, &self.q);
             self.note_lyapunov(t, vo);
         }
     }

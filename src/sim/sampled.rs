@@ -4,7 +4,7 @@
 use super::dp54::{self, Dp54};
 use super::engine::Engine;
 use super::RunOptions;
-use crate::dynamics::{Dynamics, ZohCoefficients};
+use crate::model::dynamics::{Dynamics, ZohCoefficients};
 use crate::error::SimError;
 use crate::scenario::{Mode, System};
 

@@ -3,8 +3,8 @@
 
 use super::engine::Engine;
 use super::summary::{AgentStats, IntegratorStats, LyapunovStats, PairStats, Summary};
-use crate::lyapunov;
-use crate::regions::Regions;
+use crate::model::lyapunov;
+use crate::model::regions::Regions;
 use crate::scenario::System;
 use crate::vecops;
 
@@ -231,7 +231,8 @@ impl Engine<'_> {
     /// sum V^o, and the statistics of V.
     pub(super) fn note_lyapunov(&mut self, t: f64, objective_sum: f64) {
         let v = lyapunov::value(
-            self.sys,
+            self.sys.n,
+            &self.sys.agents,
             &self.q,
             &self.qd,
             self.pairs.avoidance_sum,
