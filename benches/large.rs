@@ -31,7 +31,7 @@ fn large(c: &mut Criterion) {
             .map(|a| a.initial_position.clone())
             .collect();
         g.bench_with_input(BenchmarkId::new("closest_pair", na), &q, |b, q| {
-            b.iter(|| cavoid::vecops::closest_pair(q.len(), |i| &q[i]))
+            b.iter(|| cavoid::sim::neighbors::closest_pair(q.len(), |i| &q[i]))
         });
     }
     g.finish();

@@ -42,9 +42,9 @@
 use crate::falsify::{self, Found, Method, NoiseChoice, Options as FalsifyOptions, Property};
 use crate::falsify::{SearchSpace, SpaceOptions};
 use crate::fuzzing::{Case, Stress, Violation};
+use crate::model::theory::{next_down, next_up};
 use crate::scenario::{DelaySpec, UniformBallSpec};
 use crate::scenario::{InitialVelocity, Mode, Scenario, SensingSpec};
-use crate::model::theory::{next_down, next_up};
 use cavoid_proofs::quantities as q;
 use cavoid_proofs::theorem::Variant;
 use serde::{Deserialize, Serialize};
@@ -407,7 +407,8 @@ fn rederive_gains(sc: &mut Scenario, stated_l_bar: bool) {
         // L_bar in (0, eps/((N-1) Delta)] is empty: leave it to the validator's default.
         sc.l_bar = None;
     } else if stated_l_bar && sc.sensing_error_bound > 0.0 {
-        sc.l_bar = Some(crate::model::theory::l_bar_max(eps, na, sc.sensing_error_bound) * (1.0 - 1e-9));
+        sc.l_bar =
+            Some(crate::model::theory::l_bar_max(eps, na, sc.sensing_error_bound) * (1.0 - 1e-9));
     }
 }
 
@@ -496,7 +497,7 @@ impl Base {
                 1.0
             }
             Hypothesis::Separation => {
-                let d = crate::vecops::closest_pair(sys.n_agents(), |i| &sys.agents[i].q0)
+                let d = crate::sim::neighbors::closest_pair(sys.n_agents(), |i| &sys.agents[i].q0)
                     .map_or(f64::INFINITY, |c| c.0);
                 if !(d > 0.0 && d.is_finite()) {
                     return Err(Self::inapplicable(
@@ -590,7 +591,7 @@ impl Base {
             Hypothesis::Separation => {
                 let na = sys.n_agents();
                 let n = sys.n;
-                let d = crate::vecops::closest_pair(na, |i| &sys.agents[i].q0)
+                let d = crate::sim::neighbors::closest_pair(na, |i| &sys.agents[i].q0)
                     .map_or(f64::INFINITY, |c| c.0);
                 let lambda = v * base.detection_radius / d;
                 let centroid: Vec<f64> = (0..n)

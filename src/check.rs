@@ -12,8 +12,8 @@
 //! $\sum\alpha_i < (R_\Delta + h)/2 - r - \sum\bar\lambda_i\eta_i^2/(2\bar\mu_i)$; for
 //! $\Delta = 0$, Corollary 5.1's (15) with $R$ in place of $R_\Delta$ and $\varepsilon = 0$.
 
-use crate::scenario::System;
 use crate::model::theory;
+use crate::scenario::System;
 use crate::vecops;
 use serde::Serialize;
 
@@ -72,7 +72,8 @@ pub fn numeric_checks(sys: &System) -> Vec<Check> {
     let mut out = Vec::new();
 
     // Hypotheses on the initial state.
-    let min_sep = vecops::closest_pair(na, |i| &sys.agents[i].q0).map_or(f64::INFINITY, |c| c.0);
+    let min_sep = crate::sim::neighbors::closest_pair(na, |i| &sys.agents[i].q0)
+        .map_or(f64::INFINITY, |c| c.0);
     out.push(check(
         "initial_separation",
         format!("|q_i(0) - q_j(0)| >= R = {big_r} for all pairs (min {min_sep:.6})"),

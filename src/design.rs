@@ -4,11 +4,11 @@
 
 use crate::certify::certify;
 use crate::error::ScenarioError;
+use crate::model::theory;
 use crate::scenario::{AddedMassFieldSpec, PointMassSpec};
 use crate::scenario::{
     AgentSpec, DynamicsSpec, InitialVelocity, ObjectiveSpec, Scenario, SensingSpec, SimulationSpec,
 };
-use crate::model::theory;
 use cavoid_proofs::objective::{BetaEnclosure, ObjectiveParams};
 use cavoid_proofs::quantities as q;
 use cavoid_proofs::theorem::Variant;

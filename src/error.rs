@@ -46,11 +46,11 @@ pub enum SimError {
     /// larger) for an agent integrated on its own over a hold.
     #[error("numerical breakdown: the integrator's step size fell to {step:e} s at t = {time} s, below its floor (1e-14 of the sampling period, or of 1 s for an agent integrated over a hold), without meeting its tolerance")]
     StepUnderflow { time: f64, step: f64 },
-    /// The adaptive integrator took [`crate::sim::MAX_TRIALS_PER_PERIOD`] trial steps per
+    /// The adaptive integrator took [`crate::limits::MAX_TRIALS_PER_PERIOD`] trial steps per
     /// sampling period without reaching the period's end: the closed loop is stiffer than an
     /// explicit integrator can follow (a tiny time constant, huge gains, an inertia that varies
     /// on a tiny length scale, a law that switches without end).
-    #[error("numerical breakdown: the integrator cannot make progress: {trials} trial steps from t = {start} s reached only t = {time} s (last step {step:e} s; at most {} per sampling period); the closed loop is stiffer than the explicit integrator can follow (e.g. a tiny tracking time, huge CBF gains, an inertia varying on a tiny length scale): soften the law, or use mode \"sampled\"", crate::sim::MAX_TRIALS_PER_PERIOD)]
+    #[error("numerical breakdown: the integrator cannot make progress: {trials} trial steps from t = {start} s reached only t = {time} s (last step {step:e} s; at most {} per sampling period); the closed loop is stiffer than the explicit integrator can follow (e.g. a tiny tracking time, huge CBF gains, an inertia varying on a tiny length scale): soften the law, or use mode \"sampled\"", crate::limits::MAX_TRIALS_PER_PERIOD)]
     NoProgress {
         /// Start of the sampling period (or hold) that was not completed.
         start: f64,
@@ -69,9 +69,9 @@ pub enum SimError {
         time: f64,
         agent: Option<usize>,
     },
-    /// More than [`crate::sim::MAX_NEIGHBOUR_PAIRS`] pairs of agents came within reach of each
+    /// More than [`crate::limits::MAX_NEIGHBOUR_PAIRS`] pairs of agents came within reach of each
     /// other at once (a crowd packed so tightly that its neighbour lists would not fit).
-    #[error("the run cannot be carried: more than {} pairs of agents were within R (plus the neighbour lists' skin of R/10) at once at t = {time} s, the most the neighbour lists hold (a crowd that dense needs memory for N^2 pairs)", crate::sim::MAX_NEIGHBOUR_PAIRS)]
+    #[error("the run cannot be carried: more than {} pairs of agents were within R (plus the neighbour lists' skin of R/10) at once at t = {time} s, the most the neighbour lists hold (a crowd that dense needs memory for N^2 pairs)", crate::limits::MAX_NEIGHBOUR_PAIRS)]
     Crowded { time: f64 },
     /// The run passed its deadline ([`crate::sim::RunOptions::deadline`]) at this sample time.
     #[error("interrupted at t = {time} s: the time limit passed")]

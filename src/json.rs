@@ -133,9 +133,7 @@ pub mod tagged {
     }
 
     /// The variant's struct from the object's other fields; an error names its path inside.
-    pub fn variant<T: DeserializeOwned, E: Error>(
-        fields: Map<String, Value>,
-    ) -> Result<T, E> {
+    pub fn variant<T: DeserializeOwned, E: Error>(fields: Map<String, Value>) -> Result<T, E> {
         serde_path_to_error::deserialize(Value::Object(fields)).map_err(|e| {
             let path = e.path().to_string();
             let inner = e.into_inner();

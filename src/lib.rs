@@ -63,10 +63,10 @@ pub mod design;
 pub mod error;
 #[cfg(feature = "falsify")]
 pub mod falsify;
+pub mod field;
 #[cfg(feature = "fuzzing")]
 pub mod fuzzing;
 pub mod generators;
-pub mod field;
 pub mod json;
 pub mod limits;
 pub mod model;

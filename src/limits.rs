@@ -36,3 +36,16 @@ pub const MAX_WAVES_ACROSS: f64 = 1e4;
 /// N (N - 1) / 2 pairs (about 128 bytes each: 4096 agents, 8.4e6 pairs, 1.1 GB). It serves
 /// `neighbor_search: "all_pairs"`, and `"auto"` for n > [`MAX_GRID_DIMENSION`].
 pub const MAX_AGENTS_ALL_PAIRS: usize = 4096;
+
+/// Most trial steps (accepted, rejected, shortened to an event) the adaptive integrator takes
+/// per sampling period before the run ends as a numerical breakdown
+/// ([`crate::error::SimError::NoProgress`], exit 3). The runs of the test suite, the committed
+/// scenarios and the corpus take at most a few thousand (most need a handful); a law whose time
+/// constant is 1e-6 of the period needs millions.
+pub const MAX_TRIALS_PER_PERIOD: u64 = 100_000;
+
+/// Most pairs of agents within R + skin at once on the grid (its Verlet list, 8 bytes a pair,
+/// and the neighbour lists built from it): a crowd packed tighter ends the run at the next sample
+/// instant ([`crate::error::SimError::Crowded`], exit 3). A million agents with ten neighbours
+/// each are 5e6 pairs. (The all-pairs search is bounded by [`MAX_AGENTS_ALL_PAIRS`].)
+pub const MAX_NEIGHBOUR_PAIRS: usize = 20_000_000;

@@ -35,13 +35,13 @@
 use super::{AgentView, Controller, Law, LawContext, Neighbours, Output};
 use crate::error::{num, ScenarioError};
 use crate::limits::MIN_POSITIVE_MAGNITUDE;
-use serde::{Deserialize, Serialize};
 use crate::vecops;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SecondOrderConeT, SolverStatus,
     SupportedConeT,
 };
+use serde::{Deserialize, Serialize};
 
 /// The CBF filter's parameters (validated by the scenario).
 #[derive(Debug, Clone, PartialEq)]

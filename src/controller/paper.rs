@@ -17,10 +17,10 @@
 //! factor returned by [`AvoidanceFunction::gradient_factor`].
 
 use super::{AgentView, Controller, Neighbours, Output};
+use crate::model::agent::Agent;
 use crate::model::agent::Gains;
 use crate::model::avoidance::AvoidanceFunction;
 use crate::model::objective::Objective;
-use crate::model::agent::Agent;
 use crate::vecops;
 
 /// The group-wide part of the law: N, R, epsilon and the avoidance function.

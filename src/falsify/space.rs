@@ -197,8 +197,8 @@ impl SearchSpace {
         let (n, na) = (sys.n, sys.n_agents());
         let big_r = sc.detection_radius;
         let delta = sc.sensing_error_bound;
-        let nominal_sep =
-            vecops::closest_pair(na, |i| &sys.agents[i].q0).map_or(f64::INFINITY, |c| c.0);
+        let nominal_sep = crate::sim::neighbors::closest_pair(na, |i| &sys.agents[i].q0)
+            .map_or(f64::INFINITY, |c| c.0);
         let min_separation = opts.min_separation.unwrap_or(big_r.min(nominal_sep));
         let speeds = sys
             .agents
@@ -456,7 +456,8 @@ impl SearchSpace {
             a.initial_position = q.clone();
             q0.push(q);
         }
-        let least = vecops::closest_pair(na, |i| &q0[i]).map_or(f64::INFINITY, |c| c.0);
+        let least =
+            crate::sim::neighbors::closest_pair(na, |i| &q0[i]).map_or(f64::INFINITY, |c| c.0);
         if least < self.min_separation {
             return Err(Infeasible {
                 shortfall: self.min_separation - least,

@@ -45,7 +45,6 @@ pub struct Scenario {
     pub simulation: SimulationSpec,
 }
 
-
 /// One agent.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

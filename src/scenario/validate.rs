@@ -2,9 +2,9 @@
 
 use super::*;
 use crate::controller::{AvoidanceFunction, ControlLaw, Gains, LawContext};
-use crate::model::dynamics::{AddedMassField, Dynamics, PointMass};
 use crate::error::ScenarioError;
 use crate::field::{finite, nonneg, positive, vector};
+use crate::model::dynamics::{AddedMassField, Dynamics, PointMass};
 use crate::model::objective::Objective;
 use crate::model::regions::Regions;
 
@@ -303,17 +303,15 @@ impl Scenario {
         let sensing = self.sensing.build(n, na, delta, step, steps_f as u64)?;
 
         let avoidance = AvoidanceFunction::new(h, r_delta);
-        let controller = self
-            .controller
-            .build(&LawContext {
-                n,
-                big_r,
-                delta,
-                r,
-                step,
-                continuous: sim.mode == Mode::Continuous,
-                agents: &agents,
-            })?;
+        let controller = self.controller.build(&LawContext {
+            n,
+            big_r,
+            delta,
+            r,
+            step,
+            continuous: sim.mode == Mode::Continuous,
+            agents: &agents,
+        })?;
         Ok(System {
             name: self.name.clone(),
             n,
@@ -348,5 +346,4 @@ impl Scenario {
             neighbor_search: sim.neighbor_search,
         })
     }
-
 }

@@ -58,7 +58,6 @@ pub(super) fn direction_set(n: usize) -> Vec<f64> {
     v
 }
 
-
 /// The `lyapunov_ascent` search of [`Sensor::adversary`] for dimension N (see there); writes
 /// `out` and returns true.
 pub(super) fn ascent_fixed<const N: usize>(

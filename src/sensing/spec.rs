@@ -125,7 +125,6 @@ pub struct AdversarySpec {
     pub allow_exceeding_bound: bool,
 }
 
-
 /// d_ij on consecutive periods for one ordered pair (i senses j); 0-based agent indices.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

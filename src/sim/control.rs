@@ -1,7 +1,7 @@
 //! The control pass of the sampled loop: sample the sensors at t_k and evaluate every agent's
 //! input (2)-(4), to be held over the period.
 
-use super::engine::Engine;
+use super::Engine;
 use crate::controller::{AgentView, Neighbours};
 use crate::sensing::SenseContext;
 use crate::vecops;

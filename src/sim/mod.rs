@@ -74,7 +74,7 @@ mod closest;
 mod continuous;
 mod control;
 pub mod dp54;
-mod engine;
+mod integrator;
 mod isolation;
 pub mod neighbors;
 mod options;
@@ -87,24 +87,25 @@ pub mod summary;
 mod window;
 
 use crate::error::SimError;
+use crate::model::lyapunov;
 use crate::scenario::{Mode, System};
-use engine::Engine;
+use crate::sensing::Sensor;
+use crate::vecops;
+use control::Sensed;
+use options::Cadence;
+use pairs::PairLists;
+use sampled::ZohPlant;
+use stats::Stats;
 
+pub use crate::limits::{MAX_NEIGHBOUR_PAIRS, MAX_TRIALS_PER_PERIOD};
 pub use continuous::MAX_SWITCHES_PER_PAIR;
 pub use isolation::isolation_certificate;
 pub use options::RunOptions;
-pub use pairs::{pair_index, MAX_NEIGHBOUR_PAIRS};
+pub use pairs::pair_index;
 pub use record::{Frame, MemoryTrace, OwnedFrame, Recorder};
 pub use summary::{
     AgentStats, IntegratorStats, LyapunovStats, PairStats, Summary, PAIR_TABLE_ROWS,
 };
-
-/// Most trial steps (accepted, rejected, shortened to an event) the adaptive integrator takes
-/// per sampling period before the run ends as a numerical breakdown
-/// ([`crate::error::SimError::NoProgress`], exit 3). The runs of the test suite, the committed
-/// scenarios and the corpus take at most a few thousand (most need a handful); a law whose time
-/// constant is 1e-6 of the period needs millions.
-pub const MAX_TRIALS_PER_PERIOD: u64 = 100_000;
 
 /// Simulate a validated scenario and return its summary.
 pub fn simulate(sys: &System) -> Result<Summary, SimError> {
@@ -144,4 +145,102 @@ pub fn simulate_with(sys: &System, mut opts: RunOptions<'_>) -> Result<Summary, 
         });
     }
     Ok(s)
+}
+
+// The state a run carries through either loop: the system, the state (q, q_dot) now and at the
+// last step's start, the input, the sensor, and the parts each loop updates (pair lists,
+// statistics, the sampled loop's plant, the schedule of the run options, how the run ended).
+
+struct Engine<'s> {
+    sys: &'s System,
+    n: usize,
+    na: usize,
+    /// The state now and at the start of the last step (the closest approach inside a step is
+    /// searched between them).
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    q_prev: Vec<f64>,
+    qd_prev: Vec<f64>,
+    /// The input evaluated at the last sample instant (held over the period in sampled mode).
+    u: Vec<f64>,
+    sensor: Sensor,
+    plant: ZohPlant,
+    pairs: PairLists,
+    sensed: Sensed,
+    stats: Stats,
+    cadence: Cadence,
+    end: Ending,
+}
+
+/// How a run ended before its horizon, if it did.
+#[derive(Default)]
+struct Ending {
+    /// The sample time at which [`isolation_certificate`](super::isolation_certificate) ended
+    /// the run early.
+    stopped_at: Option<f64>,
+    /// The sample time at which the deadline passed.
+    interrupted: Option<f64>,
+    /// V left f64 (with the state finite), or the neighbour lists would not fit: the run ends
+    /// at the next sample instant.
+    overflow: Option<SimError>,
+}
+
+impl<'s> Engine<'s> {
+    fn new(sys: &'s System) -> Self {
+        let n = sys.n;
+        let na = sys.n_agents();
+        let mut q = Vec::with_capacity(na * n);
+        let mut qd = Vec::with_capacity(na * n);
+        for a in &sys.agents {
+            q.extend_from_slice(&a.q0);
+            qd.extend_from_slice(&a.qd0);
+        }
+        let all_pairs = sys.neighbor_search.all_pairs(na, n);
+        let plant = ZohPlant::new(sys);
+        let method = match sys.mode {
+            Mode::Sampled if plant.has_general_agents() => {
+                "zero-order hold; exact for (16), Dormand-Prince 5(4) otherwise"
+            }
+            Mode::Sampled => "zero-order hold, exact solution of (16)",
+            Mode::Continuous => "Dormand-Prince 5(4), Filippov treatment of theta",
+        };
+        Engine {
+            sys,
+            n,
+            na,
+            q_prev: q.clone(),
+            qd_prev: qd.clone(),
+            q,
+            qd,
+            u: vec![0.0; na * n],
+            sensor: Sensor::new(sys.sensing.clone(), sys.seed, n, na, sys.step),
+            plant,
+            pairs: PairLists::new(sys, all_pairs),
+            sensed: Sensed::new(n),
+            stats: Stats::new(sys, all_pairs, method),
+            cadence: Cadence::default(),
+            end: Ending::default(),
+        }
+    }
+
+    /// Which agent's term of V (14) left f64 (cold: the run ends with this error).
+    #[cold]
+    fn lyapunov_overflow(&self, t: f64) -> SimError {
+        let agent = lyapunov::nonfinite_agent_term(self.sys.n, &self.sys.agents, &self.q, &self.qd);
+        SimError::Overflow {
+            quantity: "V (14)",
+            time: t,
+            agent,
+        }
+    }
+
+    fn check_finite(&self, t: f64) -> Result<(), SimError> {
+        for i in 0..self.na {
+            let r = i * self.n..(i + 1) * self.n;
+            if !vecops::all_finite(&self.q[r.clone()]) || !vecops::all_finite(&self.qd[r]) {
+                return Err(SimError::NonFinite { time: t, agent: i });
+            }
+        }
+        Ok(())
+    }
 }

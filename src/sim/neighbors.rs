@@ -1,7 +1,10 @@
-//! Neighbour search: which unordered pairs (i < j) are within a radius, by all pairs (small N)
-//! or by a uniform grid of cells with side = radius, hashed so that it works in any dimension n.
+//! Neighbour search and closest pairs: which unordered pairs (i < j) are within a radius, by
+//! all pairs (small N) or by a uniform grid of cells with side = radius, hashed so that it works
+//! in any dimension n; and the closest pair of a set of points ([`closest_pair`]).
 //! Both return the same set of pairs; the simulator sorts each agent's neighbour list, so the
 //! two methods give bit-identical simulations.
+
+use crate::vecops::dist;
 
 /// Uniform hashed grid. Rebuilt every step without allocation once warm.
 #[derive(Debug, Clone, Default)]
@@ -148,5 +151,175 @@ impl Grid {
             }
         }
         true
+    }
+}
+
+/// The least distance [`dist`](crate::vecops::dist) between two of the points `p(0)`, ..., `p(count - 1)` (each of
+/// length n >= 1) and a pair (i < j) at it (the least such pair on ties); None for fewer than two
+/// points. The same value as the all-pairs minimum, bit for bit:
+/// - for n <= 6 and more than 256 points, a uniform grid ([`Grid`]) whose
+///   cell starts at the mean spacing: the pairs in the same or adjacent cells are compared, and
+///   a minimum d below (1 - 1e-9) x the cell is the answer (every pair closer than the cell is
+///   among them; the grid indexes q - (lowest corner), and the margin covers the rounding of that
+///   difference and of its quotient by the cell, 2^-32 cells at most for a spread within 2^20
+///   cells, beyond which the sweep is used); else the grid is rebuilt with cell d (1 + 1e-6), or twice as
+///   large if no pair was compared;
+/// - otherwise a sweep along the coordinate of largest spread that stops scanning once the
+///   computed coordinate difference alone reaches the best distance so far (the computed
+///   [`dist`](crate::vecops::dist) is never below it: the rounded sum of squares only grows and sqrt(fl(d^2)) = |d|).
+pub fn closest_pair<'a>(count: usize, p: impl Fn(usize) -> &'a [f64]) -> Option<(f64, [usize; 2])> {
+    if count < 2 {
+        return None;
+    }
+    let n = p(0).len();
+    if n <= crate::limits::MAX_GRID_DIMENSION && count > 256 {
+        if let Some(best) = closest_pair_grid(count, &p) {
+            return Some(best);
+        }
+    }
+    Some(closest_pair_sweep(count, &p))
+}
+
+fn better(best: &mut (f64, [usize; 2]), d: f64, i: usize, j: usize) {
+    let pair = if i < j { [i, j] } else { [j, i] };
+    if d < best.0 || (d == best.0 && pair < best.1) {
+        *best = (d, pair);
+    }
+}
+
+fn closest_pair_grid<'a>(
+    count: usize,
+    p: &impl Fn(usize) -> &'a [f64],
+) -> Option<(f64, [usize; 2])> {
+    let n = p(0).len();
+    let (mut lo, mut hi) = (vec![f64::INFINITY; n], vec![f64::NEG_INFINITY; n]);
+    for i in 0..count {
+        for (k, &x) in p(i).iter().enumerate() {
+            lo[k] = lo[k].min(x);
+            hi[k] = hi[k].max(x);
+        }
+    }
+    // The grid indexes positions relative to the lowest corner (cells stay small integers far
+    // from the origin); distances are computed on the points themselves.
+    let mut flat = Vec::with_capacity(count * n);
+    for i in 0..count {
+        flat.extend(p(i).iter().zip(&lo).map(|(x, l)| x - l));
+    }
+    let extent = (0..n).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+    let volume: f64 = (0..n).map(|k| (hi[k] - lo[k]).max(extent * 1e-9)).product();
+    let mut cell = (volume / count as f64).powf(1.0 / n as f64);
+    for _ in 0..64 {
+        if !(cell.is_finite() && cell > 0.0) || extent / cell > (1u64 << 20) as f64 {
+            return None;
+        }
+        let mut grid = Grid::new(n, cell);
+        grid.build(&flat);
+        let mut best = (f64::INFINITY, [0, 1]);
+        grid.for_each_candidate(|i, j| {
+            better(&mut best, dist(p(i), p(j)), i, j);
+            true
+        });
+        if best.0 < cell * (1.0 - 1e-9) {
+            return Some(best);
+        }
+        cell = if best.0.is_finite() {
+            best.0 * (1.0 + 1e-6)
+        } else {
+            cell * 2.0
+        };
+    }
+    None
+}
+
+fn closest_pair_sweep<'a>(count: usize, p: &impl Fn(usize) -> &'a [f64]) -> (f64, [usize; 2]) {
+    let n = p(0).len();
+    let spread = |k: usize| {
+        let (lo, hi) = (0..count).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), i| {
+            (lo.min(p(i)[k]), hi.max(p(i)[k]))
+        });
+        hi - lo
+    };
+    let axis = (0..n)
+        .max_by(|&a, &b| spread(a).total_cmp(&spread(b)))
+        .unwrap_or(0);
+    let mut order: Vec<u32> = (0..count as u32).collect();
+    order.sort_by(|&a, &b| p(a as usize)[axis].total_cmp(&p(b as usize)[axis]));
+    let mut best = (f64::INFINITY, [0, 1]);
+    for (a, &i) in order.iter().enumerate() {
+        let pi = p(i as usize);
+        for &j in &order[a + 1..] {
+            let pj = p(j as usize);
+            if pj[axis] - pi[axis] >= best.0 {
+                break;
+            }
+            better(&mut best, dist(pi, pj), i as usize, j as usize);
+        }
+    }
+    if best.0 == f64::INFINITY {
+        // Every difference overflowed: any pair is at infinite distance.
+        best = (dist(p(0), p(1)), [0, 1]);
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vecops::dist;
+
+    #[test]
+    fn closest_pair_is_the_all_pairs_minimum() {
+        let mut s = 12345u64;
+        let mut r = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for (count, n) in [
+            (2, 1),
+            (3, 2),
+            (50, 2),
+            (200, 3),
+            (300, 1),
+            (100, 5),
+            (2000, 2),
+            (1500, 3),
+            (600, 7),
+            (3000, 1),
+        ] {
+            let pts: Vec<Vec<f64>> = (0..count)
+                .map(|_| (0..n).map(|_| 100.0 * r()).collect())
+                .collect();
+            let (d, [i, j]) = closest_pair(count, |i| &pts[i]).unwrap();
+            let mut brute = f64::INFINITY;
+            for a in 0..count {
+                for b in a + 1..count {
+                    brute = brute.min(dist(&pts[a], &pts[b]));
+                }
+            }
+            assert_eq!(d.to_bits(), brute.to_bits(), "{count} points in R^{n}");
+            assert_eq!(dist(&pts[i], &pts[j]).to_bits(), d.to_bits());
+            assert!(i < j);
+        }
+        // A lattice (the sweep's worst case, the grid's best) and clustered points.
+        let lattice: Vec<Vec<f64>> = (0..4000)
+            .map(|k| vec![(k % 63) as f64 * 14.5 + 0.01 * r(), (k / 63) as f64 * 14.5])
+            .collect();
+        let clustered: Vec<Vec<f64>> = (0..1000)
+            .map(|k| vec![if k < 500 { 1e-3 * r() } else { 1e6 + r() }, r()])
+            .collect();
+        let far: Vec<Vec<f64>> = (0..2000)
+            .map(|_| vec![1e13 + 1e3 * r(), -1e13 + 1e3 * r()])
+            .collect();
+        for pts in [&lattice, &clustered, &far] {
+            let got = closest_pair(pts.len(), |i| &pts[i]).unwrap();
+            let sweep = closest_pair_sweep(pts.len(), &|i| &pts[i][..]);
+            assert_eq!(got.0.to_bits(), sweep.0.to_bits());
+            assert_eq!(got.1, sweep.1);
+        }
+        let dup = [vec![1.0, 2.0], vec![5.0, 5.0], vec![1.0, 2.0]];
+        assert_eq!(closest_pair(3, |i| &dup[i]), Some((0.0, [0, 2])));
+        assert_eq!(closest_pair(1, |i| &dup[i]), None);
     }
 }

@@ -1,7 +1,7 @@
 //! What a caller asks of a run besides the scenario: a recorder and its cadence, progress
 //! reports, a verdict-only run, a deadline.
 
-use super::engine::Engine;
+use super::Engine;
 use super::Recorder;
 
 /// Options of [`simulate_with`](super::simulate_with).

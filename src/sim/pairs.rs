@@ -2,18 +2,13 @@
 //! uniform grid), the neighbour lists built from them, the V^a sum and the distance statistics.
 
 use super::closest::closest_in_step;
-use super::engine::Engine;
 use super::neighbors::Grid;
+use super::Engine;
 use crate::error::SimError;
+use crate::limits::MAX_NEIGHBOUR_PAIRS;
 use crate::model::lyapunov;
 use crate::scenario::{Mode, System};
 use crate::vecops;
-
-/// Most pairs of agents within R + skin at once on the grid (its Verlet list, 8 bytes a pair,
-/// and the neighbour lists built from it): a crowd packed tighter ends the run at the next sample
-/// instant ([`crate::error::SimError::Crowded`], exit 3). A million agents with ten neighbours
-/// each are 5e6 pairs. (The all-pairs search is bounded by `scenario::MAX_AGENTS_ALL_PAIRS`.)
-pub const MAX_NEIGHBOUR_PAIRS: usize = 20_000_000;
 
 /// Index of the unordered pair (i < j) in row-major order.
 #[inline]

@@ -1,7 +1,7 @@
 //! What a run hands to an observer: the frames it records (state, input, V (14), pair
 //! distances), the [`Recorder`] that receives them, and an in-memory trace.
 
-use super::engine::Engine;
+use super::Engine;
 use super::RunOptions;
 
 /// One recorded instant.

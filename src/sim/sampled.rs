@@ -2,10 +2,10 @@
 //! advanced by its exact zero-order-hold solution for (16), by Dormand-Prince 5(4) otherwise.
 
 use super::dp54::{self, Dp54};
-use super::engine::Engine;
+use super::Engine;
 use super::RunOptions;
-use crate::model::dynamics::{Dynamics, ZohCoefficients};
 use crate::error::SimError;
+use crate::model::dynamics::{Dynamics, ZohCoefficients};
 use crate::scenario::{Mode, System};
 
 /// How the sampled loop advances each agent with its input held: by the exact zero-order-hold

@@ -1,8 +1,8 @@
 //! The running statistics of a run (distances and region entries, the input bound, sensing
 //! errors, V (14), the integrator's counts) and the summary built from them at the end.
 
-use super::engine::Engine;
 use super::summary::{AgentStats, IntegratorStats, LyapunovStats, PairStats, Summary};
+use super::Engine;
 use crate::model::lyapunov;
 use crate::model::regions::Regions;
 use crate::scenario::System;

@@ -15,9 +15,9 @@
 //! samples.
 
 use super::closest::closest_in_step;
-use super::continuous::Integrator;
 use super::dp54::Dp54;
-use super::engine::Engine;
+use super::integrator::Integrator;
+use super::Engine;
 use super::RunOptions;
 use crate::error::SimError;
 use crate::scenario::System;

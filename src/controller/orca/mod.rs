@@ -187,14 +187,14 @@ impl Law for Orca {
             .iter()
             .map(|a| {
                 max_speed_all.unwrap_or_else(|| {
-                    (a.gains.mu * (big_r - r)
-                        / (4.0 * a.dynamics.inertia_bounds().lambda_max))
+                    (a.gains.mu * (big_r - r) / (4.0 * a.dynamics.inertia_bounds().lambda_max))
                         .sqrt()
                 })
             })
             .collect();
         let vmax = speeds.iter().cloned().fold(0.0, f64::max);
-        let time_horizon = ctx.positive("time_horizon", *time_horizon)?
+        let time_horizon = ctx
+            .positive("time_horizon", *time_horizon)?
             .unwrap_or((big_r - 2.0 * radius) / (2.0 * vmax));
         let tracking = ctx.positive("tracking_time", *tracking_time)?;
         let tracking_time: Vec<f64> = agents
