@@ -34,7 +34,7 @@ fn example_a(c: &mut Criterion) {
     s.simulation.mode = Mode::Sampled;
     let sys = s.validate().unwrap();
     let mut g = c.benchmark_group("example_a_sampled");
-    g.throughput(Throughput::Elements(sys.steps * sys.n_agents() as u64));
+    g.throughput(Throughput::Elements(sys.steps() * sys.n_agents() as u64));
     g.sample_size(30);
     g.bench_function("120s_dt0.01", |b| b.iter(|| simulate(&sys).unwrap()));
     g.bench_function("reference_loop", |b| b.iter(|| reference_loop::run(&sys)));
@@ -51,7 +51,7 @@ fn example_a_continuous(c: &mut Criterion) {
     s.simulation.mode = Mode::Continuous;
     let sys = s.validate().unwrap();
     let mut g = c.benchmark_group("example_a_continuous");
-    g.throughput(Throughput::Elements(sys.steps * sys.n_agents() as u64));
+    g.throughput(Throughput::Elements(sys.steps() * sys.n_agents() as u64));
     g.sample_size(10);
     g.bench_function("120s", |b| b.iter(|| simulate(&sys).unwrap()));
     g.finish();
@@ -64,7 +64,7 @@ fn crowd_scaling(c: &mut Criterion) {
         let mut s = crowd(na, 2, 10.0, 1);
         s.simulation.horizon = 1.0;
         let sys = s.validate().unwrap();
-        g.throughput(Throughput::Elements(sys.steps));
+        g.throughput(Throughput::Elements(sys.steps()));
         g.bench_with_input(BenchmarkId::from_parameter(na), &sys, |b, sys| {
             b.iter(|| simulate(sys).unwrap())
         });

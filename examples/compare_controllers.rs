@@ -37,7 +37,7 @@ fn law(name: &str) -> ControllerSpec {
 fn nominal(scenario: &Scenario) -> (Option<f64>, f64, f64) {
     let sys = scenario.validate().expect("valid");
     let mut trace = MemoryTrace::default();
-    let every = (sys.steps / 2000).max(1);
+    let every = (sys.steps() / 2000).max(1);
     let s = simulate_with(
         &sys,
         RunOptions {
@@ -47,9 +47,9 @@ fn nominal(scenario: &Scenario) -> (Option<f64>, f64, f64) {
         },
     )
     .expect("the nominal run completes");
-    let (n, tol) = (sys.n, sys.regions.big_r / 10.0);
+    let (n, tol) = (sys.n(), sys.regions().big_r / 10.0);
     let worst = |q: &[f64]| {
-        sys.agents
+        sys.agents()
             .iter()
             .enumerate()
             .map(|(i, a)| cavoid::vecops::dist(&q[i * n..(i + 1) * n], &a.objective.target))

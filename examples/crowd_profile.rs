@@ -15,7 +15,7 @@ fn main() {
     let dt = t.elapsed().as_secs_f64();
     println!(
         "{na} agents: {:.3} ms/step, min distance {:?}",
-        dt * 1e3 / sys.steps as f64,
+        dt * 1e3 / sys.steps() as f64,
         sum.min_distance
     );
 }

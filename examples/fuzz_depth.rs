@@ -53,7 +53,7 @@ fn main() {
         };
         *sensing.entry(kind).or_default() += 1;
         if let Some(d) = s.min_distance {
-            let reg = &sys.regions;
+            let reg = sys.regions();
             for (k, lim) in [reg.big_r, reg.r_bar, reg.r, reg.r_star].iter().enumerate() {
                 regions[k] += usize::from(d <= *lim);
             }

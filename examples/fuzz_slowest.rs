@@ -44,9 +44,9 @@ fn main() {
                 "{:?} N={} n={} T={:.1} steps={} acc={acc} rej={rej} (rev {rev}) stick={stick} win={win} sensing={}",
                 c.stress,
                 sys.n_agents(),
-                sys.n,
-                sys.horizon,
-                sys.steps,
+                sys.n(),
+                sys.horizon(),
+                sys.steps(),
                 kind.to_string().chars().take(60).collect::<String>()
             ),
         ));

@@ -48,7 +48,7 @@ fn main() {
         wp += s.integrator.window_periods;
         wall += t.elapsed().as_secs_f64();
         *modes
-            .entry(format!("{:?}/{:?}", c.stress, sys.mode))
+            .entry(format!("{:?}/{:?}", c.stress, sys.mode()))
             .or_insert(0) += 1;
         cases += 1;
         simt += s.horizon;

@@ -4,7 +4,7 @@
 //! ```sh
 //! cargo run --release --example my_controller
 //! ```
-use cavoid::controller::{AgentView, Controller, ControllerChoice, Neighbours, Output};
+use cavoid::controller::{AgentView, Controller, Neighbours, Output};
 use cavoid::falsify::{falsify, Options, Property, SearchSpace, SpaceOptions};
 use cavoid::fuzzing::{targets, Case, Target};
 use cavoid::scenario::Scenario;
@@ -49,8 +49,7 @@ pub fn main() -> Result<(), Box<dyn std::error::Error>> {
     });
 
     // 1. Simulate: the same loops, sensing errors and summary as for the paper's law.
-    let mut sys = scenario.validate()?;
-    sys.controller = ControllerChoice::Custom(law.clone());
+    let sys = scenario.validate()?.with_controller(law.clone());
     let s = cavoid::sim::simulate(&sys)?;
     let (d, ratio) = (s.min_distance.unwrap_or(f64::INFINITY), s.max_input_ratio);
     println!(

@@ -34,7 +34,7 @@ fn main() {
     s.simulation.mode = Mode::Sampled;
     s.simulation.horizon = 1200.0;
     let sys = s.validate().unwrap();
-    let agent_steps = (sys.steps * sys.n_agents() as u64) as f64;
+    let agent_steps = (sys.steps() * sys.n_agents() as u64) as f64;
     let bin =
         std::env::var("CAVOID_BIN").unwrap_or_else(|_| format!("{root}/target/release/cavoid"));
     let (mut cli, mut cli_sim, mut lib, mut reference) = (vec![], vec![], vec![], vec![]);
@@ -74,7 +74,8 @@ fn main() {
     let (c, cs, l, r) = (median(cli), median(cli_sim), median(lib), median(reference));
     println!(
         "Example A, sampled, 1200 s, T_s = {} s: {} agent-steps per run, {reps} runs each, medians",
-        sys.step, agent_steps
+        sys.step(),
+        agent_steps
     );
     println!("  reference loop          {:.3e} agent-steps/s", r);
     println!(

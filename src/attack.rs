@@ -195,11 +195,11 @@ fn space_options(scenario: &Scenario, noise: NoiseChoice) -> Result<SpaceOptions
         .validate()
         .map_err(|e| AttackError::Scenario(e.to_string()))?;
     let too_fast = sys
-        .agents
+        .agents()
         .iter()
         .any(|a| crate::vecops::norm(&a.qd0) > a.eta);
     let speed = too_fast.then(|| {
-        sys.agents
+        sys.agents()
             .iter()
             .map(|a| a.eta)
             .fold(f64::INFINITY, f64::min)

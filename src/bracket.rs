@@ -451,12 +451,12 @@ impl Base {
     fn nominal(&self, h: Hypothesis) -> Result<f64, BracketError> {
         let sc = &self.case.scenario;
         let sys = &self.sys;
-        if !sys.controller.is_paper() {
+        if !sys.controller().is_paper() {
             return Err(Self::inapplicable(
                 h,
                 format!(
                     "the scenario's controller is {}: a bracket sets Theorem 5.1's certified bound against the first violation, and the theorem is about the paper's law (2)-(6) only (use cavoid falsify for other laws)",
-                    sys.controller.name()
+                    sys.controller().name()
                 ),
             ));
         }
@@ -474,12 +474,12 @@ impl Base {
                 SensingSpec::Delay(DelaySpec { samples }) => samples as f64,
                 _ => 0.0,
             },
-            Hypothesis::Period => match sys.mode {
+            Hypothesis::Period => match sys.mode() {
                 Mode::Continuous => 0.0,
-                Mode::Sampled => sys.step,
+                Mode::Sampled => sys.step(),
             },
             Hypothesis::Alpha => {
-                if sys.agents.iter().all(|a| a.objective.alpha == 0.0) {
+                if sys.agents().iter().all(|a| a.objective.alpha == 0.0) {
                     return Err(Self::inapplicable(
                         h,
                         "every alpha_i is 0 (a multiple of 0 is 0)",
@@ -488,7 +488,7 @@ impl Base {
                 1.0
             }
             Hypothesis::Speed => {
-                if sys.agents.iter().any(|a| a.eta == 0.0) {
+                if sys.agents().iter().any(|a| a.eta == 0.0) {
                     return Err(Self::inapplicable(
                         h,
                         "some eta_i is 0 (speeds are measured in multiples of eta)",
@@ -497,8 +497,9 @@ impl Base {
                 1.0
             }
             Hypothesis::Separation => {
-                let d = crate::sim::neighbors::closest_pair(sys.n_agents(), |i| &sys.agents[i].q0)
-                    .map_or(f64::INFINITY, |c| c.0);
+                let d =
+                    crate::sim::neighbors::closest_pair(sys.n_agents(), |i| &sys.agents()[i].q0)
+                        .map_or(f64::INFINITY, |c| c.0);
                 if !(d > 0.0 && d.is_finite()) {
                     return Err(Self::inapplicable(
                         h,
@@ -525,7 +526,7 @@ impl Base {
                 sc.epsilon
             }
             Hypothesis::Gamma => {
-                if sys.agents.iter().all(|a| a.gains.gamma == 0.0) {
+                if sys.agents().iter().all(|a| a.gains.gamma == 0.0) {
                     return Err(Self::inapplicable(
                         h,
                         "every gamma_i is 0 (a multiple of 0 is 0): bracket --hypothesis epsilon",
@@ -582,7 +583,7 @@ impl Base {
                 rederive_gains(sc, false);
             }
             Hypothesis::Speed => {
-                for (a, s) in sc.agents.iter_mut().zip(&sys.agents) {
+                for (a, s) in sc.agents.iter_mut().zip(sys.agents()) {
                     a.eta *= v;
                     a.initial_velocity =
                         InitialVelocity::Vector(s.qd0.iter().map(|x| x * v).collect());
@@ -590,14 +591,14 @@ impl Base {
             }
             Hypothesis::Separation => {
                 let na = sys.n_agents();
-                let n = sys.n;
-                let d = crate::sim::neighbors::closest_pair(na, |i| &sys.agents[i].q0)
+                let n = sys.n();
+                let d = crate::sim::neighbors::closest_pair(na, |i| &sys.agents()[i].q0)
                     .map_or(f64::INFINITY, |c| c.0);
                 let lambda = v * base.detection_radius / d;
                 let centroid: Vec<f64> = (0..n)
-                    .map(|k| sys.agents.iter().map(|a| a.q0[k]).sum::<f64>() / na as f64)
+                    .map(|k| sys.agents().iter().map(|a| a.q0[k]).sum::<f64>() / na as f64)
                     .collect();
-                for (a, s) in sc.agents.iter_mut().zip(&sys.agents) {
+                for (a, s) in sc.agents.iter_mut().zip(sys.agents()) {
                     a.initial_position = (0..n)
                         .map(|k| centroid[k] + lambda * (s.q0[k] - centroid[k]))
                         .collect();
@@ -612,7 +613,7 @@ impl Base {
                 rederive_gains(sc, base.l_bar.is_some());
             }
             Hypothesis::Gamma => {
-                for (a, s) in sc.agents.iter_mut().zip(&sys.agents) {
+                for (a, s) in sc.agents.iter_mut().zip(sys.agents()) {
                     a.gamma = Some(s.gains.gamma * v);
                 }
             }
@@ -946,7 +947,7 @@ pub fn bracket(
     let nominal = base.nominal(h)?;
     let first_step = match h {
         Hypothesis::Delay => 1.0,
-        _ => base.sys.step,
+        _ => base.sys.step(),
     };
     let variant = opts.variant.unwrap_or(Variant::Both);
     let certified = certified_side(&base, h, nominal, first_step, variant, progress);

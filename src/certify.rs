@@ -11,8 +11,8 @@ use cavoid_proofs::theorem::{AgentDesign, CertifyReport, Design, Model, SensingB
 
 /// What the sensing model guarantees about |d_ij|, and its name.
 fn sensing_bound(sys: &System) -> (SensingBound, String) {
-    let n = sys.n;
-    match &sys.sensing {
+    let n = sys.n();
+    match sys.sensing() {
         SensingModel::None => (SensingBound::Radius(0.0), "none".into()),
         SensingModel::UniformBall { radius } => (
             SensingBound::Radius(*radius),
@@ -61,17 +61,17 @@ fn sensing_bound(sys: &System) -> (SensingBound, String) {
 pub fn design_of(sys: &System) -> Design {
     let (sensing, sensing_name) = sensing_bound(sys);
     Design {
-        n: sys.n,
-        big_r: sys.regions.big_r,
-        delta: sys.delta,
-        r_delta: sys.r_delta,
-        r_star: sys.regions.r_star,
-        r: sys.regions.r,
-        h: sys.h,
-        epsilon: sys.law.epsilon,
-        l_bar: sys.l_bar,
+        n: sys.n(),
+        big_r: sys.regions().big_r,
+        delta: sys.delta(),
+        r_delta: sys.r_delta(),
+        r_star: sys.regions().r_star,
+        r: sys.regions().r,
+        h: sys.h(),
+        epsilon: sys.law().epsilon,
+        l_bar: sys.l_bar(),
         agents: sys
-            .agents
+            .agents()
             .iter()
             .map(|a| AgentDesign {
                 mu: a.gains.mu,
@@ -109,8 +109,8 @@ pub fn design_of(sys: &System) -> Design {
             .collect(),
         sensing,
         sensing_name,
-        continuous_loop: sys.mode == Mode::Continuous,
-        law_is_paper: sys.controller.is_paper(),
+        continuous_loop: sys.mode() == Mode::Continuous,
+        law_is_paper: sys.controller().is_paper(),
     }
 }
 

@@ -57,22 +57,22 @@ pub use crate::model::theory::printed_h_bounds;
 
 /// Evaluate every condition in f64.
 pub fn numeric_checks(sys: &System) -> Vec<Check> {
-    let n = sys.n;
+    let n = sys.n();
     let na = sys.n_agents();
     let nm1 = na as f64 - 1.0;
     let (r, r_star, big_r, h, delta, eps) = (
-        sys.regions.r,
-        sys.regions.r_star,
-        sys.regions.big_r,
-        sys.h,
-        sys.delta,
-        sys.law.epsilon,
+        sys.regions().r,
+        sys.regions().r_star,
+        sys.regions().big_r,
+        sys.h(),
+        sys.delta(),
+        sys.law().epsilon,
     );
-    let rd = sys.r_delta;
+    let rd = sys.r_delta();
     let mut out = Vec::new();
 
     // Hypotheses on the initial state.
-    let min_sep = crate::sim::neighbors::closest_pair(na, |i| &sys.agents[i].q0)
+    let min_sep = crate::sim::neighbors::closest_pair(na, |i| &sys.agents()[i].q0)
         .map_or(f64::INFINITY, |c| c.0);
     out.push(check(
         "initial_separation",
@@ -80,7 +80,7 @@ pub fn numeric_checks(sys: &System) -> Vec<Check> {
         min_sep - big_r,
         None,
     ));
-    for (i, a) in sys.agents.iter().enumerate() {
+    for (i, a) in sys.agents().iter().enumerate() {
         let k = i + 1;
         let s = vecops::norm(&a.qd0);
         out.push(check(
@@ -91,7 +91,7 @@ pub fn numeric_checks(sys: &System) -> Vec<Check> {
         ));
     }
     // Property 4.2 and the input bound.
-    for (i, a) in sys.agents.iter().enumerate() {
+    for (i, a) in sys.agents().iter().enumerate() {
         let k = i + 1;
         let b = a.objective.beta_estimate().value;
         out.push(check(
@@ -116,7 +116,7 @@ pub fn numeric_checks(sys: &System) -> Vec<Check> {
     }
     // (iii) / (15).
     let kinetic: f64 = sys
-        .agents
+        .agents()
         .iter()
         .map(|a| {
             theory::kinetic_term(
@@ -126,12 +126,12 @@ pub fn numeric_checks(sys: &System) -> Vec<Check> {
             )
         })
         .sum();
-    let alphas: f64 = sys.agents.iter().map(|a| a.objective.alpha).sum();
+    let alphas: f64 = sys.agents().iter().map(|a| a.objective.alpha).sum();
     if delta == 0.0 {
         let budget = theory::alpha_budget(rd, h, r, kinetic);
         out.push(check("corollary_5_1", format!("eps = 0 and sum alpha = {alphas} < (R+h)/2 - r - sum lambda eta^2/(2 mu_bar) = {budget:.6}"), if eps == 0.0 { budget - alphas } else { -eps }, None));
     } else {
-        let l_bar = sys.l_bar.unwrap_or(theory::l_bar_max(eps, na, delta));
+        let l_bar = sys.l_bar().unwrap_or(theory::l_bar_max(eps, na, delta));
         let r_min = theory::r_min_paper(n, l_bar, delta);
         out.push(if r_min.is_finite() {
             check(
@@ -156,7 +156,7 @@ pub fn numeric_checks(sys: &System) -> Vec<Check> {
             .map(|(a, b)| format!("[{a:.6}, {b:.6}]"))
             .unwrap_or_else(|| "undefined (both discriminants negative)".into());
         out.push(check("theorem_5_1_ii", format!("r < h_lower <= h = {h} <= h_upper < R_Delta, printed (h_lower, h_upper) = {hb}, L_bar = {l_bar:.6}"), m, None));
-        for (i, a) in sys.agents.iter().enumerate() {
+        for (i, a) in sys.agents().iter().enumerate() {
             let k = i + 1;
             let l1 = theory::l1_paper(n, r, delta);
             out.push(check(

@@ -39,14 +39,14 @@ fn example_b_with(controller: Value) -> System {
 }
 
 fn cbf_of(sys: &System) -> &Cbf {
-    match &sys.controller {
+    match sys.controller() {
         ControllerChoice::Cbf(c) => c,
         other => panic!("expected a CBF controller, got {}", other.name()),
     }
 }
 
 fn orca_of(sys: &System) -> &Orca {
-    match &sys.controller {
+    match sys.controller() {
         ControllerChoice::Orca(c) => c,
         other => panic!("expected an ORCA controller, got {}", other.name()),
     }
@@ -268,7 +268,7 @@ fn cbf_input_one(
     z: &[f64],
     qd_j: &[f64],
 ) -> Vec<f64> {
-    let n = sys.n;
+    let n = sys.n();
     let mut vel = vec![0.0; sys.n_agents() * n];
     vel[i * n..(i + 1) * n].copy_from_slice(qd);
     vel[j * n..(j + 1) * n].copy_from_slice(qd_j);
@@ -282,7 +282,7 @@ fn cbf_input_one(
     };
     let view = AgentView {
         index: i,
-        agent: &sys.agents[i],
+        agent: &sys.agents()[i],
         q,
         qd,
     };
@@ -297,10 +297,10 @@ fn cbf_alone_is_the_objective_control_bit_for_bit() {
     let sys = example_b_with(json!({"law": "cbf"}));
     let cbf = cbf_of(&sys);
     assert!(cbf.alone_is_objective_control());
-    let n = sys.n;
+    let n = sys.n();
     let vel = vec![0.7; sys.n_agents() * n];
     let mut checked = 0;
-    for (i, a) in sys.agents.iter().enumerate() {
+    for (i, a) in sys.agents().iter().enumerate() {
         for k in 0..40 {
             let t = k as f64 * 0.37;
             let q = [
@@ -367,7 +367,7 @@ fn cbf_one_violated_row_is_the_projection_onto_its_half_space() {
     // within 1e-9 relative of the projection u_nom + v g / |g|^2.
     let sys = example_b_with(json!({"law": "cbf", "slack_weight": 1e10}));
     let cbf = cbf_of(&sys);
-    let a = &sys.agents[i];
+    let a = &sys.agents()[i];
     let p = point_mass(a);
     for (q, qd, z, qdj) in APPROACHING {
         let u_nom = objective_control(a, &q);
@@ -469,7 +469,7 @@ fn cbf_input_bound_active_keeps_u_within_mu() {
     let cbf = cbf_of(&sys);
     let w = cbf.slack_weight;
     let (i, j) = (1, 2);
-    let a = &sys.agents[i];
+    let a = &sys.agents()[i];
     let p = point_mass(a);
     let mu = a.gains.mu;
 
@@ -585,7 +585,7 @@ struct SweepCase {
 fn cbf_sweep(sys: &System, cases: usize) -> Vec<SweepCase> {
     let cbf = cbf_of(sys);
     let i = 1;
-    let a = &sys.agents[i];
+    let a = &sys.agents()[i];
     let p = point_mass(a);
     let mut rng = Mix(7);
     (0..cases)
@@ -657,7 +657,7 @@ fn saturated_inputs_are_within_the_bound_exactly() {
         s.max_input_ratio - 1.0
     );
     let sys = example_b_with(json!({"law": "cbf", "k1": 20.0, "k0": 1.0}));
-    let mu = sys.agents[1].gains.mu;
+    let mu = sys.agents()[1].gains.mu;
     for c in cbf_sweep(&sys, 400) {
         let norm = vecops::norm(&c.u);
         assert!(
@@ -698,7 +698,7 @@ fn cbf_head_on_pair_keeps_r_apart_and_a_smaller_barrier_radius_does_not() {
     // The closest approach is at t = 11.6 s (the pair enters R at 2.5 s); 14 s covers it.
     let horizon = 14.0;
     let sys = cbf_head_on(json!({"law": "cbf"}), horizon);
-    let r = sys.regions.r;
+    let r = sys.regions().r;
     assert_eq!(r, 2.0);
     let s = simulate(&sys).unwrap();
     let min = s.min_distance.unwrap();
@@ -953,12 +953,12 @@ fn orca_and_cbf_runs_are_bit_identical() {
         })
         .join()
         .unwrap();
-        assert_eq!(first.0, second.0, "{}: min_distance", sys.name);
-        assert_eq!(first.1, second.1, "{}: final state", sys.name);
-        assert_eq!(first.2, second.2, "{}: summary", sys.name);
+        assert_eq!(first.0, second.0, "{}: min_distance", sys.name());
+        assert_eq!(first.1, second.1, "{}: final state", sys.name());
+        assert_eq!(first.2, second.2, "{}: summary", sys.name());
         // And once more on this thread, right after the other run.
         let third = fingerprint(sys);
-        assert_eq!(first, third, "{}", sys.name);
+        assert_eq!(first, third, "{}", sys.name());
     }
 }
 

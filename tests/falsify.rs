@@ -304,13 +304,13 @@ fn space_maps_the_cube_inside_the_hypotheses() {
             .collect();
         if let Ok(c) = space.case(&x) {
             let sys = c.scenario.validate().unwrap();
-            for a in &sys.agents {
+            for a in sys.agents() {
                 assert!(cavoid::vecops::norm(&a.qd0) <= a.eta);
             }
             for i in 0..sys.n_agents() {
                 for j in i + 1..sys.n_agents() {
                     assert!(
-                        cavoid::vecops::dist(&sys.agents[i].q0, &sys.agents[j].q0)
+                        cavoid::vecops::dist(&sys.agents()[i].q0, &sys.agents()[j].q0)
                             >= space.min_separation
                     );
                 }

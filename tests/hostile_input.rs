@@ -379,7 +379,7 @@ fn an_inertia_varying_faster_than_the_scenario_scale_allows_is_refused() {
 /// breakdown that says where it stopped, after a bounded number of trial steps.
 #[test]
 fn an_integrator_that_cannot_make_progress_ends_the_run_as_a_breakdown() {
-    use cavoid::controller::{AgentView, Controller, ControllerChoice, Neighbours, Output};
+    use cavoid::controller::{AgentView, Controller, Neighbours, Output};
     #[derive(Debug)]
     struct Stiff;
     impl Controller for Stiff {
@@ -396,11 +396,11 @@ fn an_integrator_that_cannot_make_progress_ends_the_run_as_a_breakdown() {
     }
     let mut v = example("a");
     v["simulation"]["horizon"] = json!(1.0);
-    let mut sys = Scenario::from_json(&v.to_string())
+    let sys = Scenario::from_json(&v.to_string())
         .unwrap()
         .validate()
-        .unwrap();
-    sys.controller = ControllerChoice::Custom(std::sync::Arc::new(Stiff));
+        .unwrap()
+        .with_controller(std::sync::Arc::new(Stiff));
     let e = cavoid::sim::simulate(&sys).unwrap_err();
     assert!(e.is_breakdown(), "{e}");
     match e {

@@ -21,13 +21,13 @@ fn pair(s: &Summary, i: usize, j: usize) -> &PairStats {
 }
 
 fn initial_target_distance(sys: &System, i: usize) -> f64 {
-    cavoid::vecops::dist(&sys.agents[i].q0, &sys.agents[i].objective.target)
+    cavoid::vecops::dist(&sys.agents()[i].q0, &sys.agents()[i].objective.target)
 }
 
 #[test]
 fn example_a_pairs_23_34_12_enter_detection_and_never_come_closer_than_r() {
     let sys = load("scenarios/paper_example_a.json");
-    assert_eq!(sys.mode, Mode::Continuous);
+    assert_eq!(sys.mode(), Mode::Continuous);
     let s = simulate(&sys).unwrap();
     for (i, j) in [(2, 3), (3, 4), (1, 2)] {
         let p = pair(&s, i, j);
@@ -54,7 +54,7 @@ fn example_a_pairs_23_34_12_enter_detection_and_never_come_closer_than_r() {
     );
     assert!(p12.detection_entries >= 2, "{p12:?}");
     assert!(s.separation_holds && s.collision_free);
-    assert!(s.min_distance.unwrap() > sys.regions.r);
+    assert!(s.min_distance.unwrap() > sys.regions().r);
     assert!(s.input_bound_holds);
     for i in 0..4 {
         let d0 = initial_target_distance(&sys, i);
@@ -80,21 +80,26 @@ fn example_a_event_times_are_robust_to_the_noise_and_sampled_loops_stay_safe() {
     // loop at T_s = 0.01 s keeps the separation for every seed too (where exactly the encounters
     // happen then varies with the seed: the README's "sampled vs continuous" note), and at
     // T_s = 0.001 s it follows the continuous loop.
+    let text = std::fs::read_to_string("scenarios/paper_example_a.json").unwrap();
     for seed in 1..=4 {
-        let mut sys = load("scenarios/paper_example_a.json");
-        sys.seed = seed;
+        // Each variant is validated again (a validated System cannot be edited).
+        let mut scenario = Scenario::from_json(&text).unwrap();
+        scenario.simulation.seed = seed;
+        let sys = scenario.validate().unwrap();
         let c = simulate(&sys).unwrap();
         let t12 = pair(&c, 1, 2).first_detection.expect("pair {1,2} meets");
         assert!((40.0..47.0).contains(&t12), "seed {seed}: {t12}");
-        sys.mode = Mode::Sampled;
+        scenario.simulation.mode = Mode::Sampled;
+        let sys = scenario.validate().unwrap();
         let s = simulate(&sys).unwrap();
         assert!(
             s.separation_holds && s.collision_free && s.input_bound_holds,
             "seed {seed}"
         );
         if seed == 1 {
-            sys.step = 0.001;
-            sys.steps = 120_000;
+            scenario.simulation.step = 0.001;
+            let sys = scenario.validate().unwrap();
+            assert_eq!(sys.steps(), 120_000);
             let fine = simulate(&sys).unwrap();
             let f12 = pair(&fine, 1, 2).first_detection.expect("pair {1,2} meets");
             assert!((f12 - t12).abs() < 1.0, "{f12} vs {t12}");
@@ -111,7 +116,7 @@ fn example_b_agents_2_and_3_enter_agent_1s_detection_repeatedly_but_never_its_av
         assert!(p.first_detection.unwrap() < 2.0, "{p:?}");
         assert!(p.detection_entries >= 2, "{p:?}");
         assert!(
-            p.first_avoidance.is_none() && p.min_distance > sys.regions.r,
+            p.first_avoidance.is_none() && p.min_distance > sys.regions().r,
             "{p:?}"
         );
     }
@@ -139,7 +144,7 @@ fn printed_gains_match_the_formulas_to_printed_precision_except_gamma_3_and_4() 
         ("scenarios/paper_example_b.json", 3, 0.0),
     ] {
         let sys = load(path);
-        for (i, a) in sys.agents.iter().enumerate() {
+        for (i, a) in sys.agents().iter().enumerate() {
             let g = cavoid::controller::Gains::derived(a.gains.mu, a.gains.beta, na, eps);
             assert_eq!(round2(g.mu_bar), a.gains.mu_bar, "{path} agent {}", i + 1);
             let gamma_matches = round2(g.gamma) == round2(a.gains.gamma);

@@ -86,7 +86,7 @@ proptest! {
                 match s.validate() {
                     Err(e) => prop_assert!(e.to_string().contains(" must be "), "{e}"),
                     Ok(sys) => {
-                        if sys.steps <= 5_000 {
+                        if sys.steps() <= 5_000 {
                             let _ = simulate(&sys);
                         }
                     }

@@ -196,8 +196,9 @@ fn continuous_mode_sticks_at_zero_velocity_instead_of_chattering() {
     // Stopping distance v0^2 m / (2 (f + F)) with f = gamma (one neighbour, N - 1 = 1) and the
     // avoidance push F = mu_bar |dV^a/dq| ~ 1.5 N opposing the motion, and the damping of (16):
     // x = (m/rho) (v0 - (c/rho) ln(1 + rho v0 / c)), c = f + F; about 5.65 mm.
-    let a = &sys.agents[0];
-    let push = a.gains.mu_bar * (1.0 - sys.r_delta / 19.5).abs() / (sys.r_delta - sys.h) * 19.5;
+    let a = &sys.agents()[0];
+    let push =
+        a.gains.mu_bar * (1.0 - sys.r_delta() / 19.5).abs() / (sys.r_delta() - sys.h()) * 19.5;
     let (m, rho, c, v0) = (1.5, 1.0 / 15.0, a.gains.gamma + push, 0.5);
     let expected = m / rho * (v0 - c / rho * (1.0 + rho * v0 / c).ln());
     assert!(
@@ -267,11 +268,11 @@ fn lyapunov_rate_away_from_others_is_minus_the_friction_dissipation() {
     }
     let sys = s.validate().unwrap();
     let (sum, tr) = traced(&sys, 1);
-    assert!(sum.min_distance.is_none_or(|d| d > sys.regions.big_r));
+    assert!(sum.min_distance.is_none_or(|d| d > sys.regions().big_r));
     let dissipation = |qd: &[f64]| -> f64 {
         s.agents
             .iter()
-            .zip(&sys.agents)
+            .zip(sys.agents())
             .enumerate()
             .map(|(i, (spec, a))| {
                 let DynamicsSpec::PointMass(PointMassSpec { damping, .. }) = spec.dynamics else {
@@ -371,10 +372,10 @@ fn windows_in_full_runs_agree_with_period_by_period_integration() {
         sc.simulation.tolerance /= 1000.0;
         let (fine, _) = traced(&sc.validate().unwrap(), 1);
         assert!(
-            windowed.integrator.window_periods >= sys.steps / 4,
+            windowed.integrator.window_periods >= sys.steps() / 4,
             "{file}: {} of {} periods in windows",
             windowed.integrator.window_periods,
-            sys.steps
+            sys.steps()
         );
         assert_eq!(stepped.integrator.window_periods, 0, "{file}");
         assert!(windowed.integrator.accepted_steps < stepped.integrator.accepted_steps / 2);

@@ -54,14 +54,14 @@ fn fast_runs_give_the_verdicts_of_full_runs() {
             held += usize::from(s.integrator.window_periods > 0);
             if let Some(t0) = s.stopped_at {
                 stopped += 1;
-                assert_eq!(sys.mode, Mode::Continuous);
+                assert_eq!(sys.mode(), Mode::Continuous);
                 // After the stop, the full run keeps every pair beyond R (the certificate's claim).
                 for f in trace.frames.iter().filter(|f| f.t >= t0) {
                     let d = &f.pair_distances;
                     assert!(!d.is_empty(), "dense pair distances");
                     let dmin = d.iter().cloned().fold(f64::INFINITY, f64::min);
                     assert!(
-                        dmin > sys.regions.big_r,
+                        dmin > sys.regions().big_r,
                         "pair within R at t = {} after stop at {t0}",
                         f.t
                     );
@@ -83,7 +83,7 @@ fn isolation_certificate_refuses_an_approach_it_cannot_exclude() {
     let mut scn = Scenario::from_json(&text).unwrap();
     scn.agents.truncate(2);
     let sys = scn.validate().unwrap();
-    let (n, big_r) = (sys.n, sys.regions.big_r);
+    let (n, big_r) = (sys.n(), sys.regions().big_r);
     let mut q = vec![0.0; 2 * n];
     let mut qd = vec![0.0; 2 * n];
     q[n] = 3.0 * big_r;
@@ -95,10 +95,10 @@ fn isolation_certificate_refuses_an_approach_it_cannot_exclude() {
         &sys,
         &q,
         &qd,
-        sys.horizon - 2.0 * t_meet_lower
+        sys.horizon() - 2.0 * t_meet_lower
     ));
     // With almost no time left they cannot close 2R.
-    assert!(isolation_certificate(&sys, &q, &qd, sys.horizon - 1e-3));
+    assert!(isolation_certificate(&sys, &q, &qd, sys.horizon() - 1e-3));
     // Moving apart does not help the bound (it uses speeds, not directions).
     qd[0] = -1.0;
     qd[n] = 1.0;
@@ -106,6 +106,6 @@ fn isolation_certificate_refuses_an_approach_it_cannot_exclude() {
         &sys,
         &q,
         &qd,
-        sys.horizon - 2.0 * t_meet_lower
+        sys.horizon() - 2.0 * t_meet_lower
     ));
 }

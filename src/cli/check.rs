@@ -43,7 +43,7 @@ impl CheckArgs {
                 "{}: valid scenario ({} agents, n = {})",
                 scenario,
                 sys.n_agents(),
-                sys.n
+                sys.n()
             );
             print_checks(&checks);
         }

@@ -140,7 +140,7 @@ impl FalsifyArgs {
         let claims_lyapunov = space
             .base()
             .system()
-            .is_none_or(|s| s.controller.claims_lyapunov());
+            .is_none_or(|s| s.controller().claims_lyapunov());
         if matches!(a.property, PropertyArg::Lyapunov) && !claims_lyapunov {
             return Err(bad_input(format!(
                 "--property lyapunov: the {} controller makes no claim about V (14); use separation, input-bound or any",

@@ -41,7 +41,7 @@ fn circle_points(c: (f64, f64), r: f64) -> Vec<(f64, f64)> {
 
 /// Trajectories in six time windows (axes 1 and 2 of q; for n > 2 a projection).
 pub fn trajectories(sys: &System, frames: &[OwnedFrame], marker_every: f64) -> Res {
-    let n = sys.n;
+    let n = sys.n();
     let na = sys.n_agents();
     let mut svg = String::new();
     {
@@ -70,13 +70,13 @@ pub fn trajectories(sys: &System, frames: &[OwnedFrame], marker_every: f64) -> R
                 y1 = y1.max(y);
             }
         }
-        for a in &sys.agents {
+        for a in sys.agents() {
             x0 = x0.min(a.objective.target[ax]);
             x1 = x1.max(a.objective.target[ax]);
             y0 = y0.min(a.objective.target[ay]);
             y1 = y1.max(a.objective.target[ay]);
         }
-        let pad = 0.05 * (x1 - x0).max(y1 - y0) + sys.regions.r;
+        let pad = 0.05 * (x1 - x0).max(y1 - y0) + sys.regions().r;
         let side = (x1 - x0).max(y1 - y0) + 2.0 * pad;
         let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
         let (x0, x1, y0, y1) = (
@@ -153,26 +153,26 @@ pub fn trajectories(sys: &System, frames: &[OwnedFrame], marker_every: f64) -> R
                 // A circle around a point of the window with a radius above 1.5 times the side
                 // lies wholly outside it (and its pixels would overflow): not drawn.
                 let shown = |radius: f64| radius <= 1.5 * side;
-                if shown(sys.regions.r) {
+                if shown(sys.regions().r) {
                     chart
                         .draw_series(LineSeries::new(
-                            circle_points(p, sys.regions.r),
+                            circle_points(p, sys.regions().r),
                             c.stroke_width(3),
                         ))
                         .map_err(err)?;
                 }
-                if sys.regions.r_bar > sys.regions.r && shown(sys.regions.r_bar) {
+                if sys.regions().r_bar > sys.regions().r && shown(sys.regions().r_bar) {
                     chart
                         .draw_series(LineSeries::new(
-                            circle_points(p, sys.regions.r_bar),
+                            circle_points(p, sys.regions().r_bar),
                             c.stroke_width(1),
                         ))
                         .map_err(err)?;
                 }
-                if shown(sys.regions.big_r) {
+                if shown(sys.regions().big_r) {
                     chart
                         .draw_series(DashedLineSeries::new(
-                            circle_points(p, sys.regions.big_r),
+                            circle_points(p, sys.regions().big_r),
                             6,
                             5,
                             c.stroke_width(1),
@@ -180,7 +180,7 @@ pub fn trajectories(sys: &System, frames: &[OwnedFrame], marker_every: f64) -> R
                         .map_err(err)?;
                 }
                 if w == 0 {
-                    let tg = &sys.agents[i].objective.target;
+                    let tg = &sys.agents()[i].objective.target;
                     chart
                         .draw_series(std::iter::once(Cross::new(
                             (tg[ax], tg[ay]),
@@ -207,10 +207,10 @@ pub fn distances(sys: &System, frames: &[OwnedFrame]) -> Res {
         let dmax = frames
             .iter()
             .flat_map(|f| f.pair_distances.iter().copied())
-            .fold(sys.regions.big_r, f64::max);
-        let ymax = (1.5 * sys.regions.big_r)
+            .fold(sys.regions().big_r, f64::max);
+        let ymax = (1.5 * sys.regions().big_r)
             .min(dmax * 1.05)
-            .max(sys.regions.big_r * 1.1);
+            .max(sys.regions().big_r * 1.1);
         let mut chart = ChartBuilder::on(&root)
             .caption("Distances among agents", ("sans-serif", 20))
             .margin(12)
@@ -244,13 +244,13 @@ pub fn distances(sys: &System, frames: &[OwnedFrame]) -> Res {
         }
         for (v, name, style) in [
             (
-                sys.regions.big_r,
+                sys.regions().big_r,
                 "R",
                 ShapeStyle::from(&BLACK).stroke_width(1),
             ),
-            (sys.regions.r, "r", ShapeStyle::from(&RED).stroke_width(2)),
+            (sys.regions().r, "r", ShapeStyle::from(&RED).stroke_width(2)),
             (
-                sys.regions.r_star,
+                sys.regions().r_star,
                 "r*",
                 ShapeStyle::from(&BLACK).stroke_width(2),
             ),

@@ -63,7 +63,7 @@ pub(crate) fn write_outputs(
     )?;
     let frames = &r.frames.frames;
     if sys.n_agents() <= FIGURE_MAX_AGENTS && !frames.is_empty() {
-        let marker = (sys.horizon / 240.0).max(sys.step);
+        let marker = (sys.horizon() / 240.0).max(sys.step());
         let t = figures::trajectories(sys, frames, marker)
             .map_err(|e| bad_input(format!("figure: {e}")))?;
         put("trajectories.svg", t.as_bytes())?;

@@ -48,7 +48,7 @@ impl SimulateArgs {
         }
         let mut csv = match &trace {
             Some(p) => Some(
-                output::CsvTrace::create(p, sys.n, sys.n_agents())
+                output::CsvTrace::create(p, sys.n(), sys.n_agents())
                     .map_err(|e| bad_input(format!("cannot create {}: {e}", p.display())))?,
             ),
             None => None,

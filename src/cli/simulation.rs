@@ -94,8 +94,8 @@ pub(crate) fn run(
     figures: bool,
 ) -> Result<Run, Failure> {
     // Figures need about 20 frames per second of simulated time, at most ~6000 frames.
-    let per_frame = (sys.horizon / 6000.0).max(0.05);
-    let every_mem = ((per_frame / sys.step).round() as u64).max(1);
+    let per_frame = (sys.horizon() / 6000.0).max(0.05);
+    let every_mem = ((per_frame / sys.step()).round() as u64).max(1);
     let mut memory = MemoryTrace::default();
     let (record_every, tee_every) = if csv.is_some() {
         (1, every_mem)
@@ -126,7 +126,7 @@ pub(crate) fn run(
     // this saves little). In the continuous loop every recorded sample ends a step, so it
     // stays: `--json` and `--out` then give the same bits.
     let attach =
-        csv.is_some() || keep != Keep::Nothing || sys.mode != crate::scenario::Mode::Sampled;
+        csv.is_some() || keep != Keep::Nothing || sys.mode() != crate::scenario::Mode::Sampled;
     let summary = {
         let mut tee = Tee {
             memory: &mut memory,

@@ -354,7 +354,7 @@ fn evaluate(
     if let Ok(s) = &result {
         let sep = crate::fuzzing::oracle::separation_margin(s);
         let inp = 1.0 + 1e-9 - s.max_input_ratio;
-        let lyap = if sys.mode == Mode::Continuous && sys.controller.claims_lyapunov() {
+        let lyap = if sys.mode() == Mode::Continuous && sys.controller().claims_lyapunov() {
             let allow = crate::fuzzing::oracle::lyapunov_allowance(&sys, s);
             lyapunov_score(s, allow, big_r)
         } else {

@@ -194,14 +194,14 @@ impl SearchSpace {
             })
         })?;
         let sc = &base.scenario;
-        let (n, na) = (sys.n, sys.n_agents());
+        let (n, na) = (sys.n(), sys.n_agents());
         let big_r = sc.detection_radius;
         let delta = sc.sensing_error_bound;
-        let nominal_sep = crate::sim::neighbors::closest_pair(na, |i| &sys.agents[i].q0)
+        let nominal_sep = crate::sim::neighbors::closest_pair(na, |i| &sys.agents()[i].q0)
             .map_or(f64::INFINITY, |c| c.0);
         let min_separation = opts.min_separation.unwrap_or(big_r.min(nominal_sep));
         let speeds = sys
-            .agents
+            .agents()
             .iter()
             .map(|a| opts.speed.unwrap_or(a.eta.max(vecops::norm(&a.qd0))))
             .collect();
@@ -281,9 +281,9 @@ impl SearchSpace {
             target_box: opts.target_box.unwrap_or(big_r),
             speeds,
             min_separation,
-            nominal_q: sys.agents.iter().map(|a| a.q0.clone()).collect(),
+            nominal_q: sys.agents().iter().map(|a| a.q0.clone()).collect(),
             nominal_target: sys
-                .agents
+                .agents()
                 .iter()
                 .map(|a| a.objective.target.clone())
                 .collect(),

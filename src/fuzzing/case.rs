@@ -1,6 +1,6 @@
 //! Decoding fuzzer bytes into cases.
 
-use crate::controller::{Controller, ControllerChoice};
+use crate::controller::Controller;
 use crate::scenario::{AdversarySpec, ControllerSpec, DelaySpec, PointMassSpec, SequenceSpec};
 use crate::scenario::{
     AgentSpec, DynamicsSpec, InitialVelocity, Mode, NeighborSearch, ObjectiveSpec, PairSequence,
@@ -160,16 +160,15 @@ impl Case {
     pub fn system(&self) -> Option<crate::scenario::System> {
         let mut sys = self.scenario.validate().ok()?;
         if let Some(c) = &self.custom.0 {
-            sys.controller = ControllerChoice::Custom(c.clone());
+            sys = sys.with_controller(c.clone());
         }
         if self.stress == Stress::ThetaWrongSign {
             // The planted defect is a modified paper's law: not a case for another controller.
-            if !sys.controller.is_paper() {
+            if !sys.controller().is_paper() {
                 return None;
             }
-            sys.controller = ControllerChoice::Custom(std::sync::Arc::new(
-                super::planted::WrongSignTheta(sys.law),
-            ));
+            let law = *sys.law();
+            sys = sys.with_controller(std::sync::Arc::new(super::planted::WrongSignTheta(law)));
         }
         Some(sys)
     }

@@ -69,7 +69,7 @@ impl std::fmt::Display for Violation {
 
 /// How much V may rise in the continuous loop before it counts (integration error allowance).
 pub fn lyapunov_allowance(sys: &System, s: &Summary) -> f64 {
-    1e3 * sys.tolerance * (1.0 + s.lyapunov.initial.abs())
+    1e3 * sys.tolerance() * (1.0 + s.lyapunov.initial.abs())
 }
 
 /// The violations in a summary (most severe first). A run that did not complete (numerical
@@ -113,8 +113,8 @@ pub fn violations(sys: &System, result: &Result<Summary, SimError>) -> Vec<Viola
             threshold: 1.0,
         });
     }
-    if sys.mode == Mode::Continuous
-        && sys.controller.claims_lyapunov()
+    if sys.mode() == Mode::Continuous
+        && sys.controller().claims_lyapunov()
         && s.lyapunov_max_increase > lyapunov_allowance(sys, s)
     {
         out.push(Violation {
@@ -172,8 +172,9 @@ pub fn confirm_until(
     deadline: Option<std::time::Instant>,
 ) -> Option<Violation> {
     let mut sys = case.system()?;
-    if sys.mode == Mode::Continuous {
-        sys.tolerance = (sys.tolerance * 1e-3).max(1e-14);
+    if sys.mode() == Mode::Continuous {
+        let finer = (sys.tolerance() * 1e-3).max(1e-14);
+        sys = sys.with_tolerance(finer).ok()?;
     }
     let r = simulate_until(&sys, deadline);
     if matches!(r, Err(SimError::Interrupted { .. })) {
@@ -216,7 +217,7 @@ pub fn robustness_levels(sys: &System, s: &Summary) -> [usize; 3] {
     };
     let sep = separation_margin(s);
     let inp = 1.0 - s.max_input_ratio;
-    let lyap = if sys.mode != Mode::Continuous || !sys.controller.claims_lyapunov() {
+    let lyap = if sys.mode() != Mode::Continuous || !sys.controller().claims_lyapunov() {
         0
     } else if s.lyapunov_max_increase > 0.0 {
         let ratio = s.lyapunov_max_increase / lyapunov_allowance(sys, s);

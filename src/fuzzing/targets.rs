@@ -104,10 +104,10 @@ fn attack_case(target: Target, case: super::case::Case) -> Result<(), String> {
     // A breakdown of a decoded theorem-mode case (its numbers are moderate by construction) is a
     // defect of the simulator or of validation, not a counterexample of the controller.
     if let Some(e) = super::oracle::breakdown(&result) {
-        if case.stress == Stress::None && !sys.controller.is_paper() {
+        if case.stress == Stress::None && !sys.controller().is_paper() {
             return Err(format!(
                 "{e} with the {} law on a case inside the theorem's hypotheses: the law broke down numerically (a finding about that law, or about the simulator: check its inputs)",
-                sys.controller.name()
+                sys.controller().name()
             ));
         }
         if case.stress == Stress::None {
@@ -230,16 +230,16 @@ pub fn lyapunov_rate(data: &[u8]) -> Result<(), String> {
     let Some(sys) = case.system() else {
         return Ok(());
     };
-    let (n, na) = (sys.n, sys.n_agents());
+    let (n, na) = (sys.n(), sys.n_agents());
     let tail = &data[data.len().saturating_sub(512)..];
     let mut u = Unstructured::new(tail);
     let f = |u: &mut Unstructured| u.arbitrary::<u16>().unwrap_or(0) as f64 / 65535.0 * 2.0 - 1.0;
-    let span = 2.0 * sys.regions.big_r;
+    let span = 2.0 * sys.regions().big_r;
     let q: Vec<f64> = (0..na * n).map(|_| f(&mut u) * span).collect();
     // Only states outside Omega are covered by the proof (separation > r, errors in the ball).
     for i in 0..na {
         for j in i + 1..na {
-            if vecops::dist(&q[i * n..(i + 1) * n], &q[j * n..(j + 1) * n]) <= sys.regions.r {
+            if vecops::dist(&q[i * n..(i + 1) * n], &q[j * n..(j + 1) * n]) <= sys.regions().r {
                 return Ok(());
             }
         }
@@ -251,22 +251,22 @@ pub fn lyapunov_rate(data: &[u8]) -> Result<(), String> {
         if m > 1.0 {
             c.iter_mut().for_each(|x| *x /= m);
         }
-        c.iter_mut().for_each(|x| *x *= sys.delta * (1.0 - 1e-9));
+        c.iter_mut().for_each(|x| *x *= sys.delta() * (1.0 - 1e-9));
     }
     let mut inputs = vec![0.0; na * n];
-    sys.law
-        .inputs_with_errors(&sys.agents, n, &q, &qd, &d, &mut inputs);
+    sys.law()
+        .inputs_with_errors(sys.agents(), n, &q, &qd, &d, &mut inputs);
     let rate = crate::model::lyapunov::rate(
         n,
-        &sys.agents,
-        &sys.law.avoidance,
-        sys.law.big_r,
+        sys.agents(),
+        &sys.law().avoidance,
+        sys.law().big_r,
         &q,
         &qd,
         &inputs,
     );
     let scale: f64 = qd.iter().map(|v| v.abs()).sum::<f64>()
-        * (1.0 + sys.agents.iter().map(|a| a.gains.mu).fold(0.0, f64::max));
+        * (1.0 + sys.agents().iter().map(|a| a.gains.mu).fold(0.0, f64::max));
     if rate > 1e-9 * scale {
         return Err(format!("V_dot = {rate} > 0 at q = {q:?}, q_dot = {qd:?}"));
     }
@@ -280,7 +280,7 @@ pub fn scenario_json(data: &[u8]) -> Result<(), String> {
     };
     match crate::scenario::Scenario::load(text) {
         Ok((_, sys)) => {
-            if sys.steps * sys.n_agents() as u64 <= 20_000 {
+            if sys.steps() * sys.n_agents() as u64 <= 20_000 {
                 let _ = crate::sim::simulate(&sys);
             }
             Ok(())

@@ -254,14 +254,7 @@ impl Scenario {
                 format!("{} ({} steps)", num(horizon), num(horizon / step)),
             ));
         }
-        let tolerance = positive("simulation.tolerance", sim.tolerance)?;
-        if !(1e-14..=1e-2).contains(&tolerance) {
-            return Err(ScenarioError::invalid(
-                "simulation.tolerance",
-                "in [1e-14, 1e-2]",
-                tolerance,
-            ));
-        }
+        let tolerance = tolerance(sim.tolerance)?;
         if sim.mode == Mode::Continuous && na > MAX_AGENTS_CONTINUOUS {
             return Err(ScenarioError::invalid(
                 "agents",
@@ -328,8 +321,6 @@ impl Scenario {
                 big_r,
             },
             delta,
-            r_delta,
-            h,
             l_bar: match self.l_bar {
                 Some(l) => Some(positive("l_bar", l)?),
                 None => None,
@@ -340,10 +331,22 @@ impl Scenario {
             mode: sim.mode,
             horizon,
             step,
-            steps: steps_f as u64,
             seed: sim.seed,
             tolerance,
             neighbor_search: sim.neighbor_search,
         })
     }
+}
+
+/// `simulation.tolerance`: > 0, in [1e-14, 1e-2].
+pub(super) fn tolerance(tolerance: f64) -> Result<f64, ScenarioError> {
+    let tolerance = positive("simulation.tolerance", tolerance)?;
+    if !(1e-14..=1e-2).contains(&tolerance) {
+        return Err(ScenarioError::invalid(
+            "simulation.tolerance",
+            "in [1e-14, 1e-2]",
+            tolerance,
+        ));
+    }
+    Ok(tolerance)
 }

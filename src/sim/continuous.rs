@@ -130,7 +130,7 @@ enum ModeSwitch {
 impl Engine<'_> {
     pub(super) fn run_continuous(&mut self, opts: &mut RunOptions<'_>) -> Result<(), SimError> {
         let sys = self.sys;
-        let (ts, steps) = (sys.step, sys.steps);
+        let (ts, steps) = (sys.step(), sys.steps());
         let mut it = Integrator::new(sys, &self.q, &self.qd);
         self.pair_pass(0.0, None);
         let mut windows = Windows::new(sys, opts, &self.sensor);
@@ -172,7 +172,7 @@ impl Engine<'_> {
     /// the right-hand side does not change at those instants, so the integrator steps across
     /// them; else one. With a recorder the hold ends at the next recorded sample.
     fn hold_at(&mut self, opts: &RunOptions<'_>, k: u64) -> u64 {
-        let steps = self.sys.steps;
+        let steps = self.sys.steps();
         let mut hold = if opts.verdict_only {
             self.sensor
                 .unchanged_through(k)
@@ -201,7 +201,7 @@ impl Engine<'_> {
         errs.qd_k.copy_from_slice(&self.qd);
         self.sensor.begin_sample(k, &errs.q_k);
         errs.valid.iter_mut().for_each(|v| *v = false);
-        errs.fill(&mut self.sensor, sys, hold as f64 * sys.step);
+        errs.fill(&mut self.sensor, sys, hold as f64 * sys.step());
         for i in 0..na {
             for &j in self.pairs.of(i) {
                 let j = j as usize;
@@ -230,7 +230,7 @@ impl Engine<'_> {
         k: u64,
         hold: u64,
     ) -> Result<bool, SimError> {
-        let ts = self.sys.step;
+        let ts = self.sys.step();
         let t0 = k as f64 * ts;
         let mut p = Hold {
             t0,
@@ -253,7 +253,7 @@ impl Engine<'_> {
             let remaining = p.t_end - p.t;
             let last = it.h >= remaining;
             let hh = if last { remaining } else { it.h };
-            let err = it.try_step(hh, self.sys.tolerance);
+            let err = it.try_step(hh, self.sys.tolerance());
             if err > 1.0 {
                 self.reject(it, &p, hh, err)?;
                 continue;
@@ -296,7 +296,7 @@ impl Engine<'_> {
     ) -> Result<(), SimError> {
         self.stats.integ.rejected_steps += 1;
         it.h = hh * Dp54::factor(err);
-        if it.h < 1e-14 * self.sys.step {
+        if it.h < 1e-14 * self.sys.step() {
             return Err(SimError::StepUnderflow {
                 time: p.t,
                 step: it.h,
@@ -339,7 +339,7 @@ impl Engine<'_> {
         let Some((tau, pair)) = it.rhs.first_switch(&it.y, &it.dp.y_new, &it.errs) else {
             return ModeSwitch::None;
         };
-        let ts = self.sys.step;
+        let ts = self.sys.step();
         let chattering = switches.chattering(((p.t - p.t0) / ts) as u64, pair);
         if (1.0 - tau) * hh > 1e-6 * ts && p.locate_iters < MAX_LOCATE_ITERS && !chattering {
             if p.locate_iters == 0 {
@@ -378,7 +378,7 @@ impl Engine<'_> {
             p.shortenings += 1;
             self.stats.integ.rejected_steps += 1;
             self.stats.integ.reversal_shortenings += 1;
-            it.h = h_event.max(1e-15 * self.sys.step);
+            it.h = h_event.max(1e-15 * self.sys.step());
             return true;
         }
         false

@@ -39,9 +39,9 @@ impl Engine<'_> {
             n_agents: self.na,
             q: &self.q,
             qd: &self.qd,
-            avoidance: sys.law.avoidance,
-            big_r: sys.law.big_r,
-            epsilon: sys.law.epsilon,
+            avoidance: sys.law().avoidance,
+            big_r: sys.law().big_r,
+            epsilon: sys.law().epsilon,
         };
         let sensed = &mut self.sensed;
         let stats = &mut self.stats;
@@ -61,11 +61,11 @@ impl Engine<'_> {
                     zh[c] = qi[c] - qj[c] - sensed.error[c];
                 }
             }
-            let a = &sys.agents[i];
+            let a = &sys.agents()[i];
             let u = &mut self.u[i * n..(i + 1) * n];
             let qdi = &self.qd[i * n..(i + 1) * n];
-            let out = sys.controller.input(
-                &sys.law,
+            let out = sys.controller().input(
+                sys.law(),
                 &AgentView {
                     index: i,
                     agent: a,

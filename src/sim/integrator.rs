@@ -21,9 +21,9 @@ pub(super) struct Integrator<'s> {
 
 impl<'s> Integrator<'s> {
     pub(super) fn new(sys: &'s System, q: &[f64], qd: &[f64]) -> Self {
-        let (n, na) = (sys.n, sys.n_agents());
+        let (n, na) = (sys.n(), sys.n_agents());
         let dim = na * n;
-        let eta_max = sys.agents.iter().map(|a| a.eta).fold(1.0, f64::max);
+        let eta_max = sys.agents().iter().map(|a| a.eta).fold(1.0, f64::max);
         let mut y = vec![0.0; 2 * dim];
         y[..dim].copy_from_slice(q);
         y[dim..].copy_from_slice(qd);
@@ -41,13 +41,15 @@ impl<'s> Integrator<'s> {
                 zh: vec![0.0; na * n],
                 neighbours_seen: false,
                 modes: vec![false; na * na],
-                locking: sys.controller.locks_neighbour_modes(&sys.law, &sys.agents),
+                locking: sys
+                    .controller()
+                    .locks_neighbour_modes(sys.law(), sys.agents()),
                 nb_index: vec![0; na],
                 nb_modes: vec![false; na],
             },
             dp: Dp54::new(2 * dim),
             scratch: vec![0.0; 2 * dim],
-            h: sys.step.min(1e-3),
+            h: sys.step().min(1e-3),
         }
     }
 

@@ -36,17 +36,17 @@ use crate::vecops;
 /// [0, t0]; the verdict is the same as at the horizon (`tests/simulator.rs` checks both on
 /// fuzz-decoded cases of every mode, and that no pair of the full run comes within R after t0).
 pub fn isolation_certificate(sys: &System, q: &[f64], qd: &[f64], t0: f64) -> bool {
-    let (n, na) = (sys.n, sys.n_agents());
+    let (n, na) = (sys.n(), sys.n_agents());
     // The loop runs to steps * T_s, which may lie (by up to T_s / 2) beyond the stated horizon.
-    let tau = (sys.steps as f64 * sys.step).max(sys.horizon) - t0;
+    let tau = (sys.steps() as f64 * sys.step()).max(sys.horizon()) - t0;
     if !(tau > 0.0) {
         return true;
     }
     let mut speed = [0.0f64; 64];
-    if na > speed.len() || !sys.controller.alone_is_objective_control() {
+    if na > speed.len() || !sys.controller().alone_is_objective_control() {
         return false;
     }
-    for (i, a) in sys.agents.iter().enumerate() {
+    for (i, a) in sys.agents().iter().enumerate() {
         let Dynamics::PointMass(p) = a.dynamics else {
             return false;
         };
@@ -64,7 +64,7 @@ pub fn isolation_certificate(sys: &System, q: &[f64], qd: &[f64], t0: f64) -> bo
             return false;
         }
     }
-    let big_r = sys.law.big_r;
+    let big_r = sys.law().big_r;
     for i in 0..na {
         for j in i + 1..na {
             let d = vecops::dist(&q[i * n..(i + 1) * n], &q[j * n..(j + 1) * n]);

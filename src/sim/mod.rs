@@ -116,7 +116,7 @@ pub fn simulate(sys: &System) -> Result<Summary, SimError> {
 pub fn simulate_with(sys: &System, mut opts: RunOptions<'_>) -> Result<Summary, SimError> {
     let start = std::time::Instant::now();
     let mut e = Engine::new(sys);
-    match sys.mode {
+    match sys.mode() {
         Mode::Sampled => e.run_sampled(&mut opts)?,
         Mode::Continuous => e.run_continuous(&mut opts)?,
     }
@@ -187,17 +187,17 @@ struct Ending {
 
 impl<'s> Engine<'s> {
     fn new(sys: &'s System) -> Self {
-        let n = sys.n;
+        let n = sys.n();
         let na = sys.n_agents();
         let mut q = Vec::with_capacity(na * n);
         let mut qd = Vec::with_capacity(na * n);
-        for a in &sys.agents {
+        for a in sys.agents() {
             q.extend_from_slice(&a.q0);
             qd.extend_from_slice(&a.qd0);
         }
-        let all_pairs = sys.neighbor_search.all_pairs(na, n);
+        let all_pairs = sys.neighbor_search().all_pairs(na, n);
         let plant = ZohPlant::new(sys);
-        let method = match sys.mode {
+        let method = match sys.mode() {
             Mode::Sampled if plant.has_general_agents() => {
                 "zero-order hold; exact for (16), Dormand-Prince 5(4) otherwise"
             }
@@ -213,7 +213,7 @@ impl<'s> Engine<'s> {
             q,
             qd,
             u: vec![0.0; na * n],
-            sensor: Sensor::new(sys.sensing.clone(), sys.seed, n, na, sys.step),
+            sensor: Sensor::new(sys.sensing().clone(), sys.seed(), n, na, sys.step()),
             plant,
             pairs: PairLists::new(sys, all_pairs),
             sensed: Sensed::new(n),
@@ -226,7 +226,8 @@ impl<'s> Engine<'s> {
     /// Which agent's term of V (14) left f64 (cold: the run ends with this error).
     #[cold]
     fn lyapunov_overflow(&self, t: f64) -> SimError {
-        let agent = lyapunov::nonfinite_agent_term(self.sys.n, &self.sys.agents, &self.q, &self.qd);
+        let agent =
+            lyapunov::nonfinite_agent_term(self.sys.n(), self.sys.agents(), &self.q, &self.qd);
         SimError::Overflow {
             quantity: "V (14)",
             time: t,

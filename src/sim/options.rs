@@ -47,7 +47,7 @@ impl Engine<'_> {
     /// Record sample k (every `record_every` samples, and the last) and report progress about
     /// 200 times per run; true at the last sample.
     pub(super) fn at_sample(&mut self, opts: &mut RunOptions<'_>, k: u64, t: f64) -> bool {
-        let steps = self.sys.steps;
+        let steps = self.sys.steps();
         // Sample k is recorded iff it is a multiple of `record_every` (or the last). The
         // divisions run only from the next multiple after the last sample tested on (samples
         // come in increasing order), not at every sample.

@@ -36,7 +36,7 @@ pub(super) struct PairLists {
 
 impl PairLists {
     pub(super) fn new(sys: &System, all_pairs: bool) -> Self {
-        let (n, na) = (sys.n, sys.n_agents());
+        let (n, na) = (sys.n(), sys.n_agents());
         PairLists {
             start: vec![0; na + 1],
             list: Vec::new(),
@@ -48,7 +48,7 @@ impl PairLists {
             verlet: if all_pairs {
                 None
             } else {
-                Some(VerletList::new(n, na, sys.law.big_r))
+                Some(VerletList::new(n, na, sys.law().big_r))
             },
         }
     }
@@ -160,7 +160,8 @@ impl Engine<'_> {
         self.pairs.avoidance_sum = 0.0;
         // Taken out while its pairs are visited (moved, not copied).
         if let Some(mut verlet) = self.pairs.verlet.take() {
-            if !verlet.refresh(&self.q, self.n, self.sys.law.big_r) && self.end.overflow.is_none() {
+            if !verlet.refresh(&self.q, self.n, self.sys.law().big_r) && self.end.overflow.is_none()
+            {
                 // Lists that would not fit in memory: the run ends at the next sample instant.
                 self.end.overflow = Some(SimError::Crowded { time: t });
             }
@@ -178,8 +179,8 @@ impl Engine<'_> {
         // V (14) at this state. In sampled mode the control pass at this same state evaluates
         // (17) anyway and completes V with its sum V^o_i before the value is recorded (one
         // evaluation of sech per agent, not two).
-        if self.sys.mode == Mode::Continuous {
-            let vo = lyapunov::objective_sum(self.sys.n, &self.sys.agents, &self.q);
+        if self.sys.mode() == Mode::Continuous {
+            let vo = lyapunov::objective_sum(self.sys.n(), self.sys.agents(), &self.q);
             self.note_lyapunov(t, vo);
         }
     }
@@ -202,7 +203,7 @@ impl Engine<'_> {
     #[inline(always)]
     fn visit_all_pairs_dim<const D: usize>(&mut self, t: f64, interval: Option<f64>) {
         let (n, na) = (if D == 0 { self.n } else { D }, self.na);
-        let regions = self.sys.regions;
+        let regions = self.sys.regions();
         let mut idx = 0;
         for i in 0..na {
             for j in i + 1..na {
@@ -248,7 +249,7 @@ impl Engine<'_> {
             let e = qi[k] - qj[k];
             d2 += e * e;
         }
-        let regions = self.sys.regions;
+        let regions = self.sys.regions();
         // Most pairs on the Verlet list are beyond R: skipped before the square root (the
         // region tests below are on d).
         if d2 > regions.big_r * regions.big_r {
@@ -272,10 +273,10 @@ impl Engine<'_> {
     /// one runs.
     #[inline]
     fn note_distance(&mut self, i: usize, j: usize, d: f64) {
-        if self.sys.regions.in_detection(d) {
+        if self.sys.regions().in_detection(d) {
             self.pairs.edges.push((i as u32, j as u32));
-            if d < self.sys.r_delta {
-                self.pairs.avoidance_sum += self.sys.law.avoidance.value(d);
+            if d < self.sys.r_delta() {
+                self.pairs.avoidance_sum += self.sys.law().avoidance.value(d);
             }
         }
         if d == 0.0 {

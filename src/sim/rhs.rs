@@ -50,7 +50,7 @@ impl HeldErrors {
     /// demand ([`HeldErrors::fill_pairs`]), from the same state at t_k, so the result does not
     /// depend on when an error is computed.
     pub(super) fn fill(&mut self, sensor: &mut Sensor, sys: &System, span: f64) {
-        let (n, na) = (sys.n, sys.n_agents());
+        let (n, na) = (sys.n(), sys.n_agents());
         for (j, v) in self.speed.iter_mut().enumerate() {
             *v = vecops::norm(&self.qd_k[j * n..(j + 1) * n]);
         }
@@ -58,7 +58,7 @@ impl HeldErrors {
         todo.clear();
         for i in 0..na {
             for j in i + 1..na {
-                let reach = sys.law.big_r * 1.0001 + span * (self.speed[i] + self.speed[j]);
+                let reach = sys.law().big_r * 1.0001 + span * (self.speed[i] + self.speed[j]);
                 let d = vecops::dist(&self.q_k[i * n..(i + 1) * n], &self.q_k[j * n..(j + 1) * n]);
                 if d <= reach {
                     todo.push((i as u32, j as u32));
@@ -72,16 +72,16 @@ impl HeldErrors {
     /// Compute the errors d_ij and d_ji of the given unordered pairs (if missing) and rebuild the
     /// lists of pairs with an error.
     pub(super) fn fill_pairs(&mut self, sensor: &mut Sensor, sys: &System, pairs: &[(u32, u32)]) {
-        let (n, na) = (sys.n, sys.n_agents());
+        let (n, na) = (sys.n(), sys.n_agents());
         let (q, qd) = (&self.q_k, &self.qd_k);
         let ctx = SenseContext {
             n,
             n_agents: na,
             q,
             qd,
-            avoidance: sys.law.avoidance,
-            big_r: sys.law.big_r,
-            epsilon: sys.law.epsilon,
+            avoidance: sys.law().avoidance,
+            big_r: sys.law().big_r,
+            epsilon: sys.law().epsilon,
         };
         for &(a, b) in pairs {
             let (a, b) = (a as usize, b as usize);
@@ -125,17 +125,17 @@ impl HeldErrors {
         y1: &[f64],
         dt: f64,
     ) -> bool {
-        let (n, na) = (sys.n, sys.n_agents());
+        let (n, na) = (sys.n(), sys.n_agents());
         let dim = na * n;
         let (q0, qd0) = y0.split_at(dim);
         let (q1, qd1) = y1.split_at(dim);
         // A 1% margin for steps longer than a period (in holds): the Hermite estimate of the
         // closest approach over such a step is only an estimate, and an early error costs
         // nothing but the redone step.
-        let limit = if dt > sys.step * (1.0 + 1e-9) {
-            sys.law.big_r * 1.01
+        let limit = if dt > sys.step() * (1.0 + 1e-9) {
+            sys.law().big_r * 1.01
         } else {
-            sys.law.big_r
+            sys.law().big_r
         };
         self.pending.clear();
         for i in 0..na {
@@ -202,7 +202,7 @@ impl ContinuousRhs<'_> {
         let dim = na * n;
         let (q, qd) = y.split_at(dim);
         let sys = self.sys;
-        let big_r = sys.law.big_r;
+        let big_r = sys.law().big_r;
         for i in 0..na {
             let qi = &q[i * n..(i + 1) * n];
             // Agent i's rows of the modes and the errors, sliced once.
@@ -228,7 +228,7 @@ impl ContinuousRhs<'_> {
                 }
                 m += 1;
             }
-            let a = &sys.agents[i];
+            let a = &sys.agents()[i];
             // The input is built in a local array (which the optimizer may keep in registers for
             // n = 2, 3) from the row's current content, as if the controller wrote the row
             // itself, and stored once.
@@ -237,8 +237,8 @@ impl ContinuousRhs<'_> {
             let u = &mut u_buf[..n];
             u.copy_from_slice(u_row);
             let qdi = &qd[i * n..(i + 1) * n];
-            let out = sys.controller.input(
-                &sys.law,
+            let out = sys.controller().input(
+                sys.law(),
                 &AgentView {
                     index: i,
                     agent: a,
@@ -298,7 +298,7 @@ impl ContinuousRhs<'_> {
         for c in 0..n {
             zh[c] = qi[c] - qj[c] - d[c];
         }
-        let big_r = self.sys.law.big_r;
+        let big_r = self.sys.law().big_r;
         let dt = vecops::dist(qi, qj);
         let ds = vecops::norm(&zh[..n]);
         if dt > big_r {
@@ -312,7 +312,7 @@ impl ContinuousRhs<'_> {
     pub(super) fn mode_at(&self, y: &[f64], errs: &HeldErrors, i: usize, j: usize) -> bool {
         let n = self.n;
         let (qi, qj) = (&y[i * n..(i + 1) * n], &y[j * n..(j + 1) * n]);
-        let big_r = self.sys.law.big_r;
+        let big_r = self.sys.law().big_r;
         if vecops::dist(qi, qj) > big_r {
             return false;
         }

@@ -22,22 +22,22 @@ pub(super) struct ZohPlant {
 impl ZohPlant {
     pub(super) fn new(sys: &System) -> Self {
         let zoh = sys
-            .agents
+            .agents()
             .iter()
-            .map(|a| match (&a.dynamics, sys.mode) {
-                (Dynamics::PointMass(p), Mode::Sampled) => Some(p.zoh_coefficients(sys.step)),
+            .map(|a| match (&a.dynamics, sys.mode()) {
+                (Dynamics::PointMass(p), Mode::Sampled) => Some(p.zoh_coefficients(sys.step())),
                 _ => None,
             })
             .collect::<Vec<_>>();
-        let needs_agent_dp = sys.mode == Mode::Sampled && zoh.iter().any(|z| z.is_none());
+        let needs_agent_dp = sys.mode() == Mode::Sampled && zoh.iter().any(|z| z.is_none());
         ZohPlant {
             zoh,
             agent_dp: if needs_agent_dp {
-                Some(Dp54::new(2 * sys.n))
+                Some(Dp54::new(2 * sys.n()))
             } else {
                 None
             },
-            agent_h: vec![sys.step; sys.n_agents()],
+            agent_h: vec![sys.step(); sys.n_agents()],
         }
     }
 
@@ -50,7 +50,7 @@ impl ZohPlant {
 impl Engine<'_> {
     pub(super) fn run_sampled(&mut self, opts: &mut RunOptions<'_>) -> Result<(), SimError> {
         let sys = self.sys;
-        let (n, dt, steps) = (self.n, sys.step, sys.steps);
+        let (n, dt, steps) = (self.n, sys.step(), sys.steps());
         self.pair_pass(0.0, None);
         for k in 0..=steps {
             let t = k as f64 * dt;
@@ -107,7 +107,7 @@ impl Engine<'_> {
     fn step_agent_held(&mut self, i: usize, dt: f64, t: f64) -> Result<(), SimError> {
         let n = self.n;
         let sys = self.sys;
-        let dynm = &sys.agents[i].dynamics;
+        let dynm = &sys.agents()[i].dynamics;
         let dp = self.plant.agent_dp.as_mut().expect("allocated when needed");
         let mut y = [0.0f64; 2 * crate::scenario::MAX_DIMENSION];
         let y = &mut y[..2 * n];
@@ -124,7 +124,7 @@ impl Engine<'_> {
             y,
             dt,
             &mut self.plant.agent_h[i],
-            self.sys.tolerance,
+            self.sys.tolerance(),
         )
         .map_err(|s| match s {
             dp54::Stall::Underflow { time } => SimError::StepUnderflow {

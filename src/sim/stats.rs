@@ -65,7 +65,7 @@ impl Stats {
             coincident: 0,
             integ: IntegratorStats {
                 method,
-                tolerance: sys.tolerance,
+                tolerance: sys.tolerance(),
                 ..Default::default()
             },
             lyapunov: LyapunovTrack::new(),
@@ -74,8 +74,8 @@ impl Stats {
 
     /// The input-bound statistic for every agent's input in `u` (N n values) at time t.
     pub(super) fn note_inputs(&mut self, sys: &System, u: &[f64], t: f64) {
-        let n = sys.n;
-        for (i, a) in sys.agents.iter().enumerate() {
+        let n = sys.n();
+        for (i, a) in sys.agents().iter().enumerate() {
             self.note_input(i, &u[i * n..(i + 1) * n], a.gains.mu, t);
         }
     }
@@ -231,8 +231,8 @@ impl Engine<'_> {
     /// sum V^o, and the statistics of V.
     pub(super) fn note_lyapunov(&mut self, t: f64, objective_sum: f64) {
         let v = lyapunov::value(
-            self.sys.n,
-            &self.sys.agents,
+            self.sys.n(),
+            self.sys.agents(),
             &self.q,
             &self.qd,
             self.pairs.avoidance_sum,
@@ -248,7 +248,7 @@ impl Engine<'_> {
         let sys = self.sys;
         let n = self.n;
         let stats = &mut self.stats;
-        for (i, a) in sys.agents.iter().enumerate() {
+        for (i, a) in sys.agents().iter().enumerate() {
             stats.agents[i].final_target_distance =
                 vecops::dist(&self.q[i * n..(i + 1) * n], &a.objective.target);
         }
@@ -257,24 +257,24 @@ impl Engine<'_> {
             None => (None, None, None),
         };
         let lyap = &stats.lyapunov.stats;
-        let agent_steps = sys.steps * self.na as u64;
+        let agent_steps = sys.steps() * self.na as u64;
         Summary {
-            scenario: sys.name.clone(),
-            mode: sys.mode,
-            seed: sys.seed,
+            scenario: sys.name().to_string(),
+            mode: sys.mode(),
+            seed: sys.seed(),
             n_agents: self.na,
             dimension: n,
-            horizon: sys.horizon,
-            step: sys.step,
-            steps: sys.steps,
+            horizon: sys.horizon(),
+            step: sys.step(),
+            steps: sys.steps(),
             min_distance,
             min_distance_pair: min_pair,
             min_distance_time: min_time,
-            r: sys.regions.r,
-            r_star: sys.regions.r_star,
-            detection_radius: sys.regions.big_r,
-            separation_holds: min_distance.is_none_or(|d| sys.regions.separated(d)),
-            collision_free: min_distance.is_none_or(|d| sys.regions.collision_free(d)),
+            r: sys.regions().r,
+            r_star: sys.regions().r_star,
+            detection_radius: sys.regions().big_r,
+            separation_holds: min_distance.is_none_or(|d| sys.regions().separated(d)),
+            collision_free: min_distance.is_none_or(|d| sys.regions().collision_free(d)),
             max_input_ratio: stats.max_ratio.0,
             max_input_ratio_agent: stats.max_ratio.1,
             max_input_ratio_time: stats.max_ratio.2,
@@ -282,8 +282,8 @@ impl Engine<'_> {
             lyapunov_max_increase: lyap.max_increase,
             lyapunov: lyap.clone(),
             max_sensing_error: stats.max_sensing_error,
-            sensing_declared_bound: sys.sensing.declared_bound(n),
-            sensing_error_bound: sys.delta,
+            sensing_declared_bound: sys.sensing().declared_bound(n),
+            sensing_error_bound: sys.delta(),
             coincident_samples: stats.coincident,
             // Moved out, not copied: the summary is taken once, at the end of the run.
             pairs: if stats.dense {

@@ -47,8 +47,8 @@ impl Windows {
     /// term: no velocity reversal or stick to locate); never for sensors with memory (a delay
     /// needs the state at every sample instant).
     pub(super) fn new(sys: &System, opts: &RunOptions<'_>, sensor: &Sensor) -> Self {
-        let full_run_windows =
-            sys.n_agents() <= FULL_RUN_WINDOW_AGENTS && sys.controller.alone_is_objective_control();
+        let full_run_windows = sys.n_agents() <= FULL_RUN_WINDOW_AGENTS
+            && sys.controller().alone_is_objective_control();
         Windows {
             enabled: (opts.verdict_only || full_run_windows) && !sensor.has_memory(),
             length: 2,
@@ -80,7 +80,7 @@ impl Engine<'_> {
         hold: u64,
     ) -> Result<Option<u64>, SimError> {
         if w.enabled && hold == 1 && w.backoff == 0 {
-            let mut periods = w.length.min(self.sys.steps - k);
+            let mut periods = w.length.min(self.sys.steps() - k);
             if opts.recorder.is_some() {
                 // Frames are recorded at multiples of record_every: end the window there.
                 let every = opts.record_every.max(1);
@@ -109,7 +109,7 @@ impl Engine<'_> {
         k: u64,
         periods: u64,
     ) -> Result<bool, SimError> {
-        let ts = self.sys.step;
+        let ts = self.sys.step();
         let t_start = k as f64 * ts;
         let t_end = (k + periods) as f64 * ts;
         if !self.far_apart(&it.y, t_end - t_start) {
@@ -137,7 +137,7 @@ impl Engine<'_> {
     fn far_apart(&self, y: &[f64], span: f64) -> bool {
         let (n, na) = (self.n, self.na);
         let dim = na * n;
-        let big_r = self.sys.law.big_r;
+        let big_r = self.sys.law().big_r;
         for i in 0..na {
             let vi = vecops::norm(&y[dim + i * n..dim + (i + 1) * n]);
             for j in i + 1..na {
@@ -161,12 +161,12 @@ impl Engine<'_> {
         t_end: f64,
     ) -> Option<u64> {
         let sys = self.sys;
-        let (n, na, ts) = (self.n, self.na, sys.step);
+        let (n, na, ts) = (self.n, self.na, sys.step());
         let dim = na * n;
         // Accepted steps here can be much longer than a period: keep a margin of 1% of R between
         // any pair and R along the step (the Hermite interpolant's error over such a step is far
         // below that for the smooth, interaction-free motion).
-        let clear = sys.law.big_r * 1.01;
+        let clear = sys.law().big_r * 1.01;
         let mut rejected = 0u64;
         let mut t = t_start;
         it.rhs.neighbours_seen = false;
@@ -177,7 +177,7 @@ impl Engine<'_> {
             let remaining = t_end - t;
             let last = it.h >= remaining;
             let hh = if last { remaining } else { it.h };
-            let err = it.try_step(hh, sys.tolerance);
+            let err = it.try_step(hh, sys.tolerance());
             if it.rhs.neighbours_seen {
                 return None;
             }
