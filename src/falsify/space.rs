@@ -498,3 +498,133 @@ impl SearchSpace {
         Ok(case)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::candidates::uniform;
+    use super::super::space_of;
+
+    /// With every velocity coordinate at the cube's centre the agents are at rest at their
+    /// nominal positions: the closest approach is the least initial distance.
+    #[test]
+    fn ballistic_closest_approach_at_rest_is_the_least_initial_distance() {
+        let space = space_of(include_str!(
+            "../../scenarios/planted/hard/speed_above_eta.json"
+        ));
+        let sc = &space.base().scenario;
+        let least = (0..sc.agents.len())
+            .flat_map(|i| (i + 1..sc.agents.len()).map(move |j| (i, j)))
+            .map(|(i, j)| {
+                crate::vecops::dist(
+                    &sc.agents[i].initial_position,
+                    &sc.agents[j].initial_position,
+                )
+            })
+            .fold(f64::INFINITY, f64::min);
+        let got = space.ballistic_closest_approach(&vec![0.5; space.dim()]);
+        let want = least / sc.detection_radius;
+        assert!((got - want).abs() <= 1e-14 * want, "{got} vs {want}");
+    }
+
+    /// The closed form against a dense scan of the straight-line motions over the horizon: never
+    /// above the scan's minimum, and below it by at most what the scan's step can miss.
+    #[test]
+    fn ballistic_closest_approach_matches_a_dense_scan() {
+        for file in [
+            include_str!("../../scenarios/planted/hard/speed_above_eta.json"),
+            include_str!("../../scenarios/planted/hard/measurement_delay.json"),
+        ] {
+            let space = space_of(file);
+            let big_r = space.base().scenario.detection_radius;
+            let horizon = space.base().scenario.simulation.horizon;
+            let steps = 20_000;
+            for k in 0..20 {
+                let Some(x) = space.repair(&uniform(9, k, 0, space.dim())) else {
+                    continue;
+                };
+                let case = space.case(&x).expect("a repaired candidate is feasible");
+                let agents = &case.scenario.agents;
+                let vel = |a: &crate::scenario::AgentSpec| match &a.initial_velocity {
+                    crate::scenario::InitialVelocity::Vector(v) => v.clone(),
+                    _ => unreachable!("the space sets vectors"),
+                };
+                let (mut scan, mut fastest) = (f64::INFINITY, 0.0f64);
+                for i in 0..agents.len() {
+                    for j in i + 1..agents.len() {
+                        let (vi, vj) = (vel(&agents[i]), vel(&agents[j]));
+                        let w: Vec<f64> = vi.iter().zip(&vj).map(|(a, b)| a - b).collect();
+                        fastest = fastest.max(crate::vecops::norm(&w));
+                        for s in 0..=steps {
+                            let t = horizon * s as f64 / steps as f64;
+                            let p: Vec<f64> = (0..w.len())
+                                .map(|c| {
+                                    agents[i].initial_position[c] - agents[j].initial_position[c]
+                                        + w[c] * t
+                                })
+                                .collect();
+                            scan = scan.min(crate::vecops::norm(&p));
+                        }
+                    }
+                }
+                let got = space.ballistic_closest_approach(&x) * big_r;
+                let slack = fastest * horizon / steps as f64;
+                assert!(got <= scan * (1.0 + 1e-12), "{got} above the scan's {scan}");
+                assert!(
+                    got >= scan - slack,
+                    "{got} below the scan's {scan} - {slack}"
+                );
+            }
+        }
+    }
+
+    /// Repair moves only initial positions, lands every pair at >= min_separation inside the
+    /// box, and leaves a feasible candidate alone.
+    #[test]
+    fn repair_lands_on_the_feasible_set() {
+        let space = space_of(include_str!(
+            "../../scenarios/planted/hard/r_below_condition_i.json"
+        ));
+        let (n, na) = (
+            space.base().scenario.dimension,
+            space.base().scenario.agents.len(),
+        );
+        let (mut repaired, mut feasible) = (0, 0);
+        for k in 0..300 {
+            let x = uniform(3, k, 0, space.dim());
+            match (space.case(&x), space.repair(&x)) {
+                (Ok(_), Some(r)) => {
+                    feasible += 1;
+                    assert_eq!(r, x, "a feasible candidate is returned unchanged");
+                }
+                (Ok(_), None) => panic!("a feasible candidate must repair to itself"),
+                (Err(_), Some(r)) => {
+                    repaired += 1;
+                    let c = space.case(&r).expect("repaired candidate is feasible");
+                    assert!(r.iter().all(|v| (0.0..=1.0).contains(v)));
+                    for i in 0..na {
+                        let o = 3 * n * i;
+                        // Velocities and targets untouched.
+                        assert_eq!(&r[o + n..o + 3 * n], &x[o + n..o + 3 * n]);
+                    }
+                    let q: Vec<_> = c
+                        .scenario
+                        .agents
+                        .iter()
+                        .map(|a| &a.initial_position)
+                        .collect();
+                    for i in 0..na {
+                        for j in i + 1..na {
+                            let d = crate::vecops::dist(q[i], q[j]);
+                            assert!(d >= space.min_separation, "{d} < {}", space.min_separation);
+                        }
+                    }
+                }
+                (Err(_), None) => {}
+            }
+        }
+        assert!(
+            repaired > 100 && feasible > 0,
+            "{repaired} repaired, {feasible} feasible"
+        );
+    }
+}
