@@ -25,14 +25,15 @@
 //!
 //! ## The theorem's hypotheses
 //!
-//! The falsifier's box ([`SearchSpace`]) follows the hypotheses by default: the speed ball has
-//! radius max(eta_i, |q_dot_i(0)|) (1 - 1e-12) per agent, which is eta_i (1 - 1e-12) when the
-//! file's speeds are within eta_i (certified files are); the sensing errors stay inside the
-//! Delta-ball ((1 - 1e-12) Delta for the knots, Delta for the adversaries); the least initial
-//! separation defaults to min(R, the file's), which is R for a file whose initial separation is
-//! >= R. The attack sets the least separation to R explicitly (the same value for a certified
-//! file; for one below R it keeps the hypothesis), and if some |q_dot_i(0)| > eta_i it sets the
-//! speed ball to min_i eta_i. The loop is set to continuous (the theorem is continuous-time;
+//! The falsifier's box ([`SearchSpace`]) follows the hypotheses ([`crate::hypothesis`]: speed,
+//! noise, separation) by default: the speed ball has radius max(eta_i, |q_dot_i(0)|)
+//! (1 - 1e-12) per agent, which is eta_i (1 - 1e-12) when the file's speeds are within eta_i
+//! (certified files are); the sensing errors stay inside the Delta-ball ((1 - 1e-12) Delta for
+//! the knots, Delta for the adversaries); the least initial separation defaults to min(R, the
+//! file's), which is R for a file whose initial separation is at least R. The attack sets the
+//! least separation to R explicitly (the same value for a certified file; for one below R it
+//! keeps the hypothesis), and if some |q_dot_i(0)| > eta_i it sets the speed ball to min_i eta_i.
+//! The loop is set to continuous (the hypothesis period: the theorem is continuous-time;
 //! certified files already are). A confirmed violation's case is re-certified
 //! ([`AttackRun::case_certified`]) so that a report shows whether it lies inside the hypotheses.
 

@@ -67,6 +67,7 @@ pub mod falsify;
 #[cfg(feature = "fuzzing")]
 pub mod fuzzing;
 pub mod generators;
+pub mod hypothesis;
 pub mod lyapunov;
 pub mod objective;
 pub mod regions;

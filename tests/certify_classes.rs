@@ -516,3 +516,113 @@ fn certify_attack_attacks_only_a_certified_design() {
         "nothing saved"
     );
 }
+
+/// The hypotheses of [`cavoid::hypothesis::Hypothesis`] and the ledger `certify` writes name the
+/// same entries. The ledger's ids are strings in `cavoid-proofs` (which cannot depend on
+/// `cavoid`), so a renamed id on either side fails here.
+mod ledger_ids {
+    use cavoid::fuzzing::Case;
+    use cavoid::hypothesis::{Hypothesis, Stress};
+    use cavoid::scenario::Scenario;
+    use cavoid_proofs::theorem::CertifyReport;
+    use std::collections::BTreeSet;
+
+    /// Every committed scenario and planted case under `scenarios/`, as cases (design
+    /// specifications are not scenarios).
+    fn committed() -> Vec<(String, Case)> {
+        let mut out = Vec::new();
+        let mut dirs = vec![std::path::PathBuf::from("scenarios")];
+        while let Some(d) = dirs.pop() {
+            for e in std::fs::read_dir(&d).unwrap() {
+                let p = e.unwrap().path();
+                if p.is_dir() {
+                    dirs.push(p);
+                    continue;
+                }
+                if p.extension().is_none_or(|x| x != "json") {
+                    continue;
+                }
+                let name = p.display().to_string();
+                let text = std::fs::read_to_string(&p).unwrap();
+                if let Ok(case) = serde_json::from_str::<Case>(&text) {
+                    out.push((name, case));
+                } else if let Ok(s) = Scenario::from_json(&text) {
+                    out.push((name, Case::of_scenario(s)));
+                } else if let Err(e) = serde_json::from_str::<cavoid::design::DesignSpec>(&text) {
+                    panic!("{name} is neither a scenario, a case nor a design specification: {e}");
+                }
+            }
+        }
+        out.sort_by(|a, b| a.0.cmp(&b.0));
+        out
+    }
+
+    /// Each committed case with the ledger of its system (the planted defect applied), both
+    /// routes; computed once for the tests below.
+    fn certified() -> &'static [(String, Case, CertifyReport)] {
+        static REPORTS: std::sync::OnceLock<Vec<(String, Case, CertifyReport)>> =
+            std::sync::OnceLock::new();
+        REPORTS.get_or_init(|| {
+            committed()
+                .into_iter()
+                .map(|(name, case)| {
+                    let sys = case
+                        .system()
+                        .unwrap_or_else(|| panic!("{name} does not validate"));
+                    let rep = cavoid::certify::certify(&sys, cavoid_proofs::Variant::Both);
+                    (name, case, rep)
+                })
+                .collect()
+        })
+    }
+
+    #[test]
+    fn the_ledger_ids_of_the_committed_scenarios_are_those_of_the_hypothesis_type() {
+        let mut written = BTreeSet::new();
+        for (name, _, rep) in certified() {
+            for c in &rep.ledger {
+                assert!(
+                    Hypothesis::of_ledger_id(&c.id).next().is_some(),
+                    "{name}: the ledger id {} belongs to no cavoid::hypothesis::Hypothesis",
+                    c.id
+                );
+                written.insert(c.id.clone());
+            }
+        }
+        let known: BTreeSet<String> = Hypothesis::ALL
+            .iter()
+            .flat_map(|h| h.ledger_ids())
+            .map(|id| id.to_string())
+            .collect();
+        let unwritten: Vec<&String> = known.difference(&written).collect();
+        assert!(
+            unwritten.is_empty(),
+            "ids of cavoid::hypothesis that certify writes for no committed scenario: {unwritten:?}"
+        );
+    }
+
+    /// A planted case breaks the hypothesis its stress mode names: some entry that states it
+    /// does not hold (fails or is undecided). One planted case per stress mode is committed.
+    #[test]
+    fn each_planted_case_leaves_an_entry_of_the_hypothesis_its_stress_breaks_unproved() {
+        let mut stresses: Vec<Stress> = Vec::new();
+        for (name, case, rep) in certified() {
+            let Some(h) = case.stress.hypothesis() else {
+                continue;
+            };
+            assert!(
+                rep.not_holding
+                    .iter()
+                    .any(|id| h.ledger_ids().contains(&id.as_str())),
+                "{name}: {:?} breaks {h:?} ({:?}), but the entries not holding are {:?}",
+                case.stress,
+                h.ledger_ids(),
+                rep.not_holding
+            );
+            if !stresses.contains(&case.stress) {
+                stresses.push(case.stress);
+            }
+        }
+        assert_eq!(stresses.len(), Stress::BROKEN.len(), "{stresses:?}");
+    }
+}

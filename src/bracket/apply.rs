@@ -2,7 +2,7 @@
 //! at a value (law (4)'s gains re-derived where the file states them), and the falsifier's
 //! searches there.
 
-use super::{BracketError, Direction, Hypothesis};
+use super::{BracketError, Direction, Hypothesis, Parameter};
 use crate::falsify::{NoiseChoice, SpaceOptions};
 use crate::fuzzing::{Case, Stress};
 use crate::scenario::{DelaySpec, UniformBallSpec};
@@ -37,26 +37,35 @@ fn rederive_gains(sc: &mut Scenario, stated_l_bar: bool) {
     }
 }
 
-/// The bracket's view of a base case.
+/// The bracket's view of a base case and of the hypothesis pushed.
 pub(super) struct Base {
     pub(super) case: Case,
     pub(super) sys: crate::scenario::System,
+    pub(super) h: Hypothesis,
+    /// `h`'s parameter.
+    pub(super) p: Parameter,
 }
 
+/// Why a hypothesis without a parameter is not bracketed.
+const CERTIFIED_ONLY: &str = "it has no parameter to push: it is certified only (cavoid certify)";
+
 impl Base {
-    pub(super) fn new(case: Case) -> Result<Base, BracketError> {
+    pub(super) fn new(case: Case, h: Hypothesis) -> Result<Base, BracketError> {
         let sys = case
             .scenario
             .validate()
             .map_err(|e| BracketError::Scenario(e.to_string()))?;
-        Ok(Base { case, sys })
+        let p = h
+            .parameter()
+            .ok_or_else(|| Self::inapplicable(h, CERTIFIED_ONLY))?;
+        Ok(Base { case, sys, h, p })
     }
 
     /// The far end of the parameter in the harsh direction (Down: approached, never reached
-    /// unless [`Hypothesis::limit_reachable`]): the least initial separation stays above r (at r
+    /// unless [`Parameter::limit_reachable`]): the least initial separation stays above r (at r
     /// the violation is the initial state itself), the others go down to 0.
-    pub(super) fn limit(&self, h: Hypothesis) -> f64 {
-        match (h.direction(), h) {
+    pub(super) fn limit(&self) -> f64 {
+        match (self.p.harsh, self.h) {
             (Direction::Up, _) => f64::INFINITY,
             (Direction::Down, Hypothesis::Separation) => {
                 self.case.scenario.avoidance_radius / self.case.scenario.detection_radius
@@ -73,7 +82,8 @@ impl Base {
     }
 
     /// The file's value of the parameter, or why the hypothesis does not apply.
-    pub(super) fn nominal(&self, h: Hypothesis) -> Result<f64, BracketError> {
+    pub(super) fn nominal(&self) -> Result<f64, BracketError> {
+        let h = self.h;
         let sc = &self.case.scenario;
         let sys = &self.sys;
         if !sys.controller.is_paper() {
@@ -158,11 +168,23 @@ impl Base {
                 }
                 1.0
             }
+            Hypothesis::ControlLaw
+            | Hypothesis::Model
+            | Hypothesis::Objective
+            | Hypothesis::Gains
+            | Hypothesis::InputBound
+            | Hypothesis::Lemma41
+            | Hypothesis::Lipschitz
+            | Hypothesis::HRange
+            | Hypothesis::ThetaCoversAvoidance => {
+                return Err(Self::inapplicable(h, CERTIFIED_ONLY))
+            }
         })
     }
 
     /// The case at value `v` of the parameter (Err: the value is not a valid scenario).
-    pub(super) fn apply(&self, h: Hypothesis, v: f64) -> Result<Case, String> {
+    pub(super) fn apply(&self, v: f64) -> Result<Case, String> {
+        let h = self.h;
         let mut case = self.case.clone();
         let sc = &mut case.scenario;
         let base = &self.case.scenario;
@@ -241,13 +263,24 @@ impl Base {
                     a.gamma = Some(s.gains.gamma * v);
                 }
             }
+            Hypothesis::ControlLaw
+            | Hypothesis::Model
+            | Hypothesis::Objective
+            | Hypothesis::Gains
+            | Hypothesis::InputBound
+            | Hypothesis::Lemma41
+            | Hypothesis::Lipschitz
+            | Hypothesis::HRange
+            | Hypothesis::ThetaCoversAvoidance => {
+                return Err(format!("{}: {CERTIFIED_ONLY}", h.name()))
+            }
         }
-        let beyond = match h.direction() {
-            Direction::Up => v > self.nominal(h).unwrap_or(v),
-            Direction::Down => v < self.nominal(h).unwrap_or(v),
+        let beyond = match self.p.harsh {
+            Direction::Up => v > self.nominal().unwrap_or(v),
+            Direction::Down => v < self.nominal().unwrap_or(v),
         };
-        if self.case.stress == Stress::None && beyond {
-            case.stress = h.stress();
+        if let (Stress::None, true, Some(stress)) = (self.case.stress, beyond, h.stress()) {
+            case.stress = stress;
         }
         case.scenario
             .validate()
@@ -256,7 +289,7 @@ impl Base {
     }
 
     /// The falsifier's searches at a value.
-    pub(super) fn attacks(&self, h: Hypothesis, v: f64, knots: usize) -> Vec<SpaceOptions> {
+    pub(super) fn attacks(&self, v: f64, knots: usize) -> Vec<SpaceOptions> {
         let base = &self.case.scenario;
         let space = |noise, noise_radius| SpaceOptions {
             noise,
@@ -270,7 +303,7 @@ impl Base {
         } else {
             NoiseChoice::Scenario
         };
-        match h {
+        match self.h {
             Hypothesis::Noise => [
                 NoiseChoice::Knots,
                 NoiseChoice::Farther,

@@ -7,8 +7,8 @@ use super::{Certified, CertifyProbe, Direction, Hypothesis};
 use cavoid_proofs::theorem::Variant;
 
 /// The certify verdict at a value.
-fn certify_at(base: &Base, h: Hypothesis, v: f64, variant: Variant) -> CertifyProbe {
-    match base.apply(h, v) {
+fn certify_at(base: &Base, v: f64, variant: Variant) -> CertifyProbe {
+    match base.apply(v) {
         Err(e) => CertifyProbe {
             value: v,
             holds: false,
@@ -39,18 +39,18 @@ const CERTIFY_SCAN: u32 = 40;
 
 pub(super) fn certified_side(
     base: &Base,
-    h: Hypothesis,
     nominal: f64,
     first_step: f64,
     variant: Variant,
     progress: &dyn Fn(&str),
 ) -> Certified {
+    let (h, p) = (base.h, &base.p);
     let mut probes = Vec::new();
     let verdict = |v: f64, probes: &mut Vec<CertifyProbe>| {
         progress(&format!("certify {} = {v}", h.name()));
-        let p = certify_at(base, h, v, variant);
-        probes.push(p.clone());
-        p
+        let c = certify_at(base, v, variant);
+        probes.push(c.clone());
+        c
     };
     let at = verdict(nominal, &mut probes);
     if !at.holds {
@@ -77,15 +77,15 @@ pub(super) fn certified_side(
     // Scan until a value is not certified, then bisect.
     let (mut good, mut bad) = (nominal, None);
     for k in 1..=CERTIFY_SCAN {
-        let v = scan_value(h, base.limit(h), nominal, first_step, k);
-        if h.direction() == Direction::Down && v == base.limit(h) && !h.limit_reachable() {
+        let v = scan_value(p, base.limit(), nominal, first_step, k);
+        if p.harsh == Direction::Down && v == base.limit() && !p.limit_reachable {
             break;
         }
-        let p = verdict(v, &mut probes);
-        if p.holds {
+        let c = verdict(v, &mut probes);
+        if c.holds {
             good = v;
         } else {
-            bad = Some(p);
+            bad = Some(c);
             break;
         }
     }
@@ -98,18 +98,18 @@ pub(super) fn certified_side(
         }
         Some(b) => {
             for _ in 0..64 {
-                if close_enough(h, good, b.value, CERTIFY_TOLERANCE) {
+                if close_enough(p, good, b.value, CERTIFY_TOLERANCE) {
                     break;
                 }
-                let m = midpoint(h, good, b.value);
+                let m = midpoint(p, good, b.value);
                 if m == good || m == b.value {
                     break;
                 }
-                let p = verdict(m, &mut probes);
-                if p.holds {
+                let c = verdict(m, &mut probes);
+                if c.holds {
                     good = m;
                 } else {
-                    *b = p;
+                    *b = c;
                 }
             }
         }

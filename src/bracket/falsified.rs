@@ -23,16 +23,16 @@ enum Verdict {
 /// a valid scenario or search space there; the bracket keeps its earlier probes and says so).
 fn probe(
     base: &Base,
-    h: Hypothesis,
     v: f64,
     opts: &Options,
     progress: &dyn Fn(&str),
 ) -> Result<Result<(Probe, Option<Found>), String>, BracketError> {
-    let case = match base.apply(h, v) {
+    let h = base.h;
+    let case = match base.apply(v) {
         Ok(c) => c,
         Err(e) => return Ok(Err(e)),
     };
-    let attacks = base.attacks(h, v, opts.knots);
+    let attacks = base.attacks(v, opts.knots);
     let k = attacks.len() as u64;
     let start = Instant::now();
     let mut out = Probe {
@@ -114,17 +114,17 @@ pub(super) struct Scan {
 /// limit, then a bisection (shards probe the fixed grid of the start and the scan values).
 pub(super) fn falsified_side(
     base: &Base,
-    h: Hypothesis,
     from: f64,
     first_step: f64,
     opts: &Options,
     progress: &dyn Fn(&str),
 ) -> Result<Scan, BracketError> {
+    let (h, p) = (base.h, &base.p);
     let mut probes: Vec<Probe> = Vec::new();
     let mut founds: Vec<(f64, Found)> = Vec::new();
     let mut clean: Option<f64> = None;
     let mut run = |v: f64, probes: &mut Vec<Probe>| -> Result<Verdict, BracketError> {
-        match probe(base, h, v, opts, progress)? {
+        match probe(base, v, opts, progress)? {
             Err(why) => Ok(Verdict::Invalid(why)),
             Ok((p, f)) => {
                 let verdict = match f {
@@ -159,8 +159,8 @@ pub(super) fn falsified_side(
     let grid = opts.shard.1 > 1;
     if falsified_at.is_none() || grid {
         for k in 1..=opts.scan {
-            let v = scan_value(h, base.limit(h), from, first_step, k);
-            if h.integer() && v != v.floor() {
+            let v = scan_value(p, base.limit(), from, first_step, k);
+            if p.integer && v != v.floor() {
                 continue;
             }
             match run(v, &mut probes)? {
@@ -181,8 +181,8 @@ pub(super) fn falsified_side(
         }
     }
     // A reachable limit (eps = 0, gamma = 0) is probed itself after a clean scan.
-    if (falsified_at.is_none() || grid) && limit_note.is_none() && h.limit_reachable() {
-        let l = base.limit(h);
+    if (falsified_at.is_none() || grid) && limit_note.is_none() && p.limit_reachable {
+        let l = base.limit();
         if clean != Some(l) {
             match run(l, &mut probes)? {
                 Verdict::Violated => falsified_at = falsified_at.or(Some(l)),
@@ -201,10 +201,10 @@ pub(super) fn falsified_side(
     // Bisect between the last clean probe and the first violating one.
     if let (Some(mut b), Some(mut a), false) = (falsified_at, clean, grid) {
         for _ in 0..opts.refine {
-            if close_enough(h, a, b, opts.tolerance) {
+            if close_enough(p, a, b, opts.tolerance) {
                 break;
             }
-            let m = midpoint(h, a, b);
+            let m = midpoint(p, a, b);
             if m == a || m == b {
                 break;
             }

@@ -28,6 +28,12 @@ pub fn merge(parts: &[Bracket]) -> Result<Bracket, String> {
             falsify::MAX_SHARDS
         ));
     }
+    let Some(p) = first.hypothesis.parameter() else {
+        return Err(format!(
+            "result 1: hypothesis {} has no parameter to push (the file is not a result `cavoid bracket --out` wrote)",
+            first.hypothesis.name()
+        ));
+    };
     let mut seen = vec![false; n as usize];
     for (k, b) in parts.iter().enumerate() {
         let mut o = b.options.clone();
@@ -149,7 +155,7 @@ pub fn merge(parts: &[Bracket]) -> Result<Bracket, String> {
         &probes,
         first.falsified.limit_note.as_deref(),
     );
-    let ratio = ratio_of(h, first.certified.value, falsified_at);
+    let ratio = ratio_of(p.harsh, first.certified.value, falsified_at);
     let mut b = Bracket {
         scenario: first.scenario.clone(),
         hypothesis: h,

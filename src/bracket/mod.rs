@@ -16,9 +16,11 @@
 //! side assumes monotonicity: the reported values are probes. A probe where no simulation
 //! completed (time limit, breakdowns) is neither clean nor violated.
 //!
-//! ## The parameters ([`Hypothesis`])
+//! ## The parameters
 //!
-//! Each value of the parameter is a scenario ([`Hypothesis::apply`]) that both sides use. Where
+//! The hypotheses with a parameter ([`Hypothesis::parameter`], [`crate::hypothesis`]) are
+//! bracketed; the others are certified only. Each value of the parameter is a scenario (the
+//! `apply` module) that both sides use. Where
 //! the design states law (4)'s gains, they are re-derived for the new value as `cavoid design`
 //! does (beta scaled with alpha and rounded up, mu_bar and gamma the f64 just below their
 //! certified enclosures, L_bar = eps/((N-1) Delta) (1 - 1e-9)): the certified side is then about
@@ -41,8 +43,8 @@
 //!
 //! ## Where things are
 //!
-//! - `hypothesis`: the hypotheses and their parameters ([`Hypothesis`], [`Direction`]);
-//! - `apply`: a value of the parameter applied to the scenario, and the searches there;
+//! - `apply`: a value of the parameter applied to the scenario, and the searches there (the
+//!   hypothesis's own code: its file value, its scenario at a value, its attacks);
 //! - `scan`: the values a scan and a bisection visit;
 //! - `certified`: the certified side, by bisection on certify verdicts;
 //! - `falsified`: the falsified side, by falsifier probes;
@@ -53,7 +55,6 @@
 mod apply;
 mod certified;
 mod falsified;
-mod hypothesis;
 mod merge;
 mod options;
 mod result;
@@ -70,8 +71,8 @@ use result::ratio_of;
 use std::path::Path;
 use std::time::Instant;
 
+pub use crate::hypothesis::{Direction, Hypothesis, Parameter};
 pub use certified::CERTIFY_TOLERANCE;
-pub use hypothesis::{Direction, Hypothesis};
 pub use merge::merge;
 pub use options::{Options, DEFAULT_TIME_LIMIT};
 pub use result::{
@@ -114,14 +115,14 @@ pub fn bracket(
 ) -> Result<Bracket, BracketError> {
     check_options(opts)?;
     let start = Instant::now();
-    let base = Base::new(case)?;
-    let nominal = base.nominal(h)?;
+    let base = Base::new(case, h)?;
+    let nominal = base.nominal()?;
     let first_step = match h {
         Hypothesis::Delay => 1.0,
         _ => base.sys.step,
     };
     let variant = opts.variant.unwrap_or(Variant::Both);
-    let certified = certified_side(&base, h, nominal, first_step, variant, progress);
+    let certified = certified_side(&base, nominal, first_step, variant, progress);
 
     // The falsified side: from the certified value (or the file's), in the harsh direction.
     let from = certified.value.unwrap_or(nominal);
@@ -131,7 +132,7 @@ pub fn bracket(
         falsified_at,
         clean,
         limit_note,
-    } = falsified_side(&base, h, from, first_step, opts, progress)?;
+    } = falsified_side(&base, from, first_step, opts, progress)?;
     let simulations: u64 = probes.iter().map(|p| p.simulations).sum();
     let found = falsified_at.and_then(|v| founds.into_iter().find(|(w, _)| *w == v));
     // A counterexample that cannot be saved is kept in the result, never dropped.
@@ -147,12 +148,12 @@ pub fn bracket(
         &probes,
         limit_note.as_deref(),
     );
-    let ratio = ratio_of(h, certified.value, falsified_at);
+    let ratio = ratio_of(base.p.harsh, certified.value, falsified_at);
     let mut b = Bracket {
         scenario: source.to_string(),
         hypothesis: h,
-        parameter: h.parameter().to_string(),
-        direction: h.direction(),
+        parameter: base.p.what.to_string(),
+        direction: base.p.harsh,
         nominal,
         certified,
         falsified: Falsified {

@@ -58,12 +58,12 @@ pub(super) fn least_of(attacks: &[AttackSummary]) -> Option<f64> {
 /// falsified / certified going up, certified / falsified going down (None without both sides or
 /// with a 0).
 pub(super) fn ratio_of(
-    h: Hypothesis,
+    harsh: Direction,
     certified: Option<f64>,
     falsified: Option<f64>,
 ) -> Option<f64> {
     match (certified, falsified) {
-        (Some(c), Some(f)) if c != 0.0 && f != 0.0 => Some(match h.direction() {
+        (Some(c), Some(f)) if c != 0.0 && f != 0.0 => Some(match harsh {
             Direction::Up => f / c,
             Direction::Down => c / f,
         }),

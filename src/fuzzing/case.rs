@@ -1,13 +1,14 @@
 //! Decoding fuzzer bytes into cases.
 
 use crate::controller::{Controller, ControllerChoice};
+pub use crate::hypothesis::Stress;
 use crate::scenario::{AdversarySpec, ControllerSpec, DelaySpec, PointMassSpec, SequenceSpec};
 use crate::scenario::{
     AgentSpec, DynamicsSpec, InitialVelocity, Mode, NeighborSearch, ObjectiveSpec, PairSequence,
     Scenario, SensingSpec, SimulationSpec,
 };
 use crate::sensing::Adversary;
-use arbitrary::{Arbitrary, Unstructured};
+use arbitrary::Unstructured;
 use serde::{Deserialize, Serialize};
 
 /// Which fuzz target decoded the bytes (they read them differently).
@@ -62,47 +63,6 @@ impl Target {
             t => t.name().to_string(),
         }
     }
-}
-
-/// The assumption a case breaks on purpose (None: theorem mode).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Arbitrary)]
-#[serde(rename_all = "snake_case")]
-pub enum Stress {
-    None,
-    /// |d_ij| up to several Delta.
-    NoiseAboveDelta,
-    /// Sampled-data loop (controller held over the period) instead of the continuous one.
-    SampledData,
-    /// Measurement delay of a few samples (error not bounded by Delta).
-    MeasurementDelay,
-    /// eps = 0 although Delta > 0 (no theta damping).
-    EpsZeroWithNoise,
-    /// r (and h) well below what condition (i) requires (Delta raised; this can also break
-    /// r + Delta < h, the ledger's `h_above_r_plus_delta`).
-    RBelowConditionI,
-    /// sum alpha above the (iii) budget.
-    AlphaAboveBudget,
-    /// Initial separation below R.
-    SeparationBelowR,
-    /// Initial speeds above eta.
-    SpeedAboveEta,
-    /// Planted defect: theta with the wrong sign (a deliberately wrong controller).
-    ThetaWrongSign,
-}
-
-impl Stress {
-    /// Every mode that breaks an assumption (all but `None`), in declaration order.
-    pub const BROKEN: [Stress; 9] = [
-        Stress::NoiseAboveDelta,
-        Stress::SampledData,
-        Stress::MeasurementDelay,
-        Stress::EpsZeroWithNoise,
-        Stress::RBelowConditionI,
-        Stress::AlphaAboveBudget,
-        Stress::SeparationBelowR,
-        Stress::SpeedAboveEta,
-        Stress::ThetaWrongSign,
-    ];
 }
 
 /// A decoded case: a scenario (as JSON-renderable data) plus what was done to it.

@@ -11,8 +11,8 @@
 //! their formulas rounded down, initial separation >= R and |q_dot(0)| <= eta with margins.
 //! A confirmed violation in theorem mode is a counterexample to the theorem or a bug here.
 //!
-//! **Stress modes** break one assumption on purpose ([`Stress`]), recorded in every
-//! counterexample.
+//! **Stress modes** break one assumption on purpose ([`Stress`], each the stress of one
+//! [`crate::hypothesis::Hypothesis`]), recorded in every counterexample.
 
 pub mod case;
 pub mod corpus;
