@@ -106,7 +106,7 @@ pub struct AttackRun {
     /// Whether the violating case itself certifies (paper or tight route): true places it
     /// inside the theorem's hypotheses.
     pub case_certified: Option<bool>,
-    /// Where the counterexample was saved (falsify-<hash>.json in the corpus directory).
+    /// Where the counterexample was saved (`falsify-<hash>.json` in the corpus directory).
     pub saved: Option<PathBuf>,
     /// Why it could not be saved, if it could not (a full disk, say): it is then in `unsaved`.
     #[serde(skip_serializing_if = "Option::is_none")]

@@ -28,7 +28,7 @@ pub struct Options {
     pub time_limit: Option<f64>,
     /// (i, N): this job is shard i of N. With N > 1 the falsified side probes a fixed grid (the
     /// start and every scan value, no early stop and no bisection) and every falsifier run is
-    /// shard i of N of its sweep; [`merge`] combines the N results.
+    /// shard i of N of its sweep; [`merge`](super::merge) combines the N results.
     #[serde(default = "one_shard")]
     pub shard: (u64, u64),
 }

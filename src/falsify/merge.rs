@@ -172,7 +172,7 @@ impl Merged {
 /// Merge the results of shards of one sweep: simulations add up, the best candidate is the least
 /// robust one, the violation the one found with the fewest simulations (ties: lowest shard).
 ///
-/// The results must be shards of one sweep: the same search space ([`SearchSpace::fingerprint`]),
+/// The results must be shards of one sweep: the same search space ([`SearchSpace::fingerprint`](super::SearchSpace::fingerprint)),
 /// method, property, budget, seed, time limit, keep-going flag, dimension and shard count N, each
 /// shard at most once. A set without every shard 0..N is refused unless `partial`, and then
 /// reported with its missing shards.

@@ -14,7 +14,7 @@ pub enum Method {
 
 /// The requirement whose robustness guides the search and whose first confirmed violation ends
 /// it (unless it keeps going); candidate violations of the other requirements are reported
-/// ([`Outcome::others`]) and do not stop it. `Any` guides by the least of the three and stops on
+/// ([`Outcome::others`](super::Outcome::others)) and do not stop it. `Any` guides by the least of the three and stops on
 /// any.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

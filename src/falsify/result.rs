@@ -29,7 +29,7 @@ pub struct Found {
 /// What a run did.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Outcome {
-    /// [`SearchSpace::fingerprint`] of the space searched.
+    /// [`SearchSpace::fingerprint`](super::SearchSpace::fingerprint) of the space searched.
     pub space: String,
     pub method: Method,
     pub property: Property,
@@ -78,7 +78,7 @@ pub enum Stop {
     Violation,
     Budget,
     TimeLimit,
-    /// Internal: the search is refused with [`FalsifyError::MostlyInfeasible`].
+    /// Internal: the search is refused with [`FalsifyError::MostlyInfeasible`](super::FalsifyError::MostlyInfeasible).
     Infeasible,
 }
 

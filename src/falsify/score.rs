@@ -24,7 +24,7 @@ pub struct Score {
     #[serde(skip)]
     pub interrupted: bool,
     /// The simulation broke down numerically (no information; counted in
-    /// [`Outcome::breakdowns`]).
+    /// [`Outcome::breakdowns`](super::Outcome::breakdowns)).
     #[serde(skip)]
     pub breakdown: bool,
 }
