@@ -266,6 +266,7 @@ impl Hypothesis {
         }
     }
 
+    /// The name: the JSON value and the `--hypothesis` of `cavoid bracket`.
     pub const fn name(self) -> &'static str {
         self.spec().name
     }
@@ -292,6 +293,7 @@ impl Hypothesis {
             .filter(|h| h.parameter().is_some())
     }
 
+    /// The hypothesis of a name, with a parameter or not.
     pub fn from_name(s: &str) -> Option<Hypothesis> {
         Hypothesis::ALL.into_iter().find(|h| h.name() == s)
     }
