@@ -67,6 +67,7 @@ pub mod field;
 #[cfg(feature = "fuzzing")]
 pub mod fuzzing;
 pub mod generators;
+pub mod hypothesis;
 pub mod json;
 pub mod limits;
 pub mod model;
