@@ -94,7 +94,9 @@ pub trait Law: Controller + Clone + PartialEq + Sized + 'static {
 
 /// Registers the laws a scenario can name besides the paper's, one `Variant => path::Type` per
 /// law (`Type: Law`), and derives `ControllerSpec` (the scenario's `"controller"` object) and
-/// `ControllerChoice` (the validated controller of a `System`) from the list.
+/// `ControllerChoice` (the validated controller of a `System`) from the list. The expansion
+/// names `serde` (a dependency of the invoking crate) and calls [`Controller`] methods, so the
+/// trait must be in scope where it is invoked.
 #[macro_export]
 macro_rules! laws {
     ($($variant:ident => $law:ty),* $(,)?) => {
@@ -193,7 +195,7 @@ macro_rules! laws {
             Paper,
             $($variant($law),)*
             /// A law brought by the caller (see `examples/my_controller.rs`).
-            Custom(std::sync::Arc<dyn Controller>),
+            Custom(std::sync::Arc<dyn $crate::controller::Controller>),
         }
 
         impl PartialEq for ControllerChoice {
@@ -226,13 +228,13 @@ macro_rules! laws {
             #[inline(always)]
             pub fn input(
                 &self,
-                law: &ControlLaw,
-                me: &AgentView<'_>,
-                neighbours: &Neighbours<'_>,
+                law: &$crate::controller::ControlLaw,
+                me: &$crate::controller::AgentView<'_>,
+                neighbours: &$crate::controller::Neighbours<'_>,
                 u: &mut [f64],
-            ) -> Output {
+            ) -> $crate::controller::Output {
                 match self {
-                    ControllerChoice::Paper => law.input(me, neighbours, u),
+                    ControllerChoice::Paper => $crate::controller::Controller::input(law, me, neighbours, u),
                     $(ControllerChoice::$variant(c) => c.input(me, neighbours, u),)*
                     ControllerChoice::Custom(c) => c.input(me, neighbours, u),
                 }
@@ -241,7 +243,7 @@ macro_rules! laws {
             /// See [`Controller::alone_is_objective_control`].
             pub fn alone_is_objective_control(&self) -> bool {
                 match self {
-                    ControllerChoice::Paper => ControlLaw::ALONE_IS_OBJECTIVE_CONTROL,
+                    ControllerChoice::Paper => $crate::controller::ControlLaw::ALONE_IS_OBJECTIVE_CONTROL,
                     $(ControllerChoice::$variant(c) => c.alone_is_objective_control(),)*
                     ControllerChoice::Custom(c) => c.alone_is_objective_control(),
                 }
@@ -250,16 +252,20 @@ macro_rules! laws {
             /// See [`Controller::claims_lyapunov`].
             pub fn claims_lyapunov(&self) -> bool {
                 match self {
-                    ControllerChoice::Paper => ControlLaw::CLAIMS_LYAPUNOV,
+                    ControllerChoice::Paper => $crate::controller::ControlLaw::CLAIMS_LYAPUNOV,
                     $(ControllerChoice::$variant(c) => c.claims_lyapunov(),)*
                     ControllerChoice::Custom(c) => c.claims_lyapunov(),
                 }
             }
 
             /// See [`Controller::locks_neighbour_modes`]; `law` is the system's [`ControlLaw`].
-            pub fn locks_neighbour_modes(&self, law: &ControlLaw, agents: &[Agent]) -> bool {
+            pub fn locks_neighbour_modes(
+                &self,
+                law: &$crate::controller::ControlLaw,
+                agents: &[$crate::model::agent::Agent],
+            ) -> bool {
                 match self {
-                    ControllerChoice::Paper => law.locks_neighbour_modes(agents),
+                    ControllerChoice::Paper => $crate::controller::Controller::locks_neighbour_modes(law, agents),
                     $(ControllerChoice::$variant(c) => c.locks_neighbour_modes(agents),)*
                     ControllerChoice::Custom(c) => c.locks_neighbour_modes(agents),
                 }
