@@ -63,7 +63,7 @@ pub mod tagged {
     use serde::de::{DeserializeOwned, Deserializer, Error};
     use serde_json::{Map, Value};
 
-    /// Prefix of an error message that carries the path inside a variant; [`super::join_path`]
+    /// Prefix of an error message that carries the path inside a variant; [`path_message`](super::path_message)
     /// appends it to the path of the object.
     pub const INNER_PATH: &str = "field `";
 

@@ -4,29 +4,33 @@
 //! Avoidance Control for Multiple Lagrangian Systems with Bounded Sensing Uncertainties* and a
 //! faithful simulator for it. Equation numbers in the docs are the paper's.
 //!
-//! The pieces, in the order the paper introduces them:
+//! The pieces, lowest layer first (`ARCHITECTURE.md` has the layer rules and a map from each
+//! paper concept to its file):
 //!
-//! * [`dynamics`]: the Lagrangian agent (1) with Properties 2.1/2.2; the point mass (16) and a
-//!   nonlinear model with configuration-dependent inertia.
-//! * [`regions`]: antitarget T, avoidance Omega, conflict W, detection D (Fig. 1).
+//! * [`model`]: the paper's model: the Lagrangian agent (1) with Properties 2.1/2.2, the point
+//!   mass (16) and a model with configuration-dependent inertia ([`model::dynamics`]); the
+//!   objective function (17) ([`model::objective`]); the avoidance function (5) and its gradient
+//!   (6) ([`model::avoidance`]); the regions of Fig. 1 ([`model::regions`]); the Lyapunov
+//!   function (14) and its rate ([`model::lyapunov`]); one named f64 definition per quantity of
+//!   Theorem 5.1 ([`model::theory`], the interval twins in `cavoid_proofs::quantities`).
+//! * [`hypothesis`]: the hypotheses of Theorem 5.1, one type for the ledger, the fuzzer's stress
+//!   modes and the brackets.
 //! * [`controller`]: the [`controller::Controller`] trait, the seam between the simulator and
-//!   an avoidance law; the paper's law (2)-(6) in [`controller::paper`] (objective control (3),
-//!   avoidance control (4) with theta, the avoidance function (5) and its gradient (6)), and two
-//!   peers: ORCA ([`controller::orca`]) and a CBF safety filter ([`controller::cbf`]).
-//! * [`objective`]: the objective function (17) and an f64 estimate of its gradient bound beta.
+//!   an avoidance law, and the [`controller::Law`] registry; the paper's law (2)-(6) in
+//!   [`controller::paper`], and two peers: ORCA ([`controller::orca`]) and a CBF safety filter
+//!   ([`controller::cbf`]).
 //! * [`sensing`]: sensing-error models d_ij (uniform in the Delta-ball as in Section VI, bias,
 //!   delay, quantization, explicit sequences, closed-loop worst-case adversaries).
-//! * [`scenario`]: JSON scenarios, validated with errors that name the field.
-//! * [`sim`]: sampled-data and continuous-time closed loops, the Lyapunov function (14) along
-//!   the run, and a [`sim::Summary`] of what happened.
-//! * [`theory`]: one named f64 definition per quantity of Theorem 5.1 (c(n), L_bar, law (4)'s
-//!   gains, the (iii) budget, R_Delta as the controller holds it); the interval twins are in
-//!   `cavoid_proofs::quantities`.
+//! * [`scenario`]: JSON scenarios, validated with errors that name the field, into a
+//!   [`scenario::System`].
+//! * [`sim`]: sampled-data and continuous-time closed loops, V (14) along the run, and a
+//!   [`sim::Summary`] of what happened.
 //! * [`check`]: `cavoid check`, the conditions of Theorem 5.1 / Corollary 5.1 evaluated in f64
 //!   (numbers for a quick look; certificates come from the `cavoid-proofs` crate).
-//! * `certify` and `design` (feature `certify`, on by default): `cavoid certify`, the hypothesis ledger of a
-//!   scenario certified with interval arithmetic, and `cavoid design`, parameters synthesized to
-//!   satisfy it.
+//! * `certify` and `design` (feature `certify`, on by default): the hypothesis ledger of a
+//!   scenario certified with interval arithmetic, and parameters synthesized to satisfy it.
+//! * `fuzzing`, `falsify`, `attack`, `bracket`: the search for violations (fuzz-target bodies,
+//!   robustness-guided falsification, certify-then-attack, hypothesis brackets).
 //!
 //! ## Example: build a scenario, run it, read its summary
 //!

@@ -31,7 +31,7 @@ pub struct LawContext<'a> {
     pub delta: f64,
     /// Safe distance r.
     pub r: f64,
-    /// Sampling period `simulation.step` [s].
+    /// Sampling period `simulation.step`, in seconds.
     pub step: f64,
     /// True in mode "continuous" (an explicit integrator follows the law between samples).
     pub continuous: bool,

@@ -111,7 +111,7 @@ pub struct AddedMassFieldSpec {
     pub mass: f64,
     /// a [kg], the added mass along w.
     pub added_mass: f64,
-    /// omega [1/m]; |omega| L is at most [`MAX_WAVES_ACROSS`] (L: the scenario's extent).
+    /// omega [1/m]; |omega| L is at most [`MAX_WAVES_ACROSS`](crate::limits::MAX_WAVES_ACROSS) (L: the scenario's extent).
     pub wavenumber: f64,
     /// rho [N s/m].
     pub damping: f64,

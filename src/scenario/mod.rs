@@ -1,14 +1,14 @@
 //! Scenario files (JSON) and their validation.
 //!
 //! A [`Scenario`] is the document a user writes; [`Scenario::validate`] turns it into a
-//! [`System`] the simulator runs, or rejects it with a [`ScenarioError`] that names the field
+//! [`System`] the simulator runs, or rejects it with a [`ScenarioError`](crate::error::ScenarioError) that names the field
 //! (as a JSON path) and the constraint. Only what makes the controller or the simulation
 //! ill-defined is rejected here (N < 2, r >= R, h >= R - Delta, non-finite numbers, ...). The
 //! hypotheses of Theorem 5.1 (initial separation >= R, |q_dot(0)| <= eta, conditions (i)-(iii))
 //! are *checked and reported*, not enforced, because breaking them on purpose is how stress
 //! tests are built.
 //!
-//! * [`format`]: the document's types (serde), field by field.
+//! * [`format`](mod@format): the document's types (serde), field by field.
 //! * `validate`: [`Scenario::validate`], every constraint, each law's and model's own checks
 //!   called where they live (`controller`, `sensing::spec`).
 //! * [`system`]: the validated [`System`].

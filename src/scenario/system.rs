@@ -87,11 +87,11 @@ impl System {
     pub fn mode(&self) -> Mode {
         self.mode
     }
-    /// The horizon [s], a whole number of steps.
+    /// The horizon in seconds, a whole number of steps.
     pub fn horizon(&self) -> f64 {
         self.horizon
     }
-    /// The sampling period [s].
+    /// The sampling period in seconds.
     pub fn step(&self) -> f64 {
         self.step
     }

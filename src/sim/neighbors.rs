@@ -154,7 +154,7 @@ impl Grid {
     }
 }
 
-/// The least distance [`dist`](crate::vecops::dist) between two of the points `p(0)`, ..., `p(count - 1)` (each of
+/// The least distance [`dist`] between two of the points `p(0)`, ..., `p(count - 1)` (each of
 /// length n >= 1) and a pair (i < j) at it (the least such pair on ties); None for fewer than two
 /// points. The same value as the all-pairs minimum, bit for bit:
 /// - for n <= 6 and more than 256 points, a uniform grid ([`Grid`]) whose
@@ -166,7 +166,7 @@ impl Grid {
 ///   large if no pair was compared;
 /// - otherwise a sweep along the coordinate of largest spread that stops scanning once the
 ///   computed coordinate difference alone reaches the best distance so far (the computed
-///   [`dist`](crate::vecops::dist) is never below it: the rounded sum of squares only grows and sqrt(fl(d^2)) = |d|).
+///   [`dist`] is never below it: the rounded sum of squares only grows and sqrt(fl(d^2)) = |d|).
 pub fn closest_pair<'a>(count: usize, p: impl Fn(usize) -> &'a [f64]) -> Option<(f64, [usize; 2])> {
     if count < 2 {
         return None;
