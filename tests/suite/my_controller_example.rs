@@ -1,6 +1,6 @@
 //! `examples/my_controller.rs` runs in `cargo test` (and so in CI): a custom controller is
 //! simulated, falsified and fuzzed through the public traits.
-#[path = "../examples/my_controller.rs"]
+#[path = "../../examples/my_controller.rs"]
 mod my_controller;
 
 #[test]

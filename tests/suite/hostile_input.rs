@@ -699,7 +699,7 @@ fn type_errors_inside_tagged_objects_name_the_field_path() {
 #[test]
 fn design_errors_name_the_fields_of_the_specification() {
     let spec: Value =
-        serde_json::from_str(include_str!("../scenarios/design_spec_example_a.json")).unwrap();
+        serde_json::from_str(include_str!("../../scenarios/design_spec_example_a.json")).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let mut e = spec.clone();
     e["safe_distance"] = json!(19.9);
