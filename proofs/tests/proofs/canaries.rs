@@ -3,7 +3,7 @@
 //! canary that passed would mean the ledger does not check what it says; the last test fails
 //! when a ledger id has neither a canary nor a stated reason why none can exist.
 
-mod common;
+use crate::common;
 
 use cavoid_proofs::bnb::Budget;
 use cavoid_proofs::objective::ObjectiveParams;

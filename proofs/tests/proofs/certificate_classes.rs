@@ -1,7 +1,7 @@
 //! The classes of false certificate found in review (issue 14) that live inside the proofs
 //! crate: comparison direction, derived quantities rounded in f64, and the smaller defects.
 
-mod common;
+use crate::common;
 
 use cavoid_proofs::bnb::{iv, pt, Budget};
 use cavoid_proofs::hbounds::{printed_bounds, union, PrintedStatus};

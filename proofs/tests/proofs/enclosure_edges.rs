@@ -12,7 +12,7 @@
 //! * r + Delta < h (Section II: h = r_bar + Delta with r_bar in (r, R), (5)) is a hypothesis shared
 //!   by both routes of Theorem 5.1 and of Corollary 5.1.
 
-mod common;
+use crate::common;
 
 use cavoid_proofs::bnb::Budget;
 use cavoid_proofs::theorem::{Design, SensingBound};
