@@ -2,17 +2,24 @@
 //! `cargo test --test suite`, or `cargo test --test suite <module>::` for one subject. The slow
 //! searches are in `tests/search/`.
 
+mod support;
+
 mod certify_classes;
 mod cli;
 mod controllers;
 mod corpus_replay;
 mod cross_check;
+mod error_messages;
 mod fuzz_setup;
-mod hardening;
 mod hostile_input;
+mod large_scenarios;
 mod my_controller_example;
+mod numeric_limits;
+mod output_files;
 mod paper_examples;
 mod properties;
 mod robustness;
+mod search_budget;
+mod shard_merge;
 mod simulator;
 mod verdict_only;
