@@ -3,7 +3,7 @@
 //! accepts (all_hold: Theorem 5.1, or Corollary 5.1 when Delta = 0, applies) is attacked with
 //! the falsifier in theorem mode ([`cavoid::attack::attack`], the runs of `cavoid certify
 //! --attack`). A confirmed violation of a certified design contradicts the certificate (or the
-//! simulator): it is saved into corpus/counterexamples/ -- where `tests/corpus_replay.rs` replays
+//! simulator): it is saved into corpus/counterexamples/ -- where `tests/suite/corpus_replay.rs` replays
 //! every `falsify-*.json` as a regression -- and fails the test.
 //!
 //! Cost: 12 specs x 2 variants synthesized in parallel, each certified design attacked with 90
@@ -132,7 +132,7 @@ fn no_certified_design_is_falsified() {
     );
     assert!(
         contradictions.is_empty(),
-        "certified designs falsified (counterexamples saved into corpus/counterexamples/, replayed by tests/corpus_replay.rs):\n{}",
+        "certified designs falsified (counterexamples saved into corpus/counterexamples/, replayed by tests/suite/corpus_replay.rs):\n{}",
         contradictions.join("\n")
     );
     assert!(

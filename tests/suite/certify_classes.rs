@@ -1,7 +1,7 @@
 //! `cavoid certify` never says "holds" where Theorem 5.1 does not apply: one test per class of
-//! false certificate found in review (issue 14), through the CLI as a user runs it. Each of these
-//! failed on the certifier before the hypothesis ledger (run them against another binary with
-//! `CAVOID_BIN=/path/to/cavoid cargo test --test certify_classes`).
+//! false certificate, through the CLI as a user runs it. Each of these is a case a certifier
+//! without the hypothesis ledger gets wrong (run them against another binary with
+//! `CAVOID_BIN=/path/to/cavoid cargo test --test suite certify_classes::`).
 
 use std::path::Path;
 use std::process::Command;
@@ -429,7 +429,7 @@ fn certify_json_lists_the_ledger_with_references_and_says_what_it_is_about() {
         assert_eq!(c["margin"].as_array().map(|m| m.len()), Some(2), "{c}");
         ids.insert(c["id"].as_str().unwrap().to_string());
     }
-    // The hypotheses the issue named by name are in it.
+    // The hypotheses these classes are about are in it, by name.
     for id in [
         "theta_dominance",
         "mu_bar_law_4",

@@ -640,14 +640,12 @@ fn cbf_sweep(sys: &System, cases: usize) -> Vec<SweepCase> {
         .collect()
 }
 
-/// Known bug, found by this file: the saturations `u *= mu / |u|` in orca/mod.rs (the tracking
-/// law) and cbf.rs (after the QP) do not guarantee |u| <= mu in floating point: the rescaled
-/// vector can have |u| = mu (1 + 2^-52). The simulator's check is strict (max |u|/mu <= 1), so
-/// every ORCA run whose input saturates reports `input_bound_holds: false` (the CLI exits 1) -
-/// all 36 circle runs of `orca_antipodal_circle_swap` do, with max_input_ratio - 1 = 2.2e-16 -
-/// and 3 of the 120 saturated cases of the CBF sweep are 1 ulp above mu.
+/// ORCA's tracking law (orca/mod.rs) and the CBF filter after its QP (cbf.rs) saturate with
+/// `controller::saturate`, which keeps |u| <= mu in floating point: `u *= mu / |u|` alone can
+/// leave |u| = mu (1 + 2^-52), so it shrinks u by a factor 1 - 2^-52 until its f64 norm is
+/// within mu. The simulator's check is strict (max |u|/mu <= 1): a saturated ORCA circle run has
+/// `input_bound_holds`, and every saturated case of the CBF sweep has |u| <= mu.
 #[test]
-
 fn saturated_inputs_are_within_the_bound_exactly() {
     let sys = orca_circle(8, 0.01, 0.3, orca_circle_controller(), 15.0);
     let s = simulate(&sys).unwrap();
@@ -824,8 +822,9 @@ fn orca_antipodal_circle_swap() {
                 let case = format!("{na} agents, jitter {jitter}, phase {phase}");
                 assert!(ratio >= 0.98, "{case}: min distance {ratio} x 2 r_a");
                 assert!(fin <= 1e-6, "{case}: an agent ends {fin} from its target");
-                // Not `s.input_bound_holds`: the saturation overshoots mu by 1 ulp (see
-                // `saturated_inputs_are_within_the_bound_exactly`); measured 1 + 2.2e-16.
+                // `saturate` keeps |u| <= mu, so the ratio is at most 1 (checked exactly, as
+                // `input_bound_holds`, by `saturated_inputs_are_within_the_bound_exactly`);
+                // this sweep asserts the looser 1 + 4 eps.
                 assert!(
                     s.max_input_ratio <= 1.0 + 4.0 * f64::EPSILON,
                     "{case}: max |u|/mu {}",

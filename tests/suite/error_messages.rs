@@ -82,8 +82,7 @@ fn flag_errors_say_what_is_allowed() {
 }
 
 /// A knot sequence's values are checked with field names built only for the message (the fuzz
-/// targets validate every decoded case): the same messages as before, naming pair, knot and
-/// component.
+/// targets validate every decoded case); the messages name pair, knot and component.
 #[test]
 fn sequence_knot_errors_name_pair_knot_and_component() {
     let base = example("a");

@@ -313,7 +313,7 @@ fn lyapunov_rate_away_from_others_is_minus_the_friction_dissipation() {
 /// accelerations, and here the switching rate vanishes on the surface): agent 1 rests next to
 /// agent 2, which passes at distance ~R, so theta switches back and forth with ever shorter
 /// intervals (a Zeno accumulation) near t = 8.8 s. Locating every switch never reached the next
-/// sample instant (one simulation ran for minutes, stalling `tests/certify_attack.rs`); after
+/// sample instant (one simulation ran for minutes, stalling `tests/search/certify_attack.rs`); after
 /// `MAX_SWITCHES_PER_PAIR` switches of a pair in a period that pair switches at step ends. The run
 /// reaches the horizon in a few thousand steps, says so in its counts, and V (14) still does not
 /// rise beyond the oracle's allowance (no energy is injected), in both the full and the

@@ -1,5 +1,5 @@
-//! The classes of false certificate found in review (issue 14) that live inside the proofs
-//! crate: comparison direction, derived quantities rounded in f64, and the smaller defects.
+//! The classes of false certificate that live inside the proofs crate (the others are in
+//! `tests/suite/certify_classes.rs`): comparison direction, derived quantities rounded in f64, and the smaller defects.
 
 use crate::common;
 
