@@ -3,7 +3,7 @@
 //! `cavoid design`), keep the certified ones (all_hold) and attack each with the falsifier in
 //! theorem mode ([`cavoid::attack::attack`], the runs of `cavoid certify --attack`). A confirmed
 //! violation of a certified design is a contradiction; it is saved into corpus/counterexamples/
-//! (replayed by `cargo test --test corpus_replay`) and the example exits 1.
+//! (replayed by `cargo test --test suite corpus_replay::`) and the example exits 1.
 //!
 //! ```text
 //! cargo run --release --example certify_attack -- [specs] [budget per design] [horizon s] [seed]
