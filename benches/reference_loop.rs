@@ -2,7 +2,7 @@
 //! zero-order-hold step of (16), uniform sensing noise drawn the same way, objective (17),
 //! avoidance (5)-(6) and theta terms (2)-(4) through the same `ControlLaw::control`, and nothing
 //! else (no neighbour lists, no pair statistics, no V, no closest approach between samples, no
-//! checks). Shared by `benches/simulate.rs` and `examples/sampled_throughput.rs`.
+//! checks). Shared by `benches/simulate.rs` and `tools/src/bin/sampled_throughput.rs`.
 
 use cavoid::dynamics::Dynamics;
 use cavoid::scenario::System;

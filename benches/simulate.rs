@@ -13,7 +13,7 @@
 //!
 //! * `example_a_sampled/reference_loop`: the minimal loop of `benches/reference_loop.rs` on the
 //!   same scenario (the same ZOH step, noise, objective, avoidance and theta terms, nothing else);
-//!   `examples/sampled_throughput.rs` compares it with the CLI side by side.
+//!   `tools/src/bin/sampled_throughput.rs` compares it with the CLI side by side.
 //!
 //! Run: `cargo bench --bench simulate`; medians are in target/criterion/*/new/estimates.json.
 

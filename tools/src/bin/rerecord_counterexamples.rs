@@ -1,7 +1,7 @@
 //! Re-record the violations of `corpus/counterexamples/*.json` after a deliberate change of the
 //! simulator's numerics (the replay test asserts them bit for bit). Refuses an entry whose
 //! violation changed kind or no longer survives confirmation; prints old and new values.
-//! Run: `cargo run --release --example rerecord_counterexamples`.
+//! Run: `cargo run --release -p cavoid-tools --bin rerecord_counterexamples`.
 use cavoid::fuzzing::{check, confirm, decode, CorpusEntry, Target};
 use std::path::Path;
 

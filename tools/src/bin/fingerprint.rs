@@ -6,7 +6,7 @@
 //! must not change results, and `diff` the outputs:
 //!
 //! ```sh
-//! cargo run --release --example fingerprint > before.txt
+//! cargo run --release -p cavoid-tools --bin fingerprint > before.txt
 //! ```
 //!
 //! Each scenario run is also made without a recorder (`:summary`), and the line hashes the whole
@@ -88,7 +88,8 @@ fn run_summary(name: &str, sys: &System, verdict_only: bool) {
 }
 
 fn main() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    // The repository (this crate is its tools/).
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
     let mut files = Vec::new();
     for dir in ["scenarios", "scenarios/planted", "scenarios/planted/hard"] {
         let mut v: Vec<_> = std::fs::read_dir(root.join(dir))

@@ -4,7 +4,7 @@
 //! horizon instead (as `simulate` does).
 //!
 //! ```text
-//! cargo run --release --example fuzz_stats [init]
+//! cargo run --release -p cavoid-tools --bin fuzz_stats [init]
 //! ```
 use cavoid::fuzzing::{decode, Target};
 use cavoid::sensing::PairRng;

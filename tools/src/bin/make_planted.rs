@@ -10,7 +10,7 @@
 //! instances whose violation set is small (the benchmark's hard ones). Modes without such a case
 //! among the first 40 candidates are skipped.
 //!
-//! `cargo run --release --example make_planted [hard [mode ...]]`
+//! `cargo run --release -p cavoid-tools --bin make_planted [hard [mode ...]]`
 use cavoid::falsify::{
     default_property, falsify, Method, Options, Property, SearchSpace, SpaceOptions,
 };
@@ -20,7 +20,9 @@ use rand::RngCore;
 
 fn main() {
     let hard = std::env::args().nth(1).as_deref() == Some("hard");
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(if hard {
+    // The repository (this crate is its tools/).
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+    let dir = root.join(if hard {
         "scenarios/planted/hard"
     } else {
         "scenarios/planted"

@@ -4,7 +4,7 @@
 //! falsified). Then the least robustness each method reaches on the paper's examples and on the
 //! designs `cavoid design` certifies (--keep-going over the whole budget).
 //!
-//! `cargo run --release --example falsify_bench -- [budget] [runs] [robustness budget]`
+//! `cargo run --release -p cavoid-tools --bin falsify_bench -- [budget] [runs] [robustness budget]`
 //! (defaults 5000, 10, 500; random sampling gets 10x the budget on the hard instances, so that its
 //! median is measured, not cut off; the ratio of the medians comes with a 95% percentile-bootstrap
 //! interval, [`cavoid::falsify::stats`]). Writes benches/results/falsify-planted.tsv and prints Markdown tables.
@@ -38,7 +38,8 @@ fn main() {
             .unwrap_or(d)
     };
     let (budget, runs, rob_budget) = (arg(1, 5000), arg(2, 10), arg(3, 500));
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    // The repository (this crate is its tools/).
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
     let only = std::env::var("FALSIFY_BENCH_ONLY").ok();
     let pick = std::env::var("FALSIFY_BENCH_METHODS").ok();
     let methods: Vec<Method> = [Method::Random, Method::Cmaes, Method::Local]

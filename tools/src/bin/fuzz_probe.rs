@@ -1,3 +1,8 @@
+//! A quick look at what a fuzz target's decoder yields: `count` random 2048-byte inputs (300 by
+//! default) of a target, each decoded and checked by the oracle: how many decode, the violations
+//! by stress mode and kind, how many are confirmed, the least (d - r)/R and the largest rise of V
+//! over its allowance.
+//! `cargo run --release -p cavoid-tools --bin fuzz_probe -- [init|noise|planted:<stress>] [count]`
 use cavoid::fuzzing::*;
 use cavoid::sensing::PairRng;
 use rand::RngCore;

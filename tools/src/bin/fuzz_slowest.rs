@@ -1,5 +1,5 @@
 //! The slowest inputs of a corpus directory for a closed-loop target (release, no sanitizer):
-//! `cargo run --release --example fuzz_slowest -- <dir> [noise|init]`.
+//! `cargo run --release -p cavoid-tools --bin fuzz_slowest -- <dir> [noise|init]`.
 use cavoid::fuzzing::{decode, Target};
 fn main() {
     let dir = std::env::args().nth(1).expect("a corpus directory");

@@ -1,8 +1,8 @@
 //! The benchmark's ratios with their uncertainty: for each instance in benchmark TSVs (rows of
-//! `examples/falsify_bench`), random's median simulations over CMA-ES's (a run that did not
+//! `falsify_bench`), random's median simulations over CMA-ES's (a run that did not
 //! falsify counts as its budget, as in falsify_bench) and a 95% percentile-bootstrap interval
 //! ([`cavoid::falsify::stats::ratio_of_medians`], 20,000 resamples, fixed seed).
-//! `cargo run --release --example falsify_ci -- benches/results/falsify-planted.tsv [more.tsv ...]`
+//! `cargo run --release -p cavoid-tools --bin falsify_ci -- benches/results/falsify-planted.tsv [more.tsv ...]`
 //! Rows of several files for the same instance and method are pooled.
 use cavoid::falsify::stats::{median, ratio_of_medians};
 use std::collections::BTreeMap;

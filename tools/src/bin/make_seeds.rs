@@ -1,5 +1,5 @@
 //! Regenerates the committed seed corpora in corpus/<target>/: small deterministic inputs that
-//! decode to theorem-mode cases and pass. Run: `cargo run --release --example make_seeds`.
+//! decode to theorem-mode cases and pass. Run: `cargo run --release -p cavoid-tools --bin make_seeds`.
 use cavoid::fuzzing::{corpus::content_hash, decode, targets, Stress, Target};
 use cavoid::sensing::PairRng;
 use rand::RngCore;

@@ -6,7 +6,7 @@
 //! versions of the fuzzer are measured with the same ruler.
 //!
 //! ```text
-//! cargo run --release --example fuzz_depth -- <corpus dir> [noise|init]
+//! cargo run --release -p cavoid-tools --bin fuzz_depth -- <corpus dir> [noise|init]
 //! ```
 use cavoid::fuzzing::{decode, Target};
 use std::collections::BTreeMap;

@@ -6,12 +6,12 @@
 //! `simulate` in-process (no CLI), to separate the two.
 //!
 //! ```text
-//! cargo build --release && taskset -c 1 cargo run --release --example sampled_throughput -- [reps]
+//! cargo build --release && taskset -c 1 cargo run --release -p cavoid-tools --bin sampled_throughput -- [reps]
 //! ```
 //!
 //! Pin it to one core: unpinned, this 2-vCPU VM runs the child process on the other vCPU and
 //! its simulation slows by ~25% against the same binary started from a shell.
-#[path = "../benches/reference_loop.rs"]
+#[path = "../../../benches/reference_loop.rs"]
 mod reference_loop;
 
 use cavoid::scenario::{Mode, Scenario};
@@ -28,7 +28,8 @@ fn main() {
         .nth(1)
         .and_then(|s| s.parse().ok())
         .unwrap_or(5);
-    let root = env!("CARGO_MANIFEST_DIR");
+    // The repository (this crate is its tools/).
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
     let file = format!("{root}/scenarios/paper_example_a.json");
     let mut s = Scenario::from_json(&std::fs::read_to_string(&file).unwrap()).unwrap();
     s.simulation.mode = Mode::Sampled;

@@ -1,5 +1,5 @@
 //! Write a crowd scenario (`cavoid::generators::crowd`) for the large-scenario figures:
-//! `cargo run --release --example make_crowd -- N FILE.json [n] [neighbours] [horizon]`.
+//! `cargo run --release -p cavoid-tools --bin make_crowd -- N FILE.json [n] [neighbours] [horizon]`.
 fn main() {
     let a: Vec<String> = std::env::args().collect();
     if a.len() < 3 {

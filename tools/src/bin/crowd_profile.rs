@@ -1,4 +1,5 @@
 //! Profile helper: simulate a 10,000-agent 2-D crowd for 20 sampled steps.
+//! `cargo run --release -p cavoid-tools --bin crowd_profile -- [agents] [horizon s]`
 fn main() {
     let na: usize = std::env::args()
         .nth(1)
