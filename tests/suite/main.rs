@@ -1,0 +1,25 @@
+//! The integration tests that run in seconds, one module per subject, in one binary (one link):
+//! `cargo test --test suite`, or `cargo test --test suite <module>::` for one subject. The slow
+//! searches are in `tests/search/`.
+
+mod support;
+
+mod certify_classes;
+mod cli;
+mod controllers;
+mod corpus_replay;
+mod cross_check;
+mod error_messages;
+mod fuzz_setup;
+mod hostile_input;
+mod large_scenarios;
+mod my_controller_example;
+mod numeric_limits;
+mod output_files;
+mod paper_examples;
+mod properties;
+mod robustness;
+mod search_budget;
+mod shard_merge;
+mod simulator;
+mod verdict_only;
