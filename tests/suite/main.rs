@@ -4,6 +4,7 @@
 
 mod support;
 
+mod architecture;
 mod certify_classes;
 mod cli;
 mod controllers;
@@ -13,6 +14,7 @@ mod error_messages;
 mod fuzz_setup;
 mod hostile_input;
 mod large_scenarios;
+mod law_registry;
 mod my_controller_example;
 mod numeric_limits;
 mod output_files;

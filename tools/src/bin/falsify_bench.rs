@@ -39,7 +39,9 @@ fn main() {
     };
     let (budget, runs, rob_budget) = (arg(1, 5000), arg(2, 10), arg(3, 500));
     // The repository (this crate is its tools/).
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap();
     let only = std::env::var("FALSIFY_BENCH_ONLY").ok();
     let pick = std::env::var("FALSIFY_BENCH_METHODS").ok();
     let methods: Vec<Method> = [Method::Random, Method::Cmaes, Method::Local]

@@ -21,7 +21,9 @@ use rand::RngCore;
 fn main() {
     let hard = std::env::args().nth(1).as_deref() == Some("hard");
     // The repository (this crate is its tools/).
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap();
     let dir = root.join(if hard {
         "scenarios/planted/hard"
     } else {
