@@ -294,8 +294,8 @@ fn no_cycle_between_the_files_of_a_module() {
 #[test]
 fn the_reference_parser_reads_groups_and_super() {
     let me = vec!["cli".to_string(), "falsify".to_string()];
-    let code = code("use crate::sim::{neighbors::Grid, Summary};\n// use crate::bad::X;\nuse super::bracket::run;\nlet x = crate::vecops::norm(&v);");
-    let refs = references(&code, &me);
+    let first = code("use crate::sim::{neighbors::Grid, Summary};\n// use crate::bad::X;\nuse super::bracket::run;\nlet x = crate::vecops::norm(&v);");
+    let refs = references(&first, &me);
     let has = |p: &[&str]| {
         refs.iter()
             .any(|r| r.iter().map(String::as_str).eq(p.iter().copied()))
@@ -308,8 +308,8 @@ fn the_reference_parser_reads_groups_and_super() {
     assert!(has(&["vecops", "norm"]), "{refs:?}");
     assert!(!refs.iter().any(|r| r[0] == "bad"), "{refs:?}");
     // A glob or a URL inside a string hides nothing after it.
-    let code = code("let g = \"part*/*.json\"; let u = \"https://x\"; crate::atomic::f();\nuse crate::sim::Summary;");
-    let refs = references(&code, &me);
+    let text = code("let g = \"part*/*.json\"; let u = \"https://x\"; crate::atomic::f();\nuse crate::sim::Summary;");
+    let refs = references(&first, &me);
     assert!(
         refs.iter().any(|r| r[0] == "atomic") && refs.iter().any(|r| r[0] == "sim"),
         "{refs:?}"
