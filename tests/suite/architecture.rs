@@ -309,7 +309,7 @@ fn the_reference_parser_reads_groups_and_super() {
     assert!(!refs.iter().any(|r| r[0] == "bad"), "{refs:?}");
     // A glob or a URL inside a string hides nothing after it.
     let text = code("let g = \"part*/*.json\"; let u = \"https://x\"; crate::atomic::f();\nuse crate::sim::Summary;");
-    let refs = references(&first, &me);
+    let refs = references(&text, &me);
     assert!(
         refs.iter().any(|r| r[0] == "atomic") && refs.iter().any(|r| r[0] == "sim"),
         "{refs:?}"
