@@ -22,6 +22,11 @@
 //! loop then freezes these modes over each step, locates the switching instants, and passes
 //! the frozen modes in [`Neighbours::mode`] (discontinuity locking). Other jumps are left to
 //! the integrator's error control.
+//!
+//! **Adding a law.** One file holding a type that implements [`Controller`] and [`Law`] (its
+//! `"law"` name, its serde spec, defaults and validation), and one line in the `laws!` list at
+//! the end of this file; see [`law`]. A law used from Rust only needs no registration:
+//! `System::with_controller` takes any `Arc<dyn Controller>`.
 
 pub mod cbf;
 pub mod law;
