@@ -321,7 +321,7 @@ pub fn attack(
     })
 }
 
-/// Random physical specifications for the certify x falsify sweep (`tests/certify_attack.rs`,
+/// Random physical specifications for the certify x falsify sweep (`tests/search/certify_attack.rs`,
 /// `examples/certify_attack.rs`): spec `index` of the stream `seed`, deterministic.
 ///
 /// N in 2..=4 agents, n in 2..=3; R in [10, 30] m, r* in [0.04, 0.15] R; Delta = 0 for one spec

@@ -3,7 +3,7 @@
 //! and the parameter `cavoid bracket` pushes it along ([`Hypothesis::spec`]).
 //!
 //! The ledger is written by `cavoid-proofs`, which cannot depend on this crate, so its ids are
-//! strings there; `tests/certify_classes.rs` checks that every id `certify` produces for the
+//! strings there; `tests/suite/certify_classes.rs` checks that every id `certify` produces for the
 //! committed scenarios belongs to a hypothesis here and that every id here is produced, so a
 //! renamed id fails a test, and that each committed planted case leaves an entry of the
 //! hypothesis its stress mode breaks unproved. A new hypothesis is a variant and its arm in [`Hypothesis::spec`];

@@ -1,7 +1,7 @@
 //! One named definition per quantity of Theorem 5.1 / Corollary 5.1, in interval arithmetic.
 //!
 //! The f64 twins live in the core crate (`cavoid::theory`, same names), which the fuzz crate
-//! and the design synthesis use; `tests/cross_check.rs` checks that every f64 value lies within
+//! and the design synthesis use; `tests/suite/cross_check.rs` checks that every f64 value lies within
 //! rounding of its enclosure here, so the two cannot drift. Inputs are the f64 values a design
 //! holds, enclosed as point intervals; every derived quantity is computed here from them, never
 //! in f64 first.

@@ -3,7 +3,7 @@
 //! These are the f64 twins of `cavoid_proofs::quantities` (same names, same formulas), used
 //! where no interval arithmetic is available or wanted: the f64 checks of `cavoid check`
 //! ([`crate::check`]), the design synthesis ([`crate::design`]) and the fuzz suite's theorem-mode
-//! designs. `tests/cross_check.rs` checks every one against its certified enclosure, so the
+//! designs. `tests/suite/cross_check.rs` checks every one against its certified enclosure, so the
 //! formulas cannot drift apart. **Values here are not certificates.**
 
 /// R_Delta as the controller holds it: the largest f64 not above the real R - Delta.

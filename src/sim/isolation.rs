@@ -33,7 +33,7 @@ use crate::vecops;
 /// The test is evaluated in f64 with relative margins of 1e-9 (s_i is inflated, the distances
 /// deflated), far above the rounding of these few operations. The statistics of the summary
 /// (closest approach beyond R, V's slowest fall, final distances to the targets) are those of
-/// [0, t0]; the verdict is the same as at the horizon (`tests/simulator.rs` checks both on
+/// [0, t0]; the verdict is the same as at the horizon (`tests/suite/simulator.rs` checks both on
 /// fuzz-decoded cases of every mode, and that no pair of the full run comes within R after t0).
 pub fn isolation_certificate(sys: &System, q: &[f64], qd: &[f64], t0: f64) -> bool {
     let (n, na) = (sys.n(), sys.n_agents());
