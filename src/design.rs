@@ -210,7 +210,7 @@ pub fn synthesize(spec: &DesignSpec, variant: Variant) -> Result<Synthesis, Desi
     if r_star.is_finite() && big_r.is_finite() && delta.is_finite() && !(r_star + delta < rd) {
         return Err(DesignError::Infeasible(format!(
             "safe_distance = {} leaves no room for r and h (r* <= r and r + Delta < h < R - Delta need safe_distance < detection_radius - 2 sensing_error_bound = {})",
-            crate::scenario::num(r_star),
+            crate::error::num(r_star),
             rd - delta
         )));
     }
@@ -221,7 +221,7 @@ pub fn synthesize(spec: &DesignSpec, variant: Variant) -> Result<Synthesis, Desi
             return Err(DesignError::Input(ScenarioError::invalid(
                 format!("agents[{i}].mu"),
                 format!("at least {least:e} (the design's mu_bar = mu / (N - 1 + eps + beta) must be at least {:e})", crate::scenario::MIN_POSITIVE_MAGNITUDE),
-                crate::scenario::num(a.mu),
+                crate::error::num(a.mu),
             )));
         }
     }

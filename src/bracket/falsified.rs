@@ -289,7 +289,7 @@ pub(super) fn status_of(
     if cut > 0 {
         format!(
             "{status}; {cut} falsifier run(s) were cut short by the time limit ({} s) and searched less than their budget",
-            crate::scenario::num(opts.time_limit.unwrap_or(f64::INFINITY))
+            crate::error::num(opts.time_limit.unwrap_or(f64::INFINITY))
         )
     } else {
         status

@@ -82,7 +82,7 @@ pub(super) fn check_options(opts: &Options) -> Result<(), BracketError> {
         return invalid(
             "tolerance",
             "in (0, 1)",
-            crate::scenario::num(opts.tolerance),
+            crate::error::num(opts.tolerance),
         );
     }
     Ok(())

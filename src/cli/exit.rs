@@ -60,7 +60,7 @@ pub(crate) fn outcome_exit(o: &Outcome, what: &str) -> Result<i32, Failure> {
             message: format!(
                 "no simulation completed{}: nothing was checked, which is not a pass (raise --time-limit or --budget)",
                 o.time_limit
-                    .map(|t| format!(" within the time limit of {} s", crate::scenario::num(t)))
+                    .map(|t| format!(" within the time limit of {} s", crate::error::num(t)))
                     .unwrap_or_default()
             ),
         });

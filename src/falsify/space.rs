@@ -105,7 +105,7 @@ fn check(field: &'static str, x: Option<f64>, positive: bool) -> Result<(), Spac
                 } else {
                     "a finite number in [0, 1e100]"
                 },
-                got: crate::scenario::num(v),
+                got: crate::error::num(v),
             });
         }
     }

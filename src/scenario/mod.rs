@@ -21,8 +21,6 @@ pub use format::*;
 pub use system::System;
 
 pub use crate::controller::{cbf::CbfSpec, orca::OrcaSpec, ControllerSpec};
-#[allow(unused_imports)]
-pub(crate) use crate::error::{num, num4};
 pub use crate::json::{from_json_object, path_message};
 pub use crate::limits::*;
 pub use crate::model::agent::{Agent, Origin};

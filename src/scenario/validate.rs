@@ -2,7 +2,7 @@
 
 use super::*;
 use crate::controller::{AvoidanceFunction, ControlLaw, Gains, LawContext};
-use crate::error::ScenarioError;
+use crate::error::{num, num4, ScenarioError};
 use crate::field::{finite, nonneg, positive, vector};
 use crate::model::dynamics::{AddedMassField, Dynamics, PointMass};
 use crate::model::objective::Objective;
