@@ -79,11 +79,7 @@ pub(super) fn check_options(opts: &Options) -> Result<(), BracketError> {
         return invalid("refine", "in 0..=40", opts.refine.to_string());
     }
     if !(opts.tolerance.is_finite() && opts.tolerance > 0.0 && opts.tolerance < 1.0) {
-        return invalid(
-            "tolerance",
-            "in (0, 1)",
-            crate::error::num(opts.tolerance),
-        );
+        return invalid("tolerance", "in (0, 1)", crate::error::num(opts.tolerance));
     }
     Ok(())
 }
