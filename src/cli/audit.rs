@@ -5,7 +5,7 @@ use super::args::RunArgs;
 use super::exit::{bad_input, verdict, Failure};
 use super::input::{read_scenario, EXAMPLE_A};
 use super::out_dir::{prepare_out_dir, write_outputs};
-use super::report::{certificate::print_certificate, summary::print_summary};
+use super::report::{certificate, summary};
 use super::{output, simulation};
 use crate::check;
 use crate::scenario::Scenario;
@@ -20,6 +20,10 @@ pub struct AuditArgs {
     /// Output directory.
     #[arg(long, default_value = "cavoid-out")]
     pub out: PathBuf,
+    /// The full hypothesis ledger, one row per hypothesis and agent, after the whole summary
+    /// (the default: both verdicts first, then the entries that do not hold, then the rest).
+    #[arg(long, short)]
+    pub verbose: bool,
 }
 
 impl Default for AuditArgs {
@@ -29,6 +33,7 @@ impl Default for AuditArgs {
             scenario: None,
             run: RunArgs::default(),
             out: PathBuf::from("cavoid-out"),
+            verbose: false,
         }
     }
 }
@@ -39,6 +44,7 @@ impl AuditArgs {
             scenario,
             run: args,
             out,
+            verbose,
         } = self;
         let (mut s, source) = match scenario {
             Some(ref p) => read_scenario(&p.to_string_lossy())?,
@@ -55,11 +61,19 @@ impl AuditArgs {
             r.summary.keep_closest_pairs(crate::sim::PAIR_TABLE_ROWS);
         }
         let checks = check::numeric_checks(&sys);
-        println!("cavoid audit: {source}\n");
-        print_summary(&r.summary);
-        println!();
         let cert = crate::certify::certify(&sys, cavoid_proofs::Variant::Both);
-        print_certificate(&cert);
+        println!("cavoid audit: {source}\n");
+        if verbose {
+            summary::print_summary(&r.summary);
+            println!();
+            certificate::print_full(&cert);
+        } else {
+            summary::print_verdict(&r.summary);
+            certificate::print_verdict(&cert);
+            println!();
+            summary::print_summary(&r.summary);
+            certificate::print_rest(&cert);
+        }
         let mut files = write_outputs(&out, &sys, &r, &checks, &source)?;
         let p = out.join("certificate.json");
         output::write_atomic(

@@ -17,6 +17,10 @@ pub struct CertifyArgs {
     /// of the table (with --attack, the attack report under "attack").
     #[arg(long)]
     pub json: bool,
+    /// The full ledger as a table, one row per hypothesis and agent (as in --json), instead of
+    /// the verdict, the entries that do not hold and the rest grouped by hypothesis.
+    #[arg(long, short)]
+    pub verbose: bool,
     /// Lipschitz constant for Theorem 5.1: the paper's (7), the certified tight one, or both.
     #[arg(long, value_enum, default_value = "paper")]
     pub variant: VariantArg,
@@ -39,6 +43,7 @@ impl CertifyArgs {
         let CertifyArgs {
             scenario,
             json,
+            verbose,
             variant,
             attack,
             seed,
@@ -69,7 +74,7 @@ impl CertifyArgs {
             if json {
                 println!("{}", serde_json::to_string(&rep).expect("serializable"));
             } else {
-                print_certificate(&rep);
+                print_certificate(&rep, verbose);
             }
             return Ok(if rep.all_hold { 0 } else { 1 });
         };
@@ -87,7 +92,7 @@ impl CertifyArgs {
             v["attack"] = serde_json::to_value(&report).expect("serializable");
             println!("{v}");
         } else {
-            print_certificate(&rep);
+            print_certificate(&rep, verbose);
             match &report {
                 Some(r) => print_attack(r),
                 None => println!(

@@ -22,6 +22,7 @@ mod numeric_limits;
 mod output_files;
 mod paper_examples;
 mod properties;
+mod reports;
 mod robustness;
 mod search_budget;
 mod shard_merge;

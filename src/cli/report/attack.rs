@@ -1,6 +1,7 @@
 //! The text report of `certify --attack`: the falsifier's runs against a certified design, and
 //! the loud line of each contradiction.
 
+use super::wrap::wrap;
 use crate::scenario::Mode;
 
 /// The loud line of a run that found a confirmed violation of a certified design.
@@ -32,8 +33,14 @@ pub(crate) fn contradiction_line(r: &crate::attack::AttackRun) -> Option<String>
 /// The attack's box, its runs as a table, the totals and every contradiction.
 pub(crate) fn print_attack(a: &crate::attack::AttackReport) {
     let s = &a.space;
+    println!();
     println!(
-        "\nattack: {} falsifier in theorem mode ({} loop, horizon {} s), budget {} simulations split over {} runs, seed {}",
+        "{}",
+        wrap(
+            "",
+            "  ",
+            &format!(
+        "attack: {} falsifier in theorem mode ({} loop, horizon {} s), budget {} simulations split over {} runs, seed {}",
         match a.method {
             crate::falsify::Method::Cmaes => "CMA-ES",
             crate::falsify::Method::Random => "random",
@@ -47,23 +54,32 @@ pub(crate) fn print_attack(a: &crate::attack::AttackReport) {
         a.budget,
         a.runs.len(),
         a.seed
+            )
+        )
     );
     println!(
-        "  box: initial positions +- {} m and targets +- {} m around the file's; initial separation >= {} m (R); speeds <= {}; |d_ij| <= Delta = {}",
+        "{}",
+        wrap(
+            "  ",
+            "    ",
+            &format!(
+        "box: initial positions +- {} m and targets +- {} m around the file's; initial separation >= {} m (R); speeds <= {}; |d_ij| <= Delta = {}",
         s.position_box,
         s.target_box,
         s.min_separation,
         s.speed
             .map_or("eta_i".to_string(), |v| format!("{v} (min eta_i)")),
         s.sensing_error_bound
+            )
+        )
     );
     println!(
-        "  {:<12} {:<16} {:>20} {:>6} {:>6} {:>14} {:>16} {:>8}  result",
-        "guided by", "noise", "seed", "budget", "sims", "least rho", "its dmin - r [m]", "time [s]"
+        "  {:<12} {:<15} {:>20} {:>6} {:>10} {:>11} {:>7}  result",
+        "guided by", "noise", "seed", "sims", "least rho", "dmin-r [m]", "t [s]"
     );
     for r in &a.runs {
         println!(
-            "  {:<12} {:<16} {:>20} {:>6} {:>6} {:>14} {:>16} {:>8.2}  {}",
+            "  {:<12} {:<15} {:>20} {:>6} {:>10} {:>11} {:>7.1}  {}",
             serde_json::to_value(r.property)
                 .ok()
                 .and_then(|v| v.as_str().map(String::from))
@@ -73,16 +89,16 @@ pub(crate) fn print_attack(a: &crate::attack::AttackReport) {
                 .and_then(|v| v.as_str().map(String::from))
                 .unwrap_or_default(),
             r.seed,
-            r.budget,
             r.simulations,
             r.least_robustness
-                .map_or("-".into(), |v| format!("{v:.6e}")),
+                .map_or("-".into(), |v| format!("{v:.3e}")),
             r.least_robustness_separation
-                .map_or("-".into(), |v| format!("{v:.6}")),
+                .map_or("-".into(), |v| format!("{v:.4}")),
             r.wall_seconds,
-            match &r.violation {
-                Some(v) => format!("VIOLATED ({:?})", v.kind),
-                None => "no confirmed violation".into(),
+            if r.violation.is_some() {
+                "VIOLATED"
+            } else {
+                "none"
             }
         );
     }
@@ -101,7 +117,7 @@ pub(crate) fn print_attack(a: &crate::attack::AttackReport) {
     }
     for r in &a.runs {
         if let Some(line) = contradiction_line(r) {
-            println!("{line}");
+            println!("{}", wrap("", "  ", &line));
         }
     }
 }

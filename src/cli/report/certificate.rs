@@ -1,5 +1,10 @@
-//! The text report of `certify`: the hypothesis ledger of Theorem 5.1 (Corollary 5.1), the
-//! derivation steps, the Lipschitz constants and the verdict.
+//! The text report of `certify` (and of the audit): the verdict of Theorem 5.1 (Corollary 5.1)
+//! first, then the entries of the hypothesis ledger that do not hold, then the rest grouped by
+//! hypothesis with agents collapsed, the derivation steps, the constants and what a certificate
+//! is about; within [`WIDTH`](super::wrap::WIDTH) columns. `--verbose` prints the full per-agent ledger instead.
+
+use super::wrap::{agent_ranges, labelled, wrap};
+use cavoid_proofs::{Certificate, CertifyReport, Route, Scope, Theorem, Variant, Verdict};
 
 /// A certified enclosure as text; `-` when it is undefined (NaN).
 fn fmt_iv(m: [f64; 2]) -> String {
@@ -9,28 +14,328 @@ fn fmt_iv(m: [f64; 2]) -> String {
     format!("[{:.6e}, {:.6e}]", m[0], m[1])
 }
 
-/// The ledger, the derivation steps and the verdict as text.
-pub(crate) fn print_certificate(rep: &cavoid_proofs::CertifyReport) {
-    use cavoid_proofs::{Scope, Verdict};
+fn theorem_name(t: Theorem) -> &'static str {
+    match t {
+        Theorem::Theorem51 => "Theorem 5.1",
+        Theorem::Corollary51 => "Corollary 5.1",
+    }
+}
+
+fn verdict_word(v: Verdict) -> &'static str {
+    match v {
+        Verdict::Holds => "holds",
+        Verdict::Fails => "FAILS",
+        Verdict::Undecided => "UNDECIDED",
+    }
+}
+
+fn route_name(r: Route) -> &'static str {
+    match r {
+        Route::Paper => "paper, the printed constant (7)",
+        Route::Tight => "tight, the certified tight constant",
+    }
+}
+
+/// Whether an entry decides the verdict: the shared entries, and those of the route that
+/// certifies (of every route when none does); the rule of `CertifyReport::not_holding`.
+fn decides(rep: &CertifyReport, c: &Certificate) -> bool {
+    match (c.route, rep.route) {
+        (None, _) | (Some(_), None) => true,
+        (Some(r), Some(best)) => r == best,
+    }
+}
+
+/// Entries of one hypothesis with the same verdict (and, for entries that do not hold, the same
+/// certified margin), their agents collapsed.
+struct Group<'a> {
+    first: &'a Certificate,
+    agents: Vec<usize>,
+    least_margin: f64,
+}
+
+impl Group<'_> {
+    /// `initial_speed, agents 1-4`, `lemma_4_1`.
+    fn label(&self) -> String {
+        match self.agents.len() {
+            0 => self.first.id.clone(),
+            1 => format!("{}, agent {}", self.first.id, self.agents[0]),
+            _ => format!("{}, agents {}", self.first.id, agent_ranges(&self.agents)),
+        }
+    }
+}
+
+fn groups<'a>(entries: impl Iterator<Item = &'a Certificate>, by_margin: bool) -> Vec<Group<'a>> {
+    let mut out: Vec<Group<'a>> = Vec::new();
+    for c in entries {
+        let same = |g: &Group<'_>| {
+            g.first.id == c.id
+                && g.first.verdict == c.verdict
+                && g.first.scope == c.scope
+                && g.first.route == c.route
+                && (!by_margin
+                    || (g.first.margin[0].to_bits() == c.margin[0].to_bits()
+                        && g.first.margin[1].to_bits() == c.margin[1].to_bits()))
+        };
+        let lo = c.margin[0];
+        match out.iter_mut().find(|g| same(g)) {
+            Some(g) => {
+                g.agents.extend(c.agent.map(|a| a + 1));
+                if lo < g.least_margin || g.least_margin.is_nan() {
+                    g.least_margin = lo;
+                }
+            }
+            None => out.push(Group {
+                first: c,
+                agents: c.agent.map(|a| a + 1).into_iter().collect(),
+                least_margin: lo,
+            }),
+        }
+    }
+    for g in &mut out {
+        g.agents.sort_unstable();
+    }
+    out
+}
+
+/// One entry that does not hold: its label, verdict and margin, then its claim wrapped under it.
+fn print_failing(g: &Group<'_>) {
+    let same = if g.agents.len() > 1 { " (each)" } else { "" };
+    println!(
+        "{}",
+        wrap(
+            "  ",
+            "      ",
+            &format!(
+                "{}: {}, margin {}{same}",
+                g.label(),
+                verdict_word(g.first.verdict),
+                fmt_iv(g.first.margin)
+            )
+        )
+    );
+    println!(
+        "{}",
+        wrap(
+            "      ",
+            "      ",
+            &format!("{}  [{}]", g.first.claim, g.first.paper_ref)
+        )
+    );
+}
+
+/// One line per group of entries that hold: `  initial_speed, agents 1-4   holds   least margin ...`.
+fn print_holding(g: &Group<'_>) {
+    let least = if g.least_margin.is_nan() {
+        String::new()
+    } else {
+        // -0 (an equality that holds exactly) reads as 0.
+        format!("least margin {:.6e}", g.least_margin + 0.0)
+    };
+    let line = format!(
+        "  {:<44} {:<9} {least}",
+        g.label(),
+        verdict_word(g.first.verdict)
+    );
+    println!("{}", line.trim_end());
+}
+
+/// The verdict and every entry that does not hold: what a reader needs first.
+pub(crate) fn print_verdict(rep: &CertifyReport) {
+    let routes = match rep.variant {
+        Variant::Both => "both routes",
+        Variant::Paper => "the paper's route",
+        Variant::Tight => "the tight route",
+    };
+    println!(
+        "{}",
+        wrap(
+            "",
+            "  ",
+            &format!(
+                "hypothesis ledger of {}{} ({routes}; interval arithmetic, outward rounding)",
+                theorem_name(rep.theorem),
+                if rep.theorem == Theorem::Corollary51 {
+                    " (Delta = 0)"
+                } else {
+                    ""
+                }
+            )
+        )
+    );
+    let deciding: Vec<&Certificate> = rep
+        .ledger
+        .iter()
+        .filter(|c| c.verdict != Verdict::Holds && decides(rep, c))
+        .collect();
+    if rep.all_hold {
+        println!(
+            "{}",
+            wrap(
+                "",
+                "  ",
+                &format!(
+                    "CERTIFIED: {} applies to this design and this file{}.",
+                    theorem_name(rep.theorem),
+                    rep.route
+                        .map(|r| format!(" (route: {})", route_name(r)))
+                        .unwrap_or_default()
+                )
+            )
+        );
+    } else {
+        let undecided = deciding
+            .iter()
+            .filter(|c| c.verdict == Verdict::Undecided)
+            .count();
+        println!(
+            "{}",
+            wrap(
+                "",
+                "  ",
+                &format!(
+                    "NOT CERTIFIED: {} entries fail and {undecided} are undecided, in: {}",
+                    deciding.len() - undecided,
+                    rep.not_holding.join(", ")
+                )
+            )
+        );
+        println!(
+            "  design hypotheses hold: {}; this file's (initial state, sensing, loop): {}",
+            rep.design_holds, rep.scenario_holds
+        );
+    }
+    if !deciding.is_empty() {
+        println!("\nentries that do not hold:");
+        for g in groups(deciding.into_iter(), true) {
+            print_failing(&g);
+        }
+    }
+}
+
+/// Everything after the verdict: the entries that hold grouped by hypothesis, the other route's
+/// entries, the derivation steps, the constants and what a certificate is about.
+pub(crate) fn print_rest(rep: &CertifyReport) {
+    for (scope, title) in [
+        (Scope::Scenario, "this file's hypotheses that hold"),
+        (Scope::Design, "the design's hypotheses that hold"),
+    ] {
+        let holding = groups(
+            rep.ledger
+                .iter()
+                .filter(|c| c.scope == scope && c.verdict == Verdict::Holds && decides(rep, c)),
+            false,
+        );
+        if !holding.is_empty() {
+            println!("\n{title}:");
+            for g in &holding {
+                print_holding(g);
+            }
+        }
+    }
+    let other: Vec<&Certificate> = rep.ledger.iter().filter(|c| !decides(rep, c)).collect();
+    if let (false, Some(best)) = (other.is_empty(), rep.route) {
+        println!(
+            "\n{}",
+            wrap(
+                "",
+                "",
+                &format!(
+                    "the other route's entries (not needed: the route {} certifies without them):",
+                    route_name(best)
+                )
+            )
+        );
+        for g in groups(other.into_iter(), false) {
+            print_holding(&g);
+        }
+    }
+    println!("\nthe paper's derivation steps (reported; not part of the verdict):");
+    for g in groups(rep.derivation_steps.iter(), false) {
+        print_holding(&g);
+    }
+    println!();
+    let l = &rep.lipschitz;
+    labelled(
+        "Lipschitz constant",
+        21,
+        &format!(
+            "paper (7) {}, tight {} (closed form max(1/(r-Delta), 1/h, 1/(R_Delta-h)) = {}), \
+             paper/tight = {}",
+            fmt_iv(l.paper),
+            fmt_iv(l.tight),
+            fmt_iv(l.tight_closed_form),
+            fmt_iv(l.ratio_paper_over_tight)
+        ),
+    );
+    for b in &rep.beta {
+        labelled(
+            &format!("beta, agent {}", b.agent + 1),
+            21,
+            &format!(
+                "certified sup |grad V^o| in {}, stated {}",
+                fmt_iv(b.certified),
+                b.stated
+            ),
+        );
+    }
+    if let Some(hb) = &rep.h_bounds {
+        let set = |s: &[[f64; 2]]| {
+            if s.is_empty() {
+                "empty".to_string()
+            } else {
+                s.iter()
+                    .map(|p| format!("[{}, {}]", p[0], p[1]))
+                    .collect::<Vec<_>>()
+                    .join(" u ")
+            }
+        };
+        labelled(
+            "admissible h",
+            21,
+            &format!(
+                "{} (min(L2a, L2b) <= L_bar, r < h < R_Delta); printed [h_lower, h_upper]: {}",
+                set(&hb.admissible),
+                hb.printed
+                    .map(|p| format!("[{}, {}]", p[0], p[1]))
+                    .unwrap_or_else(|| "not defined".into())
+            ),
+        );
+        labelled("admissible h, tight", 21, &set(&hb.admissible_tight));
+    }
+    if let Some(sr) = &rep.smallest_r {
+        labelled(
+            "smallest certified r",
+            21,
+            &format!("paper {}, tight {}", fmt_iv(sr.paper), fmt_iv(sr.tight)),
+        );
+    }
+    labelled(
+        "work",
+        21,
+        &format!(
+            "{} boxes in {:.3} s ({:.0} boxes/s)",
+            rep.work.boxes, rep.work.seconds, rep.work.boxes_per_second
+        ),
+    );
+    println!("\n{}", wrap("", "", &rep.about));
+}
+
+/// The full ledger, one row per entry and agent (`--verbose`): the table the JSON mirrors.
+pub(crate) fn print_full(rep: &CertifyReport) {
     println!(
         "hypothesis ledger of {} ({:?} route{}; interval arithmetic, outward rounding)",
         match rep.theorem {
-            cavoid_proofs::Theorem::Theorem51 => "Theorem 5.1",
-            cavoid_proofs::Theorem::Corollary51 => "Corollary 5.1 (Delta = 0)",
+            Theorem::Theorem51 => "Theorem 5.1",
+            Theorem::Corollary51 => "Corollary 5.1 (Delta = 0)",
         },
         rep.variant,
-        if rep.variant == cavoid_proofs::Variant::Both {
+        if rep.variant == Variant::Both {
             "s"
         } else {
             ""
         }
     );
-    let row = |c: &cavoid_proofs::Certificate| {
-        let v = match c.verdict {
-            Verdict::Holds => "holds",
-            Verdict::Fails => "FAILS",
-            Verdict::Undecided => "UNDECIDED",
-        };
+    let row = |c: &Certificate| {
         let agent = c
             .agent
             .map(|a| (a + 1).to_string())
@@ -43,7 +348,7 @@ pub(crate) fn print_certificate(rep: &cavoid_proofs::CertifyReport) {
                 Scope::Design => "design",
                 Scope::Scenario => "file",
             },
-            v,
+            verdict_word(c.verdict),
             fmt_iv(c.margin),
             c.claim,
             c.paper_ref
@@ -60,6 +365,11 @@ pub(crate) fn print_certificate(rep: &cavoid_proofs::CertifyReport) {
     for c in &rep.derivation_steps {
         row(c);
     }
+    print_rest_constants_and_verdict(rep);
+}
+
+/// The constants and the one-line verdict after the full ledger.
+fn print_rest_constants_and_verdict(rep: &CertifyReport) {
     let l = &rep.lipschitz;
     println!(
         "Lipschitz constant: paper (7) {}, tight {} (closed form max(1/(r-Delta), 1/h, 1/(R_Delta-h)) = {}), paper/tight = {}",
@@ -98,13 +408,21 @@ pub(crate) fn print_certificate(rep: &cavoid_proofs::CertifyReport) {
     if rep.all_hold {
         println!(
             "CERTIFIED: {} applies to this design and this file.",
-            match rep.theorem {
-                cavoid_proofs::Theorem::Theorem51 => "Theorem 5.1",
-                cavoid_proofs::Theorem::Corollary51 => "Corollary 5.1",
-            }
+            theorem_name(rep.theorem)
         );
     } else {
         println!("NOT CERTIFIED: not holding: {}", rep.not_holding.join(", "));
     }
     println!("\n{}", rep.about);
+}
+
+/// The report as `certify` prints it: the verdict first and the rest after it, or with
+/// `verbose` the full per-agent ledger.
+pub(crate) fn print_certificate(rep: &CertifyReport, verbose: bool) {
+    if verbose {
+        print_full(rep);
+    } else {
+        print_verdict(rep);
+        print_rest(rep);
+    }
 }

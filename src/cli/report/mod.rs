@@ -8,3 +8,4 @@ pub(crate) mod checks;
 pub(crate) mod design;
 pub(crate) mod falsify;
 pub(crate) mod summary;
+pub(crate) mod wrap;
