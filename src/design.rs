@@ -129,6 +129,7 @@ fn build(
     units: &[BetaEnclosure],
 ) -> Scenario {
     Scenario {
+        schema: None,
         name: spec.name.clone(),
         description: "synthesized by `cavoid design`".into(),
         notes: vec![format!("epsilon = {eps}, r = {r}, h = {h}, alpha_i = {alpha}; beta_i is the certified upper bound of sup |grad V^o_i|, mu_bar_i = mu_i/(N-1+eps+beta_i) and gamma_i = eps mu_bar_i rounded down below their certified enclosures")],

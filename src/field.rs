@@ -1,6 +1,9 @@
 //! Checks of one scenario field against its constraint, each failing with an error that names
 //! the field (as a JSON path), the constraint and the value.
 
+#[cfg(feature = "schema")]
+pub mod schema;
+
 use crate::error::{num, ScenarioError};
 use crate::limits::{MAX_MAGNITUDE, MIN_POSITIVE_MAGNITUDE};
 

@@ -75,6 +75,7 @@ pub fn crowd(n_agents: usize, dimension: usize, neighbours: f64, seed: u64) -> S
         });
     }
     Scenario {
+        schema: None,
         name: format!("crowd_{n_agents}_n{n}"),
         description: format!(
             "{n_agents} agents on a jittered lattice, about {neighbours} neighbours within R"

@@ -14,6 +14,13 @@ pub const MAX_AGENTS: usize = 1_000_000;
 pub const MAX_MAGNITUDE: f64 = 1e100;
 /// Smallest value of a quantity that must be > 0 (radii, masses, gains, sigma, times).
 pub const MIN_POSITIVE_MAGNITUDE: f64 = 1e-100;
+/// Range of `simulation.tolerance`, the adaptive integrator's error tolerance: below 1e-14 the
+/// steps drown in rounding, above 1e-2 the closest approaches are not resolved.
+pub const MIN_TOLERANCE: f64 = 1e-14;
+/// See [`MIN_TOLERANCE`].
+pub const MAX_TOLERANCE: f64 = 1e-2;
+/// Longest measurement delay of the `delay` sensing model, in sampling periods.
+pub const MAX_DELAY_SAMPLES: usize = 1_000_000;
 /// Most sample periods of a horizon (horizon / step).
 pub const MAX_STEPS: f64 = 1e9;
 /// Largest n for the uniform grid (it visits 3^n cells per agent).

@@ -216,21 +216,26 @@ fn brake(qd: &[f64], mu: f64, u: &mut [f64]) {
 
 /// The parameters of `"law": "cbf"`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct CbfSpec {
     /// r_c of h_ij = |q_i - q^_j|^2 - r_c^2; default r.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub radius: Option<f64>,
     /// k1 > 0; default 2 p with p = sqrt(min_i mu_i / (max_i lambda_max_i R)). In mode
     /// "continuous" max(k1, sqrt(k0)) x step is at most [`MAX_STIFFNESS_PER_STEP`](crate::limits::MAX_STIFFNESS_PER_STEP).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub k1: Option<f64>,
     /// k0 > 0; default p^2 (a double pole at -p); s^2 + k1 s + k0 must be Hurwitz.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub k0: Option<f64>,
     /// Weight of the slack's square in the QP (the barrier rows are normalized, so a row is
     /// missed by at most 1/(1 + w) of the correction it asks for); default 1e6.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub slack_weight: Option<f64>,
 }
 

@@ -95,8 +95,9 @@ pub trait Law: Controller + Clone + PartialEq + Sized + 'static {
 /// Registers the laws a scenario can name besides the paper's, one `Variant => path::Type` per
 /// law (`Type: Law`), and derives `ControllerSpec` (the scenario's `"controller"` object) and
 /// `ControllerChoice` (the validated controller of a `System`) from the list. The expansion
-/// names `serde` (a dependency of the invoking crate) and calls [`Controller`] methods, so the
-/// trait must be in scope where it is invoked.
+/// names `serde` and `serde_json` (dependencies of the invoking crate) and calls [`Controller`]
+/// methods, so the trait must be in scope where it is invoked. With the feature `schema` it
+/// also gives `ControllerSpec` its JSON Schema, from each law's spec (`Law::Spec: JsonSchema`).
 #[macro_export]
 macro_rules! laws {
     ($($variant:ident => $law:ty),* $(,)?) => {
@@ -150,6 +151,50 @@ macro_rules! laws {
                     return tagged::variant(fields).map(ControllerSpec::$variant);
                 })*
                 Err(tagged::unknown("law", &law, LAW_NAMES))
+            }
+        }
+
+        #[cfg(feature = "schema")]
+        impl $crate::field::schema::schemars::JsonSchema for ControllerSpec {
+            fn schema_name() -> std::borrow::Cow<'static, str> {
+                "ControllerSpec".into()
+            }
+
+            /// One object per law: `"law"` names it, the other keys are its spec's.
+            fn json_schema(
+                generator: &mut $crate::field::schema::schemars::SchemaGenerator,
+            ) -> $crate::field::schema::schemars::Schema {
+                let mut laws = vec![serde_json::json!({
+                    "description": "The paper's law (2)-(6); it has no parameters.",
+                    "type": "object",
+                    "properties": { "law": { "const": "paper" } },
+                    "required": ["law"],
+                    "additionalProperties": false
+                })];
+                $({
+                    let mut spec = <<$law as $crate::controller::Law>::Spec as $crate::field::schema::schemars::JsonSchema>::json_schema(generator).to_value();
+                    let name = <$law as $crate::controller::Law>::NAME;
+                    if let serde_json::Value::Object(o) = &mut spec {
+                        let properties = o
+                            .entry("properties")
+                            .or_insert_with(|| serde_json::json!({}));
+                        if let serde_json::Value::Object(p) = properties {
+                            p.insert("law".into(), serde_json::json!({ "const": name }));
+                        }
+                        let required = o.entry("required").or_insert_with(|| serde_json::json!([]));
+                        if let serde_json::Value::Array(r) = required {
+                            r.insert(0, serde_json::json!("law"));
+                        }
+                    }
+                    laws.push(spec);
+                })*
+                let mut schema = $crate::field::schema::schemars::Schema::default();
+                schema.insert(
+                    "description".into(),
+                    serde_json::json!("Which avoidance law drives the agents; absent: the paper's (2)-(6)."),
+                );
+                schema.insert("oneOf".into(), serde_json::Value::Array(laws));
+                schema
             }
         }
 

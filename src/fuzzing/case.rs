@@ -464,6 +464,7 @@ pub fn decode(target: Target, data: &[u8]) -> Option<Case> {
     // the drawn length.
     let horizon = (range(&mut u, 2.0, 10.0) / step).round().max(1.0) * step;
     let scenario = Scenario {
+        schema: None,
         name: format!("fuzz_{}", target.name()),
         description: String::new(),
         notes: vec![],

@@ -10,8 +10,13 @@ use serde::{Deserialize, Serialize};
 /// A scenario document. Field names follow the paper: R = `detection_radius`,
 /// Delta = `sensing_error_bound`, r* = `safe_distance`, r = `avoidance_radius`, h, epsilon.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
+    /// The JSON Schema the file follows, for editors (e.g. `"../docs/src/scenario.schema.json"`,
+    /// the schema `cavoid scenario --schema` prints); not read by cavoid.
+    #[serde(rename = "$schema", default, skip_serializing_if = "Option::is_none")]
+    pub schema: Option<String>,
     pub name: String,
     #[serde(default, skip_serializing_if = "String::is_empty")]
     pub description: String,
@@ -19,23 +24,31 @@ pub struct Scenario {
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub notes: Vec<String>,
     /// Degrees of freedom n of every agent.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::dimension))]
     pub dimension: usize,
     /// R: detection radius (the paper's R = min_i R_i).
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub detection_radius: f64,
     /// Delta: bound on the sensing error |d_ij| (the paper's max_i Delta_i).
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::zero_or_positive))]
     pub sensing_error_bound: f64,
     /// r*: minimum safe distance (antitarget radius).
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub safe_distance: f64,
     /// r: avoidance radius, r* <= r < R.
     pub avoidance_radius: f64,
     /// h = r_bar + Delta, 0 < h < R - Delta.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub h: f64,
     /// epsilon in [0, 1).
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::epsilon))]
     pub epsilon: f64,
     /// L_bar of Theorem 5.1 as chosen by the design (the certificate then checks
     /// 0 < L_bar <= eps/((N-1) Delta)); absent: the largest allowed value.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub l_bar: Option<f64>,
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::agents))]
     pub agents: Vec<AgentSpec>,
     #[serde(default)]
     pub sensing: SensingSpec,
@@ -47,22 +60,28 @@ pub struct Scenario {
 
 /// One agent.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct AgentSpec {
     pub dynamics: DynamicsSpec,
     /// Input bound mu_i: |u_i| <= mu_i.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub mu: f64,
     /// Bound eta_i on the initial speed assumed by the design.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::nonneg))]
     pub eta: f64,
     pub objective: ObjectiveSpec,
     /// beta_i as stated by the design; if absent, estimated numerically from (17).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub beta: Option<f64>,
     /// mu_bar_i as stated; if absent, mu / (N - 1 + eps + beta).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub mu_bar: Option<f64>,
     /// gamma_i as stated; if absent, eps * mu_bar.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::nonneg))]
     pub gamma: Option<f64>,
     pub initial_position: Vec<f64>,
     pub initial_velocity: InitialVelocity,
@@ -70,6 +89,7 @@ pub struct AgentSpec {
 
 /// Agent dynamics (1).
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(tag = "model", rename_all = "snake_case")]
 pub enum DynamicsSpec {
     /// (16): m q_ddot = u - rho q_dot.
@@ -95,33 +115,43 @@ impl<'de> Deserialize<'de> for DynamicsSpec {
 
 /// The parameters of `"model": "point_mass"`, (16).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct PointMassSpec {
     /// m [kg].
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub mass: f64,
     /// rho [N s/m].
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::nonneg))]
     pub damping: f64,
 }
 
 /// The parameters of `"model": "added_mass_field"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct AddedMassFieldSpec {
     /// m [kg].
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub mass: f64,
     /// a [kg], the added mass along w.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::nonneg))]
     pub added_mass: f64,
     /// omega [1/m]; |omega| L is at most [`MAX_WAVES_ACROSS`](crate::limits::MAX_WAVES_ACROSS) (L: the scenario's extent).
     pub wavenumber: f64,
     /// rho [N s/m].
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::nonneg))]
     pub damping: f64,
 }
 
 /// The objective function (17).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct ObjectiveSpec {
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub alpha: f64,
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub sigma: f64,
     pub delta: f64,
     pub target: Vec<f64>,
@@ -129,6 +159,7 @@ pub struct ObjectiveSpec {
 
 /// Initial velocity: an explicit vector, or the paper's rule.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(untagged)]
 pub enum InitialVelocity {
     Vector(Vec<f64>),
@@ -136,6 +167,7 @@ pub enum InitialVelocity {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum VelocityRule {
     /// q_dot_i(0) = eta_i q_i^d / |q_i^d| (Section VI); zero when q_i^d = 0.
@@ -143,6 +175,7 @@ pub enum VelocityRule {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum Mode {
     /// Controller evaluated at samples and held over the period (a digital implementation).
@@ -154,6 +187,7 @@ pub enum Mode {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum NeighborSearch {
     /// All pairs for N <= 64 (or n > 6), uniform grid with Verlet lists above.
@@ -176,18 +210,22 @@ impl NeighborSearch {
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct SimulationSpec {
     #[serde(default)]
     pub mode: Mode,
     /// Simulated time [s].
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub horizon: f64,
     /// Sample period T_s [s] (controller period in sampled mode, sensing period in both).
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub step: f64,
     #[serde(default)]
     pub seed: u64,
     /// Error tolerance (absolute and relative) of the adaptive integrator.
     #[serde(default = "default_tolerance")]
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::tolerance))]
     pub tolerance: f64,
     #[serde(default)]
     pub neighbor_search: NeighborSearch,

@@ -12,8 +12,11 @@
 //! * `validate`: [`Scenario::validate`], every constraint, each law's and model's own checks
 //!   called where they live (`controller`, `sensing::spec`).
 //! * [`system`]: the validated [`System`].
+//! * `schema` (feature `schema`): the JSON Schema of the format.
 
 pub mod format;
+#[cfg(feature = "schema")]
+pub mod schema;
 pub mod system;
 mod validate;
 

@@ -341,10 +341,10 @@ impl Scenario {
 /// `simulation.tolerance`: > 0, in [1e-14, 1e-2].
 pub(super) fn tolerance(tolerance: f64) -> Result<f64, ScenarioError> {
     let tolerance = positive("simulation.tolerance", tolerance)?;
-    if !(1e-14..=1e-2).contains(&tolerance) {
+    if !(MIN_TOLERANCE..=MAX_TOLERANCE).contains(&tolerance) {
         return Err(ScenarioError::invalid(
             "simulation.tolerance",
-            "in [1e-14, 1e-2]",
+            format!("in [{MIN_TOLERANCE:e}, {MAX_TOLERANCE:e}]"),
             tolerance,
         ));
     }

@@ -4,6 +4,7 @@ use super::SenseContext;
 
 /// The closed-loop worst-case adversaries.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum Adversary {
     /// d_ij = radius * (q_j - q_i)/|q_j - q_i|: every neighbour looks `radius` farther away,

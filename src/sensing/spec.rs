@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 
 /// Sensing-error model.
 #[derive(Debug, Clone, PartialEq, Serialize, Default)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(tag = "model", rename_all = "snake_case")]
 pub enum SensingSpec {
     #[default]
@@ -58,10 +59,12 @@ impl<'de> Deserialize<'de> for SensingSpec {
 
 /// The parameters of `"model": "uniform_ball"`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct UniformBallSpec {
     /// Radius of the ball [m]; default Delta.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::nonneg))]
     pub radius: Option<f64>,
     /// Accept a radius above Delta (a stress test).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
@@ -70,6 +73,7 @@ pub struct UniformBallSpec {
 
 /// The parameters of `"model": "bias"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct BiasSpec {
     /// The error d_ij [m], one vector of length n for every pair.
@@ -81,18 +85,22 @@ pub struct BiasSpec {
 
 /// The parameters of `"model": "delay"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct DelaySpec {
     /// The delay in sampling periods; its history (samples + 1) N n is at most
     /// [`MAX_SENSING_NUMBERS`] numbers.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::delay_samples))]
     pub samples: usize,
 }
 
 /// The parameters of `"model": "quantization"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct QuantizationSpec {
     /// The grid's step [m] (the error is at most step sqrt(n) / 2).
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub step: f64,
     /// Accept step sqrt(n) / 2 above Delta (a stress test).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
@@ -101,9 +109,11 @@ pub struct QuantizationSpec {
 
 /// The parameters of `"model": "sequence"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct SequenceSpec {
     /// Length of each knot's period [s], at least the sampling period.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub period: f64,
     /// The errors of the listed ordered pairs, each pair at most once.
     pub pairs: Vec<PairSequence>,
@@ -114,11 +124,13 @@ pub struct SequenceSpec {
 
 /// The parameters of `"model": "adversary"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct AdversarySpec {
     pub kind: Adversary,
     /// Radius of the ball the adversary picks from [m]; default Delta.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::nonneg))]
     pub radius: Option<f64>,
     /// Accept a radius above Delta (a stress test).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
@@ -127,6 +139,7 @@ pub struct AdversarySpec {
 
 /// d_ij on consecutive periods for one ordered pair (i senses j); 0-based agent indices.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct PairSequence {
     pub i: usize,
@@ -181,10 +194,10 @@ impl SensingSpec {
                 SensingModel::Bias { vector: v }
             }
             SensingSpec::Delay(DelaySpec { samples }) => {
-                if *samples > 1_000_000 {
+                if *samples > MAX_DELAY_SAMPLES {
                     return Err(ScenarioError::invalid(
                         "sensing.samples",
-                        "<= 1000000",
+                        format!("<= {MAX_DELAY_SAMPLES}"),
                         samples,
                     ));
                 }

@@ -17,6 +17,7 @@ struct Spring {
 
 /// `"law": "spring"`: `gain` [1/s^2], default mu_min / R.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 struct SpringSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -24,6 +24,7 @@ mod paper_examples;
 mod properties;
 mod reports;
 mod robustness;
+mod schema;
 mod search_budget;
 mod shard_merge;
 mod simulator;

@@ -118,29 +118,35 @@ impl Controller for Orca {
 
 /// The parameters of `"law": "orca"`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct OrcaSpec {
     /// Agent radius r_a; default r/2 (a pair keeps r apart).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub radius: Option<f64>,
     /// ORCA's time horizon tau; default (R - 2 r_a) / (2 v_max), the time two agents at the
     /// largest v_max need to close the gap between R and contact.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub time_horizon: Option<f64>,
     /// Largest planned speed, one value for every agent; default per agent
     /// sqrt(mu_i (R - r) / (4 lambda_max_i)), the speed from which agent i can stop within
     /// (R - r)/8 at full input (ORCA assumes velocities change at once; an inertial agent
     /// needs the margin for its tracking lag).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub max_speed: Option<f64>,
     /// Time constant of the velocity-tracking law; default per agent
     /// lambda_max_i v_max_i / (4 mu_i) (a quarter of the time to reach v_max at full input).
     /// In mode "continuous" 1 / tracking_time x step is at most [`MAX_STIFFNESS_PER_STEP`](crate::limits::MAX_STIFFNESS_PER_STEP).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub tracking_time: Option<f64>,
     /// Slow-down time scale of the preferred velocity near the target; default 4 x the
     /// tracking time.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub settle_time: Option<f64>,
 }
 
