@@ -7,7 +7,10 @@
 //! `cargo run --release -p cavoid-tools --bin falsify_bench -- [budget] [runs] [robustness budget]`
 //! (defaults 5000, 10, 500; random sampling gets 10x the budget on the hard instances, so that its
 //! median is measured, not cut off; the ratio of the medians comes with a 95% percentile-bootstrap
-//! interval, [`cavoid::falsify::stats`]). Writes benches/results/falsify-planted.tsv and prints Markdown tables.
+//! interval, [`cavoid::falsify::stats`]). Writes one row per run to target/falsify-bench.tsv and
+//! prints Markdown tables; a run worth keeping is committed as
+//! `benches/results/<date>-falsify-planted.{tsv,md}` (the TSV, and the tables with the command,
+//! machine and commit), next to the earlier ones.
 //! For a partial run (while tuning, or more seeds): `FALSIFY_BENCH_ONLY=hard/` keeps the
 //! instances whose name contains one of its comma-separated words, `FALSIFY_BENCH_METHODS=cmaes,local`
 //! the methods, `FALSIFY_BENCH_SEED0=101` starts the seeds there (seeds SEED0..SEED0+RUNS-1); the
@@ -68,7 +71,7 @@ fn main() {
     let tsv_path = if partial {
         root.join("target/falsify-bench-partial.tsv")
     } else {
-        root.join("benches/results/falsify-planted.tsv")
+        root.join("target/falsify-bench.tsv")
     };
     std::fs::create_dir_all(tsv_path.parent().unwrap()).unwrap();
     let mut tsv = std::fs::File::create(&tsv_path).unwrap();

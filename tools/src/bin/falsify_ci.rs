@@ -2,7 +2,7 @@
 //! `falsify_bench`), random's median simulations over CMA-ES's (a run that did not
 //! falsify counts as its budget, as in falsify_bench) and a 95% percentile-bootstrap interval
 //! ([`cavoid::falsify::stats::ratio_of_medians`], 20,000 resamples, fixed seed).
-//! `cargo run --release -p cavoid-tools --bin falsify_ci -- benches/results/falsify-planted.tsv [more.tsv ...]`
+//! `cargo run --release -p cavoid-tools --bin falsify_ci -- benches/results/2026-12-14-falsify-planted.tsv [more.tsv ...]`
 //! Rows of several files for the same instance and method are pooled.
 use cavoid::falsify::stats::{median, ratio_of_medians};
 use std::collections::BTreeMap;
