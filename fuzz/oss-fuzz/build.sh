@@ -1,7 +1,8 @@
 #!/bin/bash -eu
 # OSS-Fuzz / ClusterFuzzLite build script for cavoid's cargo-fuzz targets.
-# Copy this directory to projects/cavoid in oss-fuzz (or .clusterfuzzlite/ in a fork) together
-# with project.yaml and Dockerfile. The fuzz crate builds the core without inari, so no GMP/m4.
+# For OSS-Fuzz, copy this directory to projects/cavoid in oss-fuzz (with project.yaml and
+# Dockerfile); for ClusterFuzzLite, .clusterfuzzlite/build.sh runs this script. The fuzz crate
+# builds the core without inari, so no GMP/m4.
 # The same targets, seeds and libFuzzer options as `cargo fuzz run <target>` locally.
 cd "$SRC/cavoid"
 cargo fuzz build -O --debug-assertions
