@@ -1,4 +1,4 @@
-//! Large scenarios (issue "Hardening", item 5), criterion:
+//! Large scenarios, criterion (figures: benches/results/*-large-scenarios.md):
 //!
 //! * `large/certify/N`: `cavoid certify`'s ledger for a 2-D crowd of N agents with one objective
 //!   shape (each distinct (alpha, sigma, delta) is certified once; the initial separation by an
