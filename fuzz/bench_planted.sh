@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Planted-defect benchmark: for each stress mode, libFuzzer runs of the `planted` target with and
 # without the robustness feedback; executions and seconds to the first confirmed violation.
-# Usage: fuzz/bench_planted.sh [seconds_cap] [seeds...]   (after `cargo +nightly fuzz build planted`)
+# Usage: fuzz/bench_planted.sh [seconds_cap] [seeds...]   (after `cargo fuzz build planted`)
 # JOBS=2 runs the with/without pair in parallel (default 1: one run at a time). MODES overrides
 # the list of stress modes. Results: fuzz/bench-planted.tsv (one row per run); a found input is
 # kept as fuzz/bench-planted/<mode>-<feedback>-<seed>.crash.
