@@ -1,4 +1,4 @@
-//! The controller comparison of the README: the paper's law, ORCA and the CBF filter under the
+//! The controller comparison of the guide (docs/src/controllers.md): the paper's law, ORCA and the CBF filter under the
 //! same attacks, on the same scenarios.
 //!
 //! ```sh

@@ -16,11 +16,11 @@ use nalgebra::{DMatrix, DVector};
 /// Proposals per simulated candidate. 2, not 4: with 4 the search needed fewer simulations on
 /// some planted instances and more on others (hard/eps_zero_with_noise 1.2-1.4x,
 /// hard/separation_below_r 1.4x, tuning seeds 301-460); with 2 none was worse beyond noise
-/// (README, Benchmark).
+/// (the planted-defect benchmark, `benches/results/2026-12-14-falsify-tuning.md`).
 pub const SCREEN_FACTOR: usize = 2;
 
 /// The largest search space screened (larger ones run plain CMA-ES). A fit costs
-/// O(window d^2 + d^3) per generation; measured on the 2-core VM of the README (release build,
+/// O(window d^2 + d^3) per generation; measured on a 2-core VM (release build,
 /// a throwaway timing loop over `Linear::fit` with window 2d): 0.08 ms at d = 54, 3.4 ms at
 /// 200, 36 ms at 400, 340 ms at 800, against lambda = 4 + 3 ln d simulations of one or more
 /// milliseconds each at such sizes.

@@ -19,7 +19,7 @@ pub fn report_stress() -> bool {
 }
 
 /// Give libFuzzer the robustness feedback (default) or not (`CAVOID_FUZZ_FEEDBACK=0`, for the
-/// comparison in the README).
+/// comparison in `benches/results/2026-12-13-fuzz-planted.md`).
 pub fn feedback_enabled() -> bool {
     static FLAG: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
     *FLAG.get_or_init(|| {

@@ -400,7 +400,7 @@ fn class_5_design_gives_an_answer_not_a_panic() {
     }
 }
 
-/// `certify --json` lists the ledger as the README describes it: per entry an id, a paper
+/// `certify --json` lists the ledger as the guide describes it (docs/src/ledger.md): per entry an id, a paper
 /// reference, a claim, a verdict and a two-sided margin; `about` says what a certificate covers.
 #[test]
 fn certify_json_lists_the_ledger_with_references_and_says_what_it_is_about() {

@@ -78,7 +78,7 @@ fn example_a_pairs_23_34_12_enter_detection_and_never_come_closer_than_r() {
 fn example_a_event_times_are_robust_to_the_noise_and_sampled_loops_stay_safe() {
     // The continuous loop puts the {1,2} encounter at 40-47 s for every noise seed; the sampled
     // loop at T_s = 0.01 s keeps the separation for every seed too (where exactly the encounters
-    // happen then varies with the seed: the README's "sampled vs continuous" note), and at
+    // happen then varies with the seed: the guide's "Sampled and continuous closed loops", docs/src/simulate.md), and at
     // T_s = 0.001 s it follows the continuous loop.
     let text = std::fs::read_to_string("scenarios/paper_example_a.json").unwrap();
     for seed in 1..=4 {
