@@ -97,7 +97,7 @@ pub struct AttackRun {
     pub dimension: usize,
     /// The least normalized robustness rho of the guiding property (<= 0: violation).
     pub least_robustness: Option<f64>,
-    /// At that candidate: min distance - r [m] (None: no pair came within R).
+    /// At that candidate: min distance - r (m; None: no pair came within R).
     pub least_robustness_separation: Option<f64>,
     pub wall_seconds: f64,
     pub stopped_by: Stop,
@@ -119,15 +119,15 @@ pub struct AttackRun {
 /// The box the attack searched (the same for every run but the noise).
 #[derive(Debug, Clone, Serialize)]
 pub struct AttackSpace {
-    /// R [m].
+    /// R (m).
     pub detection_radius: f64,
-    /// Delta [m].
+    /// Delta (m).
     pub sensing_error_bound: f64,
-    /// Half-width of the initial-position box around the file's [m] (R / 2).
+    /// Half-width of the initial-position box around the file's (m; R / 2).
     pub position_box: f64,
-    /// Half-width of the target box around the file's [m] (R).
+    /// Half-width of the target box around the file's (m; R).
     pub target_box: f64,
-    /// Least initial pairwise separation of a candidate [m] (R: the hypothesis).
+    /// Least initial pairwise separation of a candidate (m; R: the hypothesis).
     pub min_separation: f64,
     /// Radius of the speed ball, when not per agent eta_i (see the module doc).
     pub speed: Option<f64>,

@@ -29,12 +29,12 @@
 //! | hypothesis   | value                                  | harsh | scenario at the value                      | attacks                       |
 //! |--------------|----------------------------------------|-------|--------------------------------------------|-------------------------------|
 //! | `noise`      | k = sensing-error magnitude / Delta     | up    | uniform errors in the k Delta ball         | knots, farther, lyapunov_ascent, all of radius k Delta |
-//! | `delay`      | measurement delay [samples]            | up    | sensing = delay                            | the delay itself              |
-//! | `period`     | T of the zero-order-hold loop [s]      | up    | sampled loop, step T (0: continuous)       | knots in the Delta ball       |
+//! | `delay`      | measurement delay (samples)            | up    | sensing = delay                            | the delay itself              |
+//! | `period`     | T of the zero-order-hold loop (s)      | up    | sampled loop, step T (0: continuous)       | knots in the Delta ball       |
 //! | `alpha`      | c = alpha_i / alpha_i(file), all i     | up    | alpha_i c, gains re-derived                | knots                         |
 //! | `speed`      | k = eta_i / eta_i(file)                | up    | eta_i k and q_dot_i(0) k                   | knots (speed ball k eta_i)    |
 //! | `separation` | s = least initial separation / R       | down  | positions scaled about their centroid     | knots, least separation s R   |
-//! | `radius`     | r [m] (r* lowered with it)             | down  | avoidance_radius r, safe_distance min(r*, r)| knots                        |
+//! | `radius`     | r (m; r* lowered with it)              | down  | avoidance_radius r, safe_distance min(r*, r)| knots                        |
 //! | `epsilon`    | eps                                    | down  | epsilon eps, gains re-derived              | knots                         |
 //! | `gamma`      | c = gamma_i / gamma_i(file), all i     | down  | gamma_i c                                  | knots                         |
 //!

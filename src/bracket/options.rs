@@ -24,7 +24,7 @@ pub struct Options {
     pub refine: u32,
     /// Relative width at which the falsified side's bisection stops.
     pub tolerance: f64,
-    /// Wall-clock limit per falsifier run [s].
+    /// Wall-clock limit per falsifier run (s).
     pub time_limit: Option<f64>,
     /// (i, N): this job is shard i of N. With N > 1 the falsified side probes a fixed grid (the
     /// start and every scan value, no early stop and no bisection) and every falsifier run is
@@ -54,7 +54,7 @@ impl Default for Options {
     }
 }
 
-/// Wall-clock limit of one falsifier run by default [s]: a sensing error several times Delta
+/// Wall-clock limit of one falsifier run by default (s): a sensing error several times Delta
 /// can make the continuous loop chatter, and one probe must not take the whole bracket.
 pub const DEFAULT_TIME_LIMIT: f64 = 10.0;
 

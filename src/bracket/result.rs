@@ -18,7 +18,7 @@ pub struct AttackSummary {
     pub stopped_by: falsify::Stop,
     /// The least separation robustness (min distance - r) / R found.
     pub least_robustness: Option<f64>,
-    /// min distance - r [m] at that candidate.
+    /// min distance - r (m) at that candidate.
     pub least_separation: Option<f64>,
     pub violation: Option<Violation>,
     /// The falsifier's own result (shards of a bracket merge through it).

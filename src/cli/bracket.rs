@@ -20,8 +20,8 @@ pub struct BracketArgs {
     /// Scenario file (JSON), `example-a` / `example-b`, or a planted case / corpus entry.
     pub scenario: String,
     /// The hypothesis pushed: noise (k = |d| / Delta, under knots, farther and lyapunov_ascent),
-    /// delay (samples), period (T of the zero-order hold [s]), alpha (multiple of every alpha_i),
-    /// speed (initial speed / eta), separation (least initial separation / R), radius (r [m]),
+    /// delay (samples), period (T of the zero-order hold in s), alpha (multiple of every alpha_i),
+    /// speed (initial speed / eta), separation (least initial separation / R), radius (r in m),
     /// epsilon, gamma (multiple of every gamma_i).
     #[arg(long, value_parser = parse_hypothesis)]
     pub hypothesis: Hypothesis,
@@ -46,7 +46,7 @@ pub struct BracketArgs {
     /// Relative width at which the falsified side's bisection stops, in (0, 1).
     #[arg(long, default_value_t = 0.05)]
     pub tolerance: f64,
-    /// Wall-clock limit per falsifier run [s] (a run cut short reports the simulations it
+    /// Wall-clock limit per falsifier run (s; a run cut short reports the simulations it
     /// completed, and the status says so).
     #[arg(long, value_name = "SECONDS", default_value_t = bracket::DEFAULT_TIME_LIMIT)]
     pub time_limit: f64,
@@ -61,7 +61,7 @@ pub struct BracketArgs {
     /// Worker threads, 1..=1024 (default: all cores). Results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Override the simulated horizon [s].
+    /// Override the simulated horizon (s).
     #[arg(long)]
     pub horizon: Option<f64>,
     /// Where the falsified side's counterexample is saved (replayed by cargo test).

@@ -13,7 +13,7 @@ pub enum CorpusCommand {
     /// does not survive confirmation, 2 on bad input.
     Add {
         artifact: PathBuf,
-        /// adversarial_noise, adversarial_init, or planted:<stress mode> (e.g. planted:theta_wrong_sign).
+        /// adversarial_noise, adversarial_init, or `planted:<stress mode>` (e.g. planted:theta_wrong_sign).
         #[arg(long)]
         target: String,
         /// The law the fuzzer attacked (its CAVOID_CONTROLLER): paper, orca, cbf or a JSON

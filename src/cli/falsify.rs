@@ -60,16 +60,16 @@ pub struct FalsifyArgs {
     /// Worker threads, 1..=1024 (default: all cores). Results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Half-width of the initial-position box around the scenario's positions [m] (default R/2).
+    /// Half-width of the initial-position box around the scenario's positions (m; default R/2).
     #[arg(long)]
     pub position_box: Option<f64>,
-    /// Half-width of the target box [m] (default R).
+    /// Half-width of the target box (m; default R).
     #[arg(long)]
     pub target_box: Option<f64>,
-    /// Radius of the initial-velocity ball [m/s] (default per agent max(eta_i, |q_dot_i(0)|)).
+    /// Radius of the initial-velocity ball (m/s; default per agent max(eta_i, |q_dot_i(0)|)).
     #[arg(long)]
     pub speed: Option<f64>,
-    /// Least initial separation [m] (default min(R, the scenario's): the theorem's hypothesis).
+    /// Least initial separation (m; default min(R, the scenario's): the theorem's hypothesis).
     /// Random sampling rejects candidates below it; cmaes and local repair them (push the pairs
     /// apart inside the position box) and simulate the repair.
     #[arg(long)]
@@ -81,11 +81,11 @@ pub struct FalsifyArgs {
     /// Knots per ordered pair for the sensing-error search.
     #[arg(long, default_value_t = 3)]
     pub knots: usize,
-    /// Radius of the searched sensing errors (knots and adversaries) [m] (default: Delta, the
+    /// Radius of the searched sensing errors (knots and adversaries) (m; default: Delta, the
     /// hypothesis; above it the cases exceed the bound on purpose).
     #[arg(long, value_name = "METRES")]
     pub noise_radius: Option<f64>,
-    /// Override the simulated horizon [s].
+    /// Override the simulated horizon (s).
     #[arg(long)]
     pub horizon: Option<f64>,
     /// Search on after the first confirmed violation (for the least robustness in the budget).

@@ -54,7 +54,7 @@ pub struct Options {
     /// see [`MAX_INFEASIBLE_FRACTION`]).
     pub budget: u64,
     pub seed: u64,
-    /// Wall-clock limit [s], checked between generations and, every 16 sample instants, inside
+    /// Wall-clock limit (s), checked between generations and, every 16 sample instants, inside
     /// each simulation (a simulation cut short is not accounted).
     pub time_limit: Option<f64>,
     /// (i, N): this job is shard i of N.

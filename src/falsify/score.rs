@@ -14,9 +14,9 @@ use std::time::Instant;
 pub struct Score {
     /// The normalized robustness rho (<= 0: candidate violation).
     pub robustness: f64,
-    /// min distance - r [m] (None: infeasible, or no pair ever within R).
+    /// min distance - r (m; None: infeasible, or no pair ever within R).
     pub separation: Option<f64>,
-    /// min distance - r* [m].
+    /// min distance - r* (m).
     pub collision: Option<f64>,
     pub min_distance: Option<f64>,
     pub feasible: bool,

@@ -39,18 +39,18 @@ pub enum NoiseChoice {
 /// Box sizes of the search space (None: the default named in the field's doc).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SpaceOptions {
-    /// Half-width of the initial-position box around the nominal [m] (default R / 2).
+    /// Half-width of the initial-position box around the nominal (m; default R / 2).
     pub position_box: Option<f64>,
-    /// Half-width of the target box around the nominal target [m] (default R).
+    /// Half-width of the target box around the nominal target (m; default R).
     pub target_box: Option<f64>,
-    /// Radius of the initial-velocity ball [m/s] (default per agent max(eta_i, |q_dot_i(0)|)).
+    /// Radius of the initial-velocity ball (m/s; default per agent max(eta_i, |q_dot_i(0)|)).
     pub speed: Option<f64>,
-    /// Least initial pairwise separation [m] (default min(R, the nominal's)).
+    /// Least initial pairwise separation (m; default min(R, the nominal's)).
     pub min_separation: Option<f64>,
     pub noise: NoiseChoice,
     /// Knots per ordered pair (sensing-error search).
     pub knots: usize,
-    /// Radius of the searched sensing errors [m]: of the knots' ball and the adversaries'
+    /// Radius of the searched sensing errors (m): of the knots' ball and the adversaries'
     /// (default: Delta, the hypothesis; the knots stay at Delta (1 - 1e-12)). Above Delta the
     /// cases allow exceeding the bound (`cavoid bracket --hypothesis noise`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -127,7 +127,7 @@ enum Noise {
 /// A candidate that does not satisfy the box's initial hypotheses.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Infeasible {
-    /// How far the least initial separation is below the allowed one [m].
+    /// How far the least initial separation is below the allowed one (m).
     pub shortfall: f64,
 }
 
