@@ -5,8 +5,9 @@
 //! when a margin is within a few ulps of zero; certified verdicts come from `cavoid-proofs`.
 //! Every check reports its margin (positive = holds) so that a reader can see how close it is.
 //!
-//! Formulas, with $\bar L = \varepsilon/((N-1)\Delta)$ the largest value Theorem 5.1 allows:
-//! (i) $r^* \le (3+2\sqrt{n-1})/(4\bar L) + \Delta \le r < R_\Delta$;
+//! Formulas, with $\bar L = \varepsilon/((N-1)\Delta)$ the largest value Theorem 5.1 allows
+//! ([`crate::model::theory`] states the theorem):
+//! (i) $r^\ast \le (3+2\sqrt{n-1})/(4\bar L) + \Delta \le r < R_\Delta$;
 //! (ii) $r < \underline h \le h \le \bar h < R_\Delta$ with the printed closed forms (the
 //! printed denominator "2L" is read as $2\bar L$); (iii)
 //! $\sum\alpha_i < (R_\Delta + h)/2 - r - \sum\bar\lambda_i\eta_i^2/(2\bar\mu_i)$; for

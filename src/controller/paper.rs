@@ -1,20 +1,60 @@
 //! The paper's cooperative avoidance control law, equations (2)-(6), in one file, behind the
 //! [`Controller`] trait.
 //!
-//! For agent i with neighbours j in N_i, sensed positions $\hat q^i_j = q_j + d_{ij}$:
+//! Agent i senses each neighbour $j \in \mathcal N_i$ at $\hat q^i_j = q_j + d_{ij}$ and applies
 //!
-//! * (2) $u_i = u_i^o + u_i^a$, $\|u_i\| \le \mu_i$
-//! * (3) $u_i^o = -\bar\mu_i\, \partial V_i^o / \partial q_i$
-//! * (4) $u_i^a = -\bar\mu_i \sum_j \partial V^a_{ij}(q_i, \hat q^i_j)/\partial q_i - \sum_j \gamma_i\theta_{ij}$,
-//!   with $\bar\mu_i = \mu_i/(N-1+\varepsilon+\beta_i)$, $\gamma_i = \varepsilon\bar\mu_i$ and
-//!   $\theta_{ij} = \dot q_i / ((N-1)\|\dot q_i\|)$ if $\|\dot q_i\| > 0$ and
-//!   $\|q_i - \hat q^i_j\| \le R$, else 0.
-//! * (5) the avoidance function $V^a_{ij}$, with $R_\Delta = R - \Delta$, $h < R_\Delta$
-//! * (6) its gradient with respect to $q_i$.
+//! ```math
+//! \begin{align}
+//! u_i &= u_i^o + u_i^a, \qquad \lVert u_i \rVert \le \mu_i, \tag{2} \\
+//! u_i^o &= -\bar\mu_i \frac{\partial V_i^o(q_i)}{\partial q_i}, \tag{3} \\
+//! u_i^a &= -\bar\mu_i \sum_{j \in \mathcal N_i}
+//!     \frac{\partial V^a_{ij}(q_i, \hat q^i_j)}{\partial q_i}
+//!   - \sum_{j \in \mathcal N_i} \gamma_i \, \theta_{ij}(\dot q_i, q_i, \hat q^i_j), \tag{4}
+//! \end{align}
+//! ```
+//!
+//! with the gains and the switched damping term of (4), for some $\varepsilon \in [0, 1)$,
+//!
+//! ```math
+//! \bar\mu_i = \frac{\mu_i}{N - 1 + \varepsilon + \beta_i}, \qquad
+//! \gamma_i = \varepsilon \bar\mu_i, \qquad
+//! \theta_{ij} = \begin{cases}
+//!   \dfrac{\dot q_i}{(N - 1) \lVert \dot q_i \rVert}
+//!     & \text{if } \lVert \dot q_i \rVert > 0
+//!       \text{ and } \lVert q_i - \hat q^i_j \rVert \le R, \\
+//!   0 & \text{otherwise,}
+//! \end{cases}
+//! ```
+//!
+//! where $\beta_i$ bounds $\lVert \partial V_i^o / \partial q_i \rVert$ (Property 4.2). The
+//! avoidance function and its gradient, with $R_\Delta = R - \Delta$ and
+//! $h = \bar r + \Delta < R_\Delta$ ([`AvoidanceFunction`]):
+//!
+//! ```math
+//! V^a_{ij}(q_i, q_j) = \begin{cases}
+//!   0 & \text{if } \lVert q_i - q_j \rVert \ge R_\Delta, \\
+//!   \dfrac{R_\Delta + h}{2} - \lVert q_i - q_j \rVert & \text{if } \lVert q_i - q_j \rVert < h, \\
+//!   \dfrac{(\lVert q_i - q_j \rVert - R_\Delta)^2}{2 (R_\Delta - h)} & \text{otherwise,}
+//! \end{cases} \tag{5}
+//! ```
+//!
+//! ```math
+//! \frac{\partial V^a_{ij}(q_i, q_j)}{\partial q_i} = \begin{cases}
+//!   0 & \text{if } \lVert q_i - q_j \rVert \ge R_\Delta, \\
+//!   \text{not defined} & \text{if } \lVert q_i - q_j \rVert = 0, \\
+//!   -\dfrac{q_i - q_j}{\lVert q_i - q_j \rVert} & \text{if } 0 < \lVert q_i - q_j \rVert < h, \\
+//!   \Bigl(1 - \dfrac{R_\Delta}{\lVert q_i - q_j \rVert}\Bigr) \dfrac{q_i - q_j}{R_\Delta - h}
+//!     & \text{otherwise.}
+//! \end{cases} \tag{6}
+//! ```
+//!
+//! The gains make the bound of (2) hold by construction: the gradient (6) has norm at most 1 and
+//! there are at most $N - 1$ neighbours, so
+//! $\lVert u_i \rVert \le \bar\mu_i (\beta_i + N - 1) + \gamma_i = \mu_i$.
 //!
 //! Everything here is a function of the relative position $z = q_i - q_j$ (or its sensed
-//! counterpart $\hat z = q_i - \hat q^i_j$): the gradient (6) is $s(\|z\|)\,z$ with the scalar
-//! factor returned by [`AvoidanceFunction::gradient_factor`].
+//! counterpart $\hat z = q_i - \hat q^i_j$): the gradient (6) is $s(\lVert z \rVert) z$ with the
+//! scalar factor returned by [`AvoidanceFunction::gradient_factor`].
 
 use super::{AgentView, Controller, Neighbours, Output};
 use crate::model::agent::Agent;
@@ -34,23 +74,24 @@ pub struct ControlLaw {
 }
 
 /// What [`ControlLaw::smooth_part`] reports besides the input: the number of neighbours for
-/// which theta_ij is switched on (sensed distance <= R), and V^o_i.
+/// which $\theta_{ij}$ is switched on (sensed distance at most R), and $V_i^o$.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ControlTerms {
-    /// Number of j with ||q_i - q^_j|| <= R (the theta terms of (4)).
+    /// Number of j with $\lVert q_i - \hat q^i_j \rVert \le R$ (the theta terms of (4)).
     pub theta_count: usize,
-    /// V^o_i(q_i), computed alongside its gradient (the simulator's Lyapunov function needs it).
+    /// $V_i^o(q_i)$, computed alongside its gradient (the simulator's Lyapunov function needs it).
     pub objective_value: f64,
 }
 
 impl ControlLaw {
-    /// Theorem 5.1: V_dot <= 0 under (i)-(iii).
+    /// Theorem 5.1: $\dot V \le 0$ under (i)-(iii).
     pub const CLAIMS_LYAPUNOV: bool = true;
     /// No neighbour: no avoidance sum, no theta (4), so u = (3).
     pub const ALONE_IS_OBJECTIVE_CONTROL: bool = true;
 
-    /// Magnitude of the theta term of (4) for `theta_count` active neighbours:
-    /// ||sum_j gamma theta_ij|| = gamma * count / (N - 1) when ||q_dot|| > 0.
+    /// Magnitude of the theta term of (4) for `theta_count` $= k_i$ active neighbours:
+    /// $\lVert \sum_j \gamma_i \theta_{ij} \rVert = \gamma_i k_i / (N - 1)$ when
+    /// $\lVert \dot q_i \rVert > 0$.
     #[inline]
     pub fn theta_magnitude(&self, gains: &Gains, theta_count: usize) -> f64 {
         gains.gamma * theta_count as f64 / (self.n_agents as f64 - 1.0)
@@ -58,7 +99,8 @@ impl ControlLaw {
 
     /// Objective control (3) plus the gradient part of the avoidance control (4), written to
     /// `out`; the theta part is left to [`ControlLaw::add_theta`] (or to the simulator's Filippov
-    /// treatment at q_dot = 0). `sensed_rel` yields z^_j = q_i - q^_j for j in N_i.
+    /// treatment at $\dot q_i = 0$). `sensed_rel` yields $\hat z_j = q_i - \hat q^i_j$ for
+    /// $j \in \mathcal N_i$.
     #[inline(always)]
     pub fn smooth_part<'a>(
         &self,
@@ -91,8 +133,9 @@ impl ControlLaw {
         }
     }
 
-    /// (4), second sum: u -= gamma sum_j theta_ij, theta_ij = q_dot/((N-1)|q_dot|) when
-    /// |q_dot| > 0 (and 0 otherwise, as printed).
+    /// (4), second sum: $u_i \leftarrow u_i - \gamma_i \sum_j \theta_{ij}$, with
+    /// $\theta_{ij} = \dot q_i / ((N - 1) \lVert \dot q_i \rVert)$ when
+    /// $\lVert \dot q_i \rVert > 0$ (and 0 otherwise, as printed).
     #[inline]
     pub fn add_theta(&self, gains: &Gains, terms: ControlTerms, qd_i: &[f64], u: &mut [f64]) {
         let v = vecops::norm(qd_i);
@@ -119,8 +162,9 @@ impl ControlLaw {
 }
 
 /// The paper's law as a [`Controller`]: (3) plus the gradient sum of (4) into `u`, and theta's
-/// magnitude gamma_i k_i/(N-1) declared as the Coulomb-like part, with k_i the neighbours whose
-/// theta_ij is on (sensed distance <= R; the frozen modes in the continuous loop).
+/// magnitude $\gamma_i k_i / (N - 1)$ declared as the Coulomb-like part, with $k_i$ the
+/// neighbours whose $\theta_{ij}$ is on (sensed distance at most R; the frozen modes in the
+/// continuous loop).
 impl Controller for ControlLaw {
     fn name(&self) -> &str {
         "paper"

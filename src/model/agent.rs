@@ -5,7 +5,8 @@ use crate::model::dynamics::Dynamics;
 use crate::model::objective::Objective;
 use serde::Serialize;
 
-/// Per-agent gains of (3)-(4): the input bound mu_i, beta_i (Property 4.2), mu_bar_i and gamma_i.
+/// Per-agent gains of (3)-(4): the input bound $\mu_i$, $\beta_i$ (Property 4.2), $\bar\mu_i$ and
+/// $\gamma_i$.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Gains {
     pub mu: f64,
@@ -15,7 +16,8 @@ pub struct Gains {
 }
 
 impl Gains {
-    /// mu_bar = mu / (N - 1 + eps + beta), gamma = eps * mu_bar (the definitions under (4)).
+    /// $\bar\mu = \mu / (N - 1 + \varepsilon + \beta)$, $\gamma = \varepsilon \bar\mu$ (the
+    /// definitions under (4)).
     pub fn derived(mu: f64, beta: f64, n_agents: usize, epsilon: f64) -> Self {
         let mu_bar = crate::model::theory::mu_bar_law_4(mu, n_agents, epsilon, beta);
         Gains {

@@ -1,18 +1,41 @@
-//! The avoidance function V^a_ij (5) and its gradient (6) with respect to q_i.
+//! The avoidance function $V^a_{ij}$ (5) and its gradient (6) with respect to $q_i$.
+//!
+//! With $R_\Delta = R - \Delta$ and $0 < h < R_\Delta$, as functions of the distance
+//! $d = \lVert q_i - q_j \rVert$ and the relative position $z = q_i - q_j$:
+//!
+//! ```math
+//! V^a_{ij}(q_i, q_j) = \begin{cases}
+//!   0 & \text{if } d \ge R_\Delta, \\
+//!   \dfrac{R_\Delta + h}{2} - d & \text{if } d < h, \\
+//!   \dfrac{(d - R_\Delta)^2}{2 (R_\Delta - h)} & \text{otherwise,}
+//! \end{cases} \tag{5}
+//! ```
+//!
+//! ```math
+//! \frac{\partial V^a_{ij}(q_i, q_j)}{\partial q_i} = s(d) \, z, \qquad
+//! s(d) = \begin{cases}
+//!   0 & \text{if } d \ge R_\Delta, \\
+//!   -1/d & \text{if } 0 < d < h, \\
+//!   \dfrac{1 - R_\Delta / d}{R_\Delta - h} & \text{otherwise.}
+//! \end{cases} \tag{6}
+//! ```
+//!
+//! Both are continuous at $d = h$ and $d = R_\Delta$, the gradient has norm at most 1, and (6)
+//! is not defined at $d = 0$.
 
 use crate::vecops;
 
-/// The avoidance function (5) and its gradient (6), for given h and R_Delta = R - Delta.
+/// The avoidance function (5) and its gradient (6), for given h and $R_\Delta = R - \Delta$.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AvoidanceFunction {
     pub h: f64,
     pub r_delta: f64,
-    /// 1 / (R_Delta - h), precomputed for the hot loop.
+    /// $1 / (R_\Delta - h)$, precomputed for the hot loop.
     inv_band: f64,
 }
 
 impl AvoidanceFunction {
-    /// Requires 0 < h < r_delta (checked by scenario validation).
+    /// Requires $0 < h < R_\Delta$ = `r_delta` (checked by scenario validation).
     pub fn new(h: f64, r_delta: f64) -> Self {
         AvoidanceFunction {
             h,
@@ -21,7 +44,7 @@ impl AvoidanceFunction {
         }
     }
 
-    /// V^a_ij as a function of the distance d = ||q_i - q_j||, equation (5).
+    /// $V^a_{ij}$ as a function of the distance $d = \lVert q_i - q_j \rVert$, equation (5).
     #[inline]
     pub fn value(&self, d: f64) -> f64 {
         let (h, rd) = (self.h, self.r_delta);
@@ -34,9 +57,9 @@ impl AvoidanceFunction {
         }
     }
 
-    /// The scalar s(d) with dV^a/dq_i = s(d) (q_i - q_j), equation (6):
-    /// 0 for d >= R_Delta; -1/d for 0 < d < h; (1 - R_Delta/d)/(R_Delta - h) otherwise.
-    /// (6) is "not defined" at d = 0; we return 0 there (coincident agents have no direction
+    /// The scalar $s(d)$ with $\partial V^a_{ij} / \partial q_i = s(d) (q_i - q_j)$, equation (6):
+    /// 0 for $d \ge R_\Delta$; $-1/d$ for $0 < d < h$; $(1 - R_\Delta/d)/(R_\Delta - h)$ otherwise.
+    /// (6) is "not defined" at $d = 0$; we return 0 there (coincident agents have no direction
     /// to repel along), and the simulator reports such a state as a collision anyway.
     #[inline]
     pub fn gradient_factor(&self, d: f64) -> f64 {
@@ -50,7 +73,8 @@ impl AvoidanceFunction {
         }
     }
 
-    /// out = dV^a_ij/dq_i at relative position z = q_i - q_j, equation (6).
+    /// `out` $= \partial V^a_{ij} / \partial q_i$ at the relative position $z = q_i - q_j$,
+    /// equation (6).
     pub fn gradient(&self, z: &[f64], out: &mut [f64]) {
         let s = self.gradient_factor(vecops::norm(z));
         for k in 0..z.len() {

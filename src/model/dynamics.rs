@@ -1,24 +1,43 @@
-//! Agent dynamics: the Lagrangian model (1), $M(q)\ddot q + C(q,\dot q)\dot q = u$, with an
-//! optional linear dissipation $-\rho\dot q$ (which (16) has and which only helps the Lyapunov
-//! argument: it adds $-\rho\|\dot q\|^2/\bar\mu$ to $\dot V$).
+//! Agent dynamics: the Lagrangian model (1) of the paper,
 //!
-//! * [`PointMass`] is (16): $m\ddot q = u - \rho\dot q$, in any dimension n.
+//! ```math
+//! M_i(q_i) \ddot q_i + C_i(q_i, \dot q_i) \dot q_i = u_i, \tag{1}
+//! ```
+//!
+//! with an optional linear dissipation $-\rho_i \dot q_i$ on the right side, which the point
+//! mass (16) has and which only helps the Lyapunov argument: it adds
+//! $-\rho_i \lVert \dot q_i \rVert^2 / \bar\mu_i$ to $\dot V$. The proof of Theorem 5.1 uses
+//!
+//! * Property 2.1: $\dot M_i(q_i) = C_i(q_i, \dot q_i) + C_i^T(q_i, \dot q_i)$;
+//! * Property 2.2: $\underline\lambda_i I \le M_i(q_i) \le \bar\lambda_i I$ for all $q_i$
+//!   ([`InertiaBounds`]).
+//!
+//! The models:
+//!
+//! * [`PointMass`] is (16), in any dimension n:
+//!
+//!   ```math
+//!   m_i \ddot q_i = u_i - \rho_i \dot q_i. \tag{16}
+//!   ```
+//!
 //! * [`AddedMassField`] is a genuinely nonlinear model with configuration-dependent inertia
-//!   $M(q) = m I + a\,w(q)w(q)^T$, $w_k(q) = \cos(\omega q_k)$ (a vehicle whose added mass
+//!   $M(q) = m I + a w(q) w(q)^T$, $w_k(q) = \cos(\omega q_k)$ (a vehicle whose added mass
 //!   depends on where it is, coupled across axes). Its $C$ is built from the Christoffel symbols
-//!   of the first kind, so Property 2.1 ($\dot M = C + C^T$) holds, and Property 2.2 holds with
+//!   of the first kind, so Property 2.1 holds, and Property 2.2 holds with
 //!   $\underline\lambda = m$, $\bar\lambda = m + a n$.
 
 use nalgebra::{DMatrix, DVector};
 
-/// Property 2.2: lambda_min I <= M(q) <= lambda_max I for all q.
+/// Property 2.2: $\underline\lambda I \le M(q) \le \bar\lambda I$ for all q
+/// (`lambda_min` $= \underline\lambda$, `lambda_max` $= \bar\lambda$).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct InertiaBounds {
     pub lambda_min: f64,
     pub lambda_max: f64,
 }
 
-/// An n-DOF Lagrangian agent (1) with linear dissipation rho >= 0.
+/// An n-DOF Lagrangian agent (1) with linear dissipation $\rho \ge 0$:
+/// $M(q) \ddot q + C(q, \dot q) \dot q = u - \rho \dot q$.
 pub trait Lagrangian {
     /// Number of degrees of freedom n.
     fn dim(&self) -> usize;
@@ -31,9 +50,11 @@ pub trait Lagrangian {
     /// Bounds of Property 2.2.
     fn inertia_bounds(&self) -> InertiaBounds;
 
-    /// C(q, q_dot) from the Christoffel symbols of the first kind:
-    /// C_kj = sum_l Gamma_klj q_dot_l, Gamma_klj = (dM_kj/dq_l + dM_kl/dq_j - dM_lj/dq_k)/2.
-    /// With this choice M_dot - 2C is skew-symmetric and Property 2.1 holds.
+    /// $C(q, \dot q)$ from the Christoffel symbols of the first kind:
+    /// $C_{kj} = \sum_l \Gamma_{klj} \dot q_l$ with
+    /// $\Gamma_{klj} = \frac{1}{2} \bigl( \partial M_{kj} / \partial q_l +
+    /// \partial M_{kl} / \partial q_j - \partial M_{lj} / \partial q_k \bigr)$. With this choice
+    /// $\dot M - 2C$ is skew-symmetric and Property 2.1 holds.
     fn coriolis_matrix(&self, q: &[f64], qd: &[f64]) -> DMatrix<f64> {
         let n = self.dim();
         let dm = self.mass_matrix_partials(q);
@@ -44,8 +65,8 @@ pub trait Lagrangian {
         })
     }
 
-    /// q_ddot = M^{-1} (u - C q_dot - rho q_dot). The default allocates; models on the hot path
-    /// override it with closed forms.
+    /// $\ddot q = M^{-1} (u - C \dot q - \rho \dot q)$. The default allocates; models on the hot
+    /// path override it with closed forms.
     fn acceleration(&self, q: &[f64], qd: &[f64], u: &[f64], out: &mut [f64]) {
         let m = self.mass_matrix(q);
         let c = self.coriolis_matrix(q, qd);
@@ -58,8 +79,8 @@ pub trait Lagrangian {
         out.copy_from_slice(x.as_slice());
     }
 
-    /// Kinetic energy term of the Lyapunov function (14) without the 1/mu_bar factor:
-    /// q_dot^T M(q) q_dot / 2.
+    /// Kinetic energy term of the Lyapunov function (14) without the $1 / \bar\mu$ factor:
+    /// $\frac{1}{2} \dot q^T M(q) \dot q$.
     fn kinetic_energy(&self, q: &[f64], qd: &[f64]) -> f64 {
         let m = self.mass_matrix(q);
         let v = DVector::from_column_slice(qd);
@@ -67,7 +88,7 @@ pub trait Lagrangian {
     }
 }
 
-/// Equation (16): m q_ddot = u - rho q_dot. M = m I, C = 0.
+/// Equation (16): $m \ddot q = u - \rho \dot q$, so $M = m I$ and $C = 0$.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PointMass {
     pub n: usize,
@@ -156,7 +177,7 @@ pub struct ZohCoefficients {
     pub b_q: f64,
 }
 
-/// M(q) = m I + a w w^T, w_k = cos(omega q_k), with dissipation rho.
+/// $M(q) = m I + a w w^T$, $w_k = \cos(\omega q_k)$, with dissipation $\rho$.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AddedMassField {
     pub n: usize,

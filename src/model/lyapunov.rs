@@ -1,24 +1,47 @@
 //! The Lyapunov function (14) and its rate along the continuous closed loop, as in the proof of
 //! Theorem 5.1.
 //!
-//! $$V = \sum_{i<j} V^a_{ij} + \sum_i V^o_i(q_i) + \sum_i \frac{\dot q_i^T M_i(q_i) \dot q_i}{2\bar\mu_i}.$$
-//! The simulator sums V^a over the pairs its pair pass visits (only pairs within R_Delta have a
-//! term) and takes the V^o_i from the control pass where the law evaluates (17) anyway; [`value`]
-//! adds the kinetic part and the two sums in one fixed order.
+//! ```math
+//! V = \frac{1}{2} \sum_{i=1}^N \sum_{j \in \mathcal N_i} V^a_{ij}(q_i, q_j)
+//!   + \sum_{i=1}^N V_i^o(q_i)
+//!   + \frac{1}{2} \sum_{i=1}^N \frac{1}{\bar\mu_i} \dot q_i^T M_i(q_i) \dot q_i \tag{14}
+//! ```
 //!
-//! With Property 2.1, d/dt (q_dot^T M q_dot / 2) = q_dot^T (u - rho q_dot), so
-//! $$\dot V = \sum_i \dot q_i^T\Big(\sum_{j} \frac{\partial V^a_{ij}(q_i,q_j)}{\partial q_i} +
-//! \frac{\partial V^o_i}{\partial q_i} + \frac{u_i - \rho_i\dot q_i}{\bar\mu_i}\Big),$$
-//! where u_i is the input the controller actually applies (with the sensed positions). The first
-//! sum uses the symmetry V^a_ij = V^a_ji of the proof. The proof shows V_dot <= 0 under (i)-(ii).
+//! $V^a_{ij} = V^a_{ji}$ (one h and one $R_\Delta$ for the group), so the first sum is
+//! $\sum_{i < j} V^a_{ij}$. The simulator sums $V^a$ over the pairs its pair pass visits (only
+//! pairs within $R_\Delta$ have a term) and takes the $V_i^o$ from the control pass where the law
+//! evaluates (17) anyway; [`value`] adds the kinetic part and the two sums in one fixed order.
+//!
+//! With Property 2.1 ($\dot M_i = C_i + C_i^T$) the dynamics (1), with the dissipation of (16),
+//! give $\frac{d}{dt} \bigl( \frac{1}{2} \dot q_i^T M_i \dot q_i \bigr) =
+//! \dot q_i^T (u_i - \rho_i \dot q_i)$, so
+//!
+//! ```math
+//! \dot V = \sum_{i=1}^N \dot q_i^T \Bigl( \sum_{j \in \mathcal N_i}
+//!   \frac{\partial V^a_{ij}(q_i, q_j)}{\partial q_i} + \frac{\partial V_i^o(q_i)}{\partial q_i}
+//!   + \frac{u_i - \rho_i \dot q_i}{\bar\mu_i} \Bigr),
+//! ```
+//!
+//! where $u_i$ is the input the controller actually applies (with the sensed positions
+//! $\hat q^i_j$) and the first sum uses the symmetry $V^a_{ij} = V^a_{ji}$. With the law (2)-(6)
+//! and Lemma 4.1's Lipschitz constant L, the proof bounds it by
+//!
+//! ```math
+//! \dot V \le \sum_{i=1}^N \sum_{j \in \mathcal N_i}
+//!   \Bigl( L \Delta - \frac{\gamma_i}{\bar\mu_i (N - 1)} \Bigr) \lVert \dot q_i \rVert
+//!   - \sum_{i=1}^N \frac{\rho_i}{\bar\mu_i} \lVert \dot q_i \rVert^2,
+//! ```
+//!
+//! which is at most 0 under (i)-(ii), where $L \le \bar L \le \varepsilon / ((N - 1) \Delta)$
+//! and $\gamma_i / \bar\mu_i = \varepsilon$.
 
 use crate::model::agent::Agent;
 use crate::model::avoidance::AvoidanceFunction;
 use crate::vecops;
 
-/// V (14) at (q, q_dot) from its avoidance part `avoidance_sum` = sum_{i<j} V^a_ij and its
-/// objective part `objective_sum` = sum_i V^o_i(q_i), summed in this order:
-/// (sum V^a + sum_i q_dot_i^T M_i q_dot_i / (2 mu_bar_i)) + sum V^o.
+/// V (14) at $(q, \dot q)$ from its avoidance part `avoidance_sum` $= \sum_{i<j} V^a_{ij}$ and its
+/// objective part `objective_sum` $= \sum_i V_i^o(q_i)$, summed in this order:
+/// $\bigl(\sum V^a + \sum_i \dot q_i^T M_i \dot q_i / (2 \bar\mu_i)\bigr) + \sum V^o$.
 #[inline]
 pub fn value(
     n: usize,
@@ -36,7 +59,7 @@ pub fn value(
     v + objective_sum
 }
 
-/// The objective part of V (14): sum_i V^o_i(q_i), with V^o_i the objective function (17).
+/// The objective part of V (14): $\sum_i V_i^o(q_i)$, with $V_i^o$ the objective function (17).
 #[inline]
 pub fn objective_sum(n: usize, agents: &[Agent], q: &[f64]) -> f64 {
     agents
@@ -46,8 +69,8 @@ pub fn objective_sum(n: usize, agents: &[Agent], q: &[f64]) -> f64 {
         .sum()
 }
 
-/// The first agent whose own terms of V (14), q_dot_i^T M_i q_dot_i / (2 mu_bar_i) or V^o_i, are
-/// not finite at (q, q_dot) (None: only the avoidance part can have left f64).
+/// The first agent whose own terms of V (14), $\dot q_i^T M_i \dot q_i / (2 \bar\mu_i)$ or
+/// $V_i^o$, are not finite at $(q, \dot q)$ (None: only the avoidance part can have left f64).
 pub fn nonfinite_agent_term(n: usize, agents: &[Agent], q: &[f64], qd: &[f64]) -> Option<usize> {
     agents.iter().enumerate().position(|(i, a)| {
         let (q, qd) = (&q[i * n..(i + 1) * n], &qd[i * n..(i + 1) * n]);
@@ -56,7 +79,7 @@ pub fn nonfinite_agent_term(n: usize, agents: &[Agent], q: &[f64], qd: &[f64]) -
     })
 }
 
-/// V_dot at a state (q, q_dot) of agents in dimension n whose inputs are `u` (N n values,
+/// $\dot V$ at a state $(q, \dot q)$ of agents in dimension n whose inputs are `u` (N n values,
 /// the inputs the controller applies, with the sensed positions); the avoidance terms of the
 /// pairs within the detection radius `big_r` (true distance), with the avoidance function (5).
 pub fn rate(

@@ -1,18 +1,30 @@
-//! The objective function (17) of Section VI and its gradient bound beta (Property 4.2).
+//! The objective function (17) of Section VI and its gradient bound $\beta_i$ (Property 4.2).
 //!
-//! $$V_i^o(q_i) = \alpha_i\left(1 - \operatorname{sech}\frac{\|q_i - q_i^d\|}{\sigma_i}\right)^{\delta_i} \qquad (17)$$
+//! ```math
+//! V_i^o(q_i) = \alpha_i \left(1 - \operatorname{sech} \frac{\lVert q_i - q_i^d \rVert}{\sigma_i}
+//!   \right)^{\delta_i} \tag{17}
+//! ```
 //!
-//! It satisfies Property 4.1 ($0 \le V^o \le \alpha$) by construction. Its gradient is radial,
-//! $$\frac{\partial V^o}{\partial q} = \frac{\alpha\delta}{\sigma}(1-\operatorname{sech}x)^{\delta-1}
-//! \operatorname{sech}x\,\tanh x\;\frac{q - q^d}{\|q - q^d\|}, \quad x = \|q-q^d\|/\sigma,$$
-//! so its norm depends on x only, and beta is the supremum of a one-dimensional function.
-//! `1 - sech x` is evaluated as `(1 - e^{-x})^2 / (1 + e^{-2x})` with `expm1`, which stays
-//! accurate near the target where the naive form cancels.
+//! It satisfies Property 4.1, $0 \le V_i^o \le \alpha_i$, by construction. Its gradient, which
+//! the objective control (3) scales by $-\bar\mu_i$, is radial:
+//!
+//! ```math
+//! \frac{\partial V_i^o}{\partial q_i} = \frac{\alpha_i \delta_i}{\sigma_i}
+//!   (1 - \operatorname{sech} x)^{\delta_i - 1} \operatorname{sech} x \tanh x \,
+//!   \frac{q_i - q_i^d}{\lVert q_i - q_i^d \rVert},
+//! \qquad x = \frac{\lVert q_i - q_i^d \rVert}{\sigma_i},
+//! ```
+//!
+//! so its norm depends on x only, and
+//! $\beta_i = \sup_{q_i} \lVert \partial V_i^o / \partial q_i \rVert$ is the supremum of a
+//! one-dimensional function. $1 - \operatorname{sech} x$ is evaluated as
+//! $(1 - e^{-x})^2 / (1 + e^{-2x})$ with `expm1`, which stays accurate near the target where the
+//! naive form cancels.
 
 use crate::vecops;
 
-/// Parameters of (17) for one agent. Constructed from a validated scenario (alpha > 0,
-/// sigma > 0, delta > 1/2 so that the gradient is continuous at the target).
+/// Parameters of (17) for one agent. Constructed from a validated scenario ($\alpha > 0$,
+/// $\sigma > 0$, $\delta > 1/2$ so that the gradient is continuous at the target).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Objective {
     pub alpha: f64,
@@ -68,14 +80,15 @@ impl Objective {
         }
     }
 
-    /// V^o(q), equation (17).
+    /// $V^o(q)$, equation (17).
     pub fn value(&self, q: &[f64]) -> f64 {
         let x = vecops::dist(q, &self.target) / self.sigma;
         let (oms, _, _) = sech_terms(x);
         self.alpha * oms * self.pow_dm1(oms)
     }
 
-    /// |dV^o/dq| as a function of x = |q - q^d| / sigma.
+    /// $\lVert \partial V^o / \partial q \rVert$ as a function of
+    /// $x = \lVert q - q^d \rVert / \sigma$.
     #[inline]
     pub fn gradient_norm_at(&self, x: f64) -> f64 {
         if x <= 0.0 {
@@ -85,13 +98,14 @@ impl Objective {
         self.alpha * self.delta / self.sigma * self.pow_dm1(oms) * sech * tanh
     }
 
-    /// out = dV^o/dq (q), the gradient used by the objective control (3). Zero at the target.
+    /// `out` $= \partial V^o / \partial q$ at q, the gradient used by the objective control (3).
+    /// Zero at the target.
     #[inline]
     pub fn gradient(&self, q: &[f64], out: &mut [f64]) {
         self.value_and_gradient(q, out);
     }
 
-    /// V^o(q) (17), with its gradient written to `out`; one evaluation of the sech terms.
+    /// $V^o(q)$ (17), with its gradient written to `out`; one evaluation of the sech terms.
     #[inline(always)]
     pub fn value_and_gradient(&self, q: &[f64], out: &mut [f64]) -> f64 {
         let (target, out) = (&self.target[..q.len()], &mut out[..q.len()]);
@@ -113,12 +127,13 @@ impl Objective {
         self.alpha * oms * p
     }
 
-    /// Numerical estimate of beta = sup_q |dV^o/dq| (Property 4.2), to a relative tolerance of
-    /// about 1e-12. This is an f64 estimate for design and display; the certified enclosure is
-    /// the proofs crate's job. Method: the norm is a function of x = |q - q^d|/sigma >= 0 that
-    /// vanishes at 0 and decays like e^{-x}; a fine grid on [0, x_max] (x_max chosen so that the
-    /// tail bound 2 alpha delta e^{-x} / sigma is below 1e-18 of the grid maximum) locates the
-    /// peak, then golden-section search refines it.
+    /// Numerical estimate of $\beta = \sup_q \lVert \partial V^o / \partial q \rVert$
+    /// (Property 4.2), to a relative tolerance of about 1e-12. This is an f64 estimate for design
+    /// and display; the certified enclosure is the proofs crate's job. Method: the norm is a
+    /// function of $x = \lVert q - q^d \rVert / \sigma \ge 0$ that vanishes at 0 and decays like
+    /// $e^{-x}$; a fine grid on $0 \le x \le x_{\max}$ ($x_{\max}$ chosen so that the tail bound
+    /// $2 \alpha \delta e^{-x} / \sigma$ is below 1e-18 of the grid maximum) locates the peak, then
+    /// golden-section search refines it.
     pub fn beta_estimate(&self) -> BetaEstimate {
         // sup |grad V^o| depends on (alpha, sigma, delta) only, not on the target: a crowd of
         // 1M agents with one objective shape computes it once (memoized per thread; a pure

@@ -1,6 +1,8 @@
-//! The regions of Fig. 1 for a pair (i, j), as functions of the true distance |q_i - q_j|:
-//! antitarget T (<= r*), avoidance Omega (<= r), conflict W (r < d <= r_bar) and detection
-//! D (<= R). The conflict radius is r_bar = h - Delta (the paper sets h = r_bar + Delta).
+//! The regions of Fig. 1 for a pair (i, j), as functions of the true distance
+//! $d = \lVert q_i - q_j \rVert$: antitarget $\mathcal T_{ij}$ ($d \le r^\ast$), avoidance
+//! $\Omega_{ij}$ ($d \le r$), conflict $\mathcal W_{ij}$ ($r < d \le \bar r$) and detection
+//! $\mathcal D_{ij}$ ($d \le R$). The conflict radius is $\bar r = h - \Delta$ (the paper sets
+//! $h = \bar r + \Delta$).
 
 use serde::Serialize;
 
@@ -8,13 +10,13 @@ use serde::Serialize;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Region {
-    /// ||q_i - q_j|| <= r*: a collision.
+    /// $\lVert q_i - q_j \rVert \le r^\ast$: a collision.
     Antitarget,
-    /// ||q_i - q_j|| <= r: forbidden by design.
+    /// $\lVert q_i - q_j \rVert \le r$: forbidden by design.
     Avoidance,
-    /// r < ||q_i - q_j|| <= r_bar.
+    /// $r < \lVert q_i - q_j \rVert \le \bar r$.
     Conflict,
-    /// r_bar < ||q_i - q_j|| <= R.
+    /// $\bar r < \lVert q_i - q_j \rVert \le R$.
     Detection,
     /// Farther than R.
     Outside,

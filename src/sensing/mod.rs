@@ -1,6 +1,6 @@
 //! Sensing-error models: agent i senses agent j at $\hat q^i_j(t) = q_j(t) + d_{ij}(t)$ with
-//! $\|d_{ij}(t)\| \le \Delta$ (Section II). Every model produces $d_{ij}$ at the sensing sample
-//! instants $t_k = k\,T_s$ from the state at $t_k$; the error is held until the next sample.
+//! $\lVert d_{ij}(t) \rVert \le \Delta$ (Section II). Every model produces $d_{ij}$ at the sensing
+//! sample instants $t_k = k T_s$ from the state at $t_k$; the error is held until the next sample.
 //!
 //! Each model declares the largest error it can produce ([`SensingModel::declared_bound`]);
 //! scenario validation rejects a model whose bound exceeds the scenario's Delta unless the
