@@ -1,22 +1,35 @@
 //! Interval extensions of the avoidance function (5), its gradient (6) and the Jacobian
 //! $[a_{kl}] = \partial^2 V^a / \partial q_i \partial q_j$ of the proof of Lemma 4.1, as
-//! functions of the relative position $z = q_i - q_j$, $\rho = \|z\|$.
+//! functions of the relative position $z = q_i - q_j$, $\rho = \lVert z \rVert$.
 //!
 //! On $\mathcal Y_1$ ($r - \Delta \le \rho < h$): $a_{kl} = (\rho^2\delta_{kl} - z_k z_l)/\rho^3$.
 //! On $\mathcal Y_2$ ($h < \rho < R_\Delta$):
 //! $a_{kl} = ((R_\Delta\rho^2 - \rho^3)\delta_{kl} - R_\Delta z_k z_l)/((R_\Delta - h)\rho^3)$.
 //! On $\mathcal Y_3$ ($\rho > R_\Delta$): 0.
 //!
-//! **Radial reduction** (used for the tight constant, any n >= 2). V^a = phi(rho) is radial, so
-//! its Hessian is $\varphi''(\rho)\hat z\hat z^T + (\varphi'(\rho)/\rho)(I - \hat z\hat z^T)$, with
-//! eigenvalues phi'' (along z) and phi'/rho (n - 1 times, across z); the matrix above is minus
-//! this Hessian (d/dq_j = -d/dz). Hence
-//! $\|[a_{kl}]\|_2 = \max(|\varphi''|, |\varphi'/\rho|)$:
-//! on Y1 phi' = -1, phi'' = 0, so the norm is 1/rho; on Y2 phi' = (rho - R_Delta)/(R_Delta - h),
-//! phi'' = 1/(R_Delta - h), so the norm is max(1, R_Delta/rho - 1)/(R_Delta - h). The supremum over
-//! Y is therefore $L^\star = \max(1/(r-\Delta),\ 1/h,\ 1/(R_\Delta - h))$, the same for every n >= 2
-//! (for n = 1 there is no direction across z and the Y1 part is 0). Likewise
-//! $\|\partial V^a/\partial q_i\| = |\varphi'(\rho)| \le 1$.
+//! **Radial reduction** (used for the tight constant, any $n \ge 2$). $V^a = \varphi(\rho)$ is
+//! radial, so with $\hat z = z / \rho$ its Hessian is
+//!
+//! ```math
+//! \varphi''(\rho) \hat z \hat z^T + \frac{\varphi'(\rho)}{\rho} (I - \hat z \hat z^T),
+//! ```
+//!
+//! with eigenvalues $\varphi^{\prime\prime}$ (along z) and $\varphi^\prime / \rho$ ($n - 1$
+//! times, across z); the matrix above is minus this Hessian ($\partial / \partial q_j =
+//! -\partial / \partial z$). Hence
+//! $\lVert [a_{kl}] \rVert_2 = \max(|\varphi^{\prime\prime}|, |\varphi^\prime / \rho|)$:
+//! on $\mathcal Y_1$, $\varphi^\prime = -1$ and $\varphi^{\prime\prime} = 0$, so the norm is
+//! $1 / \rho$; on $\mathcal Y_2$, $\varphi^\prime = (\rho - R_\Delta) / (R_\Delta - h)$ and
+//! $\varphi^{\prime\prime} = 1 / (R_\Delta - h)$, so the norm is
+//! $\max(1, R_\Delta / \rho - 1) / (R_\Delta - h)$. The supremum over $\mathcal Y$ is therefore
+//!
+//! ```math
+//! L^\star = \max\Bigl\{ \frac{1}{r - \Delta}, \frac{1}{h}, \frac{1}{R_\Delta - h} \Bigr\},
+//! ```
+//!
+//! the same for every $n \ge 2$ (for $n = 1$ there is no direction across z and the
+//! $\mathcal Y_1$ part is 0). Likewise
+//! $\lVert \partial V^a / \partial q_i \rVert = |\varphi^\prime(\rho)| \le 1$.
 
 use crate::bnb::{iv, IBox, Tri};
 use inari::Interval;

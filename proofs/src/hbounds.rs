@@ -1,7 +1,28 @@
-//! Condition (ii): the certified set of admissible h, {h in (r, R_Delta) : min(L2a(h), L2b(h))
-//! <= L_bar}, as a union of intervals; the printed closed form (h_lower, h_upper) evaluated in
-//! interval arithmetic; and where the two disagree. Also the set where L2b < L2a, which the
-//! paper describes as "h > (1 + 4 sqrt(n) - 2 sqrt(n-1)) R_Delta / 8".
+//! Condition (ii) of Theorem 5.1, $r < \underline h \le h \le \bar h < R_\Delta$: the certified
+//! set of admissible h,
+//!
+//! ```math
+//! \lbrace h \in (r, R_\Delta) : \min\lbrace L_{2a}(h), L_{2b}(h) \rbrace \le \bar L \rbrace,
+//! ```
+//!
+//! as a union of intervals, with $L_{2a}$ and $L_{2b}$ Lemma 4.1's (9) and (10); the printed
+//! closed form $(\underline h, \bar h)$ (the roots of $L_{2a} = \bar L$ and $L_{2b} = \bar L$,
+//! the printed "2L" read as $2 \bar L$),
+//!
+//! ```math
+//! \begin{aligned}
+//! \underline h &= \min\Bigl\{ \frac{\bar L R_\Delta + 1 - \sqrt{D_a}}{2 \bar L},
+//!   \frac{\bar L R_\Delta - 1 - \sqrt{D_b}}{2 \bar L} \Bigr\}, \qquad
+//! \bar h = \max\Bigl\{ \frac{\bar L R_\Delta + 1 + \sqrt{D_a}}{2 \bar L},
+//!   \frac{\bar L R_\Delta - 1 + \sqrt{D_b}}{2 \bar L} \Bigr\}, \\
+//! D_a &= 1 + \bar L^2 R_\Delta^2 - 2 \bar L R_\Delta (1 + 2 \sqrt{n}), \qquad
+//! D_b = 1 + \bar L^2 R_\Delta^2 - \bar L R_\Delta (5 + 2 \sqrt{n - 1}),
+//! \end{aligned}
+//! ```
+//!
+//! evaluated in interval arithmetic; and where the two disagree. Also the set where
+//! $L_{2b} < L_{2a}$, which the paper describes as
+//! $h > (1 + 4 \sqrt{n} - 2 \sqrt{n - 1}) R_\Delta / 8$.
 
 use crate::bnb::{iv, pt};
 use crate::certificate::{pair, ser_opt_pair, ser_pair, ser_pairs};
@@ -150,17 +171,19 @@ pub enum PrintedStatus {
     Undecided,
 }
 
-/// The h-bounds report for given n, r, R_Delta (enclosure) and L_bar (enclosure).
+/// The h-bounds report for given n, r, $R_\Delta$ (enclosure) and $\bar L$ (enclosure).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct HBounds {
     #[serde(serialize_with = "ser_pair")]
     pub l_bar: [f64; 2],
-    /// {h in (r, R_Delta) : min(L2a, L2b) <= L_bar}, certified inner approximation.
+    /// $\lbrace h \in (r, R_\Delta) : \min\lbrace L_{2a}, L_{2b} \rbrace \le \bar L \rbrace$,
+    /// certified inner approximation.
     #[serde(serialize_with = "ser_pairs")]
     pub admissible: IntervalSet,
     #[serde(serialize_with = "ser_pairs")]
     pub admissible_undecided: IntervalSet,
-    /// Branch (9) alone: {L2a <= L_bar}; branch (10) alone: {L2b <= L_bar}.
+    /// Branch (9) alone: $\lbrace L_{2a} \le \bar L \rbrace$; branch (10) alone:
+    /// $\lbrace L_{2b} \le \bar L \rbrace$.
     #[serde(serialize_with = "ser_pairs")]
     pub branch_a: IntervalSet,
     #[serde(serialize_with = "ser_pairs")]
@@ -184,13 +207,15 @@ pub struct HBounds {
     /// h that satisfy min(L2a, L2b) <= L_bar but the printed interval excludes.
     #[serde(serialize_with = "ser_pairs")]
     pub printed_excludes_holding: IntervalSet,
-    /// The tight variant: {h : max(1/h, 1/(R_Delta - h)) <= L_bar} = [1/L_bar, R_Delta - 1/L_bar].
+    /// The tight variant:
+    /// $\lbrace h : \max\lbrace 1/h, 1/(R_\Delta - h) \rbrace \le \bar L \rbrace
+    /// = [1/\bar L, R_\Delta - 1/\bar L]$.
     #[serde(serialize_with = "ser_pairs")]
     pub admissible_tight: IntervalSet,
-    /// {h in (0, R_Delta) : L2b(h) < L2a(h)}, certified.
+    /// $\lbrace h \in (0, R_\Delta) : L_{2b}(h) < L_{2a}(h) \rbrace$, certified.
     #[serde(serialize_with = "ser_pairs")]
     pub l2b_better: IntervalSet,
-    /// The printed threshold (1 + 4 sqrt(n) - 2 sqrt(n-1)) R_Delta / 8.
+    /// The printed threshold $(1 + 4 \sqrt{n} - 2 \sqrt{n - 1}) R_\Delta / 8$.
     #[serde(serialize_with = "ser_pair")]
     pub printed_l2b_threshold: [f64; 2],
     pub boxes: u64,

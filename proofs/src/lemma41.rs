@@ -1,24 +1,48 @@
-//! Lemma 4.1: the Lipschitz constant of (6) in q_j on Y = {|q_i - q_j| >= r - Delta}.
+//! Lemma 4.1: the Lipschitz constant of (6) in $q_j$ on
+//! $\mathcal Y = \lbrace \lVert q_i - q_j \rVert \ge r - \Delta \rbrace$.
+//!
+//! The lemma states, with $R_\Delta = R - \Delta$,
+//!
+//! ```math
+//! \Bigl\lVert \frac{\partial^2 V^a_{ij}}{\partial q_i \partial q_j} \Bigr\rVert
+//!   \le L = \max\{L_1, \min\{L_{2a}, L_{2b}\}\}, \quad
+//! L_1 = \frac{3 + 2\sqrt{n - 1}}{4 (r - \Delta)}, \quad
+//! L_{2a} = \frac{1}{h} + \frac{R_\Delta \sqrt{n}}{h (R_\Delta - h)}, \quad
+//! L_{2b} = \frac{1}{R_\Delta - h} + \frac{(3 + 2\sqrt{n - 1}) R_\Delta}{4 h (R_\Delta - h)}
+//! ```
+//!
+//! ((7)-(10); [`crate::quantities::lemma_4_1_paper`]), bounded piece by piece on
+//! $\mathcal Y_1 = \lbrace r - \Delta \le \lVert z \rVert < h \rbrace$ by $L_1$, on
+//! $\mathcal Y_2 = \lbrace h < \lVert z \rVert < R_\Delta \rbrace$ by $\min\lbrace L_{2a}, L_{2b}
+//! \rbrace$, and 0 on $\mathcal Y_3 = \lbrace \lVert z \rVert > R_\Delta \rbrace$, for the
+//! relative position $z = q_i - q_j$.
 //!
 //! Certified claims (n = 2 and 3 by branch and bound over the full relative position z; any n by
 //! the radial reduction documented in [`crate::avoidance`]):
 //!
-//! * `lemma_4_1`: ||d^2 V^a / dq_i dq_j||_2 <= L = max(L1, min(L2a, L2b)) on Y (7)-(10);
-//!   piece by piece `lemma_4_1_y1` (<= L1 on Y1), `lemma_4_1_y2a` (<= L2a on Y2),
-//!   `lemma_4_1_y2b` (<= L2b on Y2); zero on Y3 by (6).
-//! * The proof's intermediate claims: the 1-norm bounds on Y1 and Y2
-//!   (`lemma_4_1_one_norm_*`), and the step "the numerator is maximized at |x_l - y_l| = rho/2"
-//!   (`lemma_4_1_step_maximizer`), which is false for n >= 3 (the maximizer is
-//!   sqrt(n-1) rho / 2 and the maximum (n+3)/4 rho^2 exceeds the printed (3+2sqrt(n-1))/4 rho^2 by
-//!   (sqrt(n-1)-1)^2/4 rho^2) even though the final bound L1 still holds.
-//! * `gradient_norm`: |dV^a/dq_i| <= 1 on R^n minus the origin.
-//! * The tight constant: a certified enclosure [lo, hi] of sup_Y ||.||_2 (lo from the printed
-//!   entry formulas at a witness point, hi from branch and bound of the radial form), its closed
-//!   form L* = max(1/(r - Delta), 1/h, 1/(R_Delta - h)), and a full-dimensional cross-check.
+//! * `lemma_4_1`: $\lVert \partial^2 V^a / \partial q_i \partial q_j \rVert_2 \le L$ on
+//!   $\mathcal Y$ (7)-(10); piece by piece `lemma_4_1_y1` ($\le L_1$ on $\mathcal Y_1$),
+//!   `lemma_4_1_y2a` ($\le L_{2a}$ on $\mathcal Y_2$), `lemma_4_1_y2b` ($\le L_{2b}$ on
+//!   $\mathcal Y_2$); zero on $\mathcal Y_3$ by (6).
+//! * The proof's intermediate claims: the 1-norm bounds on $\mathcal Y_1$ and $\mathcal Y_2$
+//!   (`lemma_4_1_one_norm_*`), and the step "the numerator is maximized at
+//!   $|x_l - y_l| = \rho/2$" (`lemma_4_1_step_maximizer`), which is false for $n \ge 3$: the
+//!   maximizer is $\sqrt{n - 1} \rho / 2$, and the maximum $(n + 3) \rho^2 / 4$ exceeds the
+//!   printed $(3 + 2\sqrt{n - 1}) \rho^2 / 4$ by $(\sqrt{n - 1} - 1)^2 \rho^2 / 4$, even though
+//!   the final bound $L_1$ still holds.
+//! * `gradient_norm`: $\lVert \partial V^a / \partial q_i \rVert \le 1$ on $\mathbb R^n$ minus
+//!   the origin.
+//! * The tight constant: a certified enclosure `[lo, hi]` of
+//!   $\sup_{\mathcal Y} \lVert \cdot \rVert_2$ (lo from the printed entry formulas at a witness
+//!   point, hi from branch and bound of the radial form), its closed form
+//!   $L^\ast = \max\lbrace 1/(r - \Delta), 1/h, 1/(R_\Delta - h) \rbrace$, and a
+//!   full-dimensional cross-check.
 //!
-//! Why a 2-norm bound is a Lipschitz bound here: the proof of Theorem 5.1 compares (6) at q_j and
-//! at q^_j = q_j + d_ij with |d_ij| <= Delta while |q_i - q_j| >= r, so the segment between the two
-//! relative positions stays in Y, where (6) is C^1 except on the null set {h, R_Delta}.
+//! Why a 2-norm bound is a Lipschitz bound here: the proof of Theorem 5.1 compares (6) at $q_j$
+//! and at $\hat q^i_j = q_j + d_{ij}$ with $\lVert d_{ij} \rVert \le \Delta$ while
+//! $\lVert q_i - q_j \rVert \ge r$, so the segment between the two relative positions stays in
+//! $\mathcal Y$, where (6) is $C^1$ except on the null set
+//! $\lVert z \rVert \in \lbrace h, R_\Delta \rbrace$.
 
 use crate::avoidance::{two_norm_at_most, AvoidanceParams, Piece};
 use crate::bnb::{decide_with_seeds, enclose_sup, iv, prove_le, pt, Budget, IBox, Proof, Tri};
@@ -104,7 +128,7 @@ impl LemmaParams {
         PaperConstants { l1, l2a, l2b, l }
     }
 
-    /// L* = max(1/(r - Delta), 1/h, 1/(R_Delta - h)) (n >= 2).
+    /// $L^\ast = \max\lbrace 1/(r - \Delta), 1/h, 1/(R_\Delta - h) \rbrace$ ($n \ge 2$).
     pub fn tight_closed_form(&self) -> Interval {
         crate::quantities::lemma_4_1_tight(self.n, self.r, self.delta, self.h, self.r_delta())
     }

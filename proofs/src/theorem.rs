@@ -1,7 +1,8 @@
 //! The hypothesis ledger of Theorem 5.1 / Corollary 5.1 for a concrete design and scenario file.
 //!
 //! Every relation the proof of Theorem 5.1 (or of Corollary 5.1 when Delta = 0) uses is one
-//! entry with its own id and paper reference, read off the proof line by line:
+//! entry with its own id and paper reference, read off the proof line by line (the theorem's
+//! conditions (i)-(iii) are stated in the [crate] documentation):
 //!
 //! | step of the proof | entries |
 //! |---|---|
@@ -191,10 +192,11 @@ pub struct BetaEntry {
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SmallestR {
-    /// max(r*, (3 + 2 sqrt(n-1))/(4 L_bar) + Delta).
+    /// $\max\lbrace r^\ast, (3 + 2 \sqrt{n - 1}) / (4 \bar L) + \Delta \rbrace$, the smallest r of
+    /// condition (i).
     #[serde(serialize_with = "ser_pair")]
     pub paper: [f64; 2],
-    /// max(r*, 1/L_bar + Delta).
+    /// $\max\lbrace r^\ast, 1 / \bar L + \Delta \rbrace$, the smallest r of the tight route.
     #[serde(serialize_with = "ser_pair")]
     pub tight: [f64; 2],
 }
@@ -292,11 +294,11 @@ impl Design {
     fn r_delta_iv(&self) -> Interval {
         pt(self.r_delta)
     }
-    /// The largest L_bar Theorem 5.1 allows: eps / ((N - 1) Delta).
+    /// The largest $\bar L$ Theorem 5.1 allows: $\varepsilon / ((N - 1) \Delta)$.
     pub fn l_bar_max(&self) -> Interval {
         q::l_bar_max(self.epsilon, self.n_agents(), self.delta)
     }
-    /// The L_bar the conditions are checked with.
+    /// The $\bar L$ the conditions are checked with.
     pub fn l_bar(&self) -> Interval {
         match self.l_bar {
             Some(l) => pt(l),
