@@ -42,12 +42,13 @@
 //!
 //! | feature | default | what it adds |
 //! |---|---|---|
-//! | `cli` | yes | the `cavoid` binary's modules ([`cli`], with the embedded scenarios `cli::EXAMPLE_A` and `cli::EXAMPLE_B`); turns on `certify`, `fuzzing` and `falsify` |
+//! | `cli` | yes | the `cavoid` binary's modules (`cli`, with the embedded scenarios `cli::EXAMPLE_A` and `cli::EXAMPLE_B`); turns on `certify`, `fuzzing` and `falsify` |
 //! | `certify` | yes | `certify` and `design`: the hypothesis ledger in interval arithmetic, through the `cavoid-proofs` crate (inari, which builds GMP/MPFR) |
 //! | `fuzzing` | yes | `fuzzing`: fuzz-target bodies, the decoder of fuzzer inputs into cases, the oracle and the corpus format |
 //! | `falsify` | with `cli` | `falsify` (robustness-guided falsification, parallel over cores); with `certify` also `attack` and `bracket` |
 //!
-//! The examples below run with the default features (they are doctests of `cargo test`).
+//! The examples below run with the default features (they are doctests of `cargo test`). Items
+//! behind a feature are plain names here, not links, so that the docs build without it too.
 //!
 //! ## Simulate Example A
 //!
@@ -73,7 +74,7 @@
 //!
 //! ## Certify it (feature `certify`)
 //!
-//! [`certify::certify`] evaluates every hypothesis of Theorem 5.1 with outward-rounded interval
+//! `certify::certify` evaluates every hypothesis of Theorem 5.1 with outward-rounded interval
 //! arithmetic; each ledger entry is `holds`, `fails` or `undecided`. The printed Example A is not
 //! certified: among other entries, its stated $\beta_i$ lie below the certified supremum of
 //! $\lVert \partial V_i^o / \partial q_i \rVert$ (Property 4.2). `Variant` and `Verdict` are types
@@ -111,7 +112,7 @@
 //! ## Falsify a planted defect (feature `falsify`)
 //!
 //! A planted case breaks one hypothesis on purpose; here theta's sign is flipped, which breaks
-//! the proof's $\dot V \le 0$ step. [`falsify::falsify`] searches initial conditions and sensing
+//! the proof's $\dot V \le 0$ step. `falsify::falsify` searches initial conditions and sensing
 //! errors for a violation and confirms it with a refined integrator.
 //!
 //! ```
