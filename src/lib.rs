@@ -42,10 +42,11 @@
 //!
 //! | feature | default | what it adds |
 //! |---|---|---|
-//! | `cli` | yes | the `cavoid` binary's modules (`cli`, with the embedded scenarios `cli::EXAMPLE_A` and `cli::EXAMPLE_B`); turns on `certify`, `fuzzing` and `falsify` |
+//! | `cli` | yes | the `cavoid` binary's modules (`cli`, with the embedded scenarios `cli::EXAMPLE_A` and `cli::EXAMPLE_B`); turns on `certify`, `fuzzing`, `falsify` and `schema` |
 //! | `certify` | yes | `certify` and `design`: the hypothesis ledger in interval arithmetic, through the `cavoid-proofs` crate (inari, which builds GMP/MPFR) |
 //! | `fuzzing` | yes | `fuzzing`: fuzz-target bodies, the decoder of fuzzer inputs into cases, the oracle and the corpus format |
 //! | `falsify` | with `cli` | `falsify` (robustness-guided falsification, parallel over cores); with `certify` also `attack` and `bracket` |
+//! | `schema` | with `cli` | `scenario::schema`: the JSON Schema of the scenario format (schemars), as `cavoid scenario --schema` prints it |
 //!
 //! The examples below run with the default features (they are doctests of `cargo test`). Items
 //! behind a feature are plain names here, not links, so that the docs build without it too.
