@@ -118,10 +118,10 @@ impl<'de> Deserialize<'de> for DynamicsSpec {
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct PointMassSpec {
-    /// m [kg].
+    /// m (kg).
     #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub mass: f64,
-    /// rho [N s/m].
+    /// rho (N s/m).
     #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::nonneg))]
     pub damping: f64,
 }
@@ -131,15 +131,15 @@ pub struct PointMassSpec {
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct AddedMassFieldSpec {
-    /// m [kg].
+    /// m (kg).
     #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub mass: f64,
-    /// a [kg], the added mass along w.
+    /// a (kg), the added mass along w.
     #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::nonneg))]
     pub added_mass: f64,
-    /// omega [1/m]; |omega| L is at most [`MAX_WAVES_ACROSS`](crate::limits::MAX_WAVES_ACROSS) (L: the scenario's extent).
+    /// omega (1/m); |omega| L is at most [`MAX_WAVES_ACROSS`](crate::limits::MAX_WAVES_ACROSS) (L: the scenario's extent).
     pub wavenumber: f64,
-    /// rho [N s/m].
+    /// rho (N s/m).
     #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::nonneg))]
     pub damping: f64,
 }
@@ -215,10 +215,10 @@ impl NeighborSearch {
 pub struct SimulationSpec {
     #[serde(default)]
     pub mode: Mode,
-    /// Simulated time [s].
+    /// Simulated time (s).
     #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub horizon: f64,
-    /// Sample period T_s [s] (controller period in sampled mode, sensing period in both).
+    /// Sample period T_s (s) (controller period in sampled mode, sensing period in both).
     #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub step: f64,
     #[serde(default)]

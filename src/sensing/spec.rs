@@ -62,7 +62,7 @@ impl<'de> Deserialize<'de> for SensingSpec {
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct UniformBallSpec {
-    /// Radius of the ball [m]; default Delta.
+    /// Radius of the ball (m); default Delta.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::nonneg))]
     pub radius: Option<f64>,
@@ -76,7 +76,7 @@ pub struct UniformBallSpec {
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct BiasSpec {
-    /// The error d_ij [m], one vector of length n for every pair.
+    /// The error d_ij (m), one vector of length n for every pair.
     pub vector: Vec<f64>,
     /// Accept |vector| above Delta (a stress test).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
@@ -99,7 +99,7 @@ pub struct DelaySpec {
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct QuantizationSpec {
-    /// The grid's step [m] (the error is at most step sqrt(n) / 2).
+    /// The grid's step (m) (the error is at most step sqrt(n) / 2).
     #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub step: f64,
     /// Accept step sqrt(n) / 2 above Delta (a stress test).
@@ -112,7 +112,7 @@ pub struct QuantizationSpec {
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct SequenceSpec {
-    /// Length of each knot's period [s], at least the sampling period.
+    /// Length of each knot's period (s), at least the sampling period.
     #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::positive))]
     pub period: f64,
     /// The errors of the listed ordered pairs, each pair at most once.
@@ -128,7 +128,7 @@ pub struct SequenceSpec {
 #[serde(deny_unknown_fields)]
 pub struct AdversarySpec {
     pub kind: Adversary,
-    /// Radius of the ball the adversary picks from [m]; default Delta.
+    /// Radius of the ball the adversary picks from (m); default Delta.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[cfg_attr(feature = "schema", schemars(transform = crate::field::schema::nonneg))]
     pub radius: Option<f64>,
