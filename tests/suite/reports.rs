@@ -125,3 +125,25 @@ fn a_certified_design_reports_certified_first() {
     );
     assert!(!text.contains("entries that do not hold"), "{text}");
 }
+
+#[test]
+fn corollary_5_1_reports_fit_too() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = format!(
+        "{}/scenarios/paper_example_b.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    for variant in ["paper", "both"] {
+        let (code, text) = run(&["certify", &scenario, "--variant", variant], dir.path());
+        assert_eq!(code, 1, "{text}");
+        assert_fits("cavoid certify example B", &text);
+        assert!(
+            text.starts_with("hypothesis ledger of Corollary 5.1 (Delta = 0) (interval"),
+            "{text}"
+        );
+        assert!(
+            text.lines().nth(1).unwrap().starts_with("NOT CERTIFIED"),
+            "{text}"
+        );
+    }
+}

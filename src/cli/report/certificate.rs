@@ -141,10 +141,12 @@ fn print_holding(g: &Group<'_>) {
 
 /// The verdict and every entry that does not hold: what a reader needs first.
 pub(crate) fn print_verdict(rep: &CertifyReport) {
-    let routes = match rep.variant {
-        Variant::Both => "both routes",
-        Variant::Paper => "the paper's route",
-        Variant::Tight => "the tight route",
+    // Corollary 5.1 has one proof; Theorem 5.1 a paper and a tight route.
+    let routes = match (rep.theorem, rep.variant) {
+        (Theorem::Corollary51, _) => "",
+        (_, Variant::Both) => "both routes; ",
+        (_, Variant::Paper) => "the paper's route; ",
+        (_, Variant::Tight) => "the tight route; ",
     };
     println!(
         "{}",
@@ -152,7 +154,7 @@ pub(crate) fn print_verdict(rep: &CertifyReport) {
             "",
             "  ",
             &format!(
-                "hypothesis ledger of {}{} ({routes}; interval arithmetic, outward rounding)",
+                "hypothesis ledger of {}{} ({routes}interval arithmetic, outward rounding)",
                 theorem_name(rep.theorem),
                 if rep.theorem == Theorem::Corollary51 {
                     " (Delta = 0)"
