@@ -247,6 +247,24 @@ pub struct CertifyReport {
     pub work: Work,
 }
 
+/// Whether a ledger entry decides the verdict when `certifying` is the route that certifies:
+/// the entries both routes share, and those of the certifying route (of every route when none
+/// certifies).
+fn decides(c: &Certificate, certifying: Option<Route>) -> bool {
+    match (c.route, certifying) {
+        (None, _) | (Some(_), None) => true,
+        (Some(r), Some(best)) => r == best,
+    }
+}
+
+impl CertifyReport {
+    /// Whether `c` (an entry of this report's ledger) decides the verdict: the rule behind
+    /// `design_holds`, `scenario_holds` and `not_holding`.
+    pub fn decides(&self, c: &Certificate) -> bool {
+        decides(c, self.route)
+    }
+}
+
 fn sum(xs: impl Iterator<Item = Interval>) -> Interval {
     xs.fold(pt(0.0), |a, b| a + b)
 }
@@ -1032,11 +1050,7 @@ impl Design {
             (_, Variant::Both) => vec![Route::Paper, Route::Tight],
         };
         let best_route = routes.iter().copied().find(|r| route_holds(*r));
-        let counts = |c: &Certificate| match (c.route, best_route) {
-            (None, _) => true,
-            (Some(r), Some(b)) => r == b,
-            (Some(_), None) => true,
-        };
+        let counts = |c: &Certificate| decides(c, best_route);
         let holds = |scope: Scope| {
             ledger
                 .iter()

@@ -43,17 +43,6 @@ fn module_path(src: &Path, file: &Path) -> Vec<String> {
     parts
 }
 
-fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    for e in std::fs::read_dir(dir).unwrap() {
-        let p = e.unwrap().path();
-        if p.is_dir() {
-            rust_files(&p, out);
-        } else if p.extension().is_some_and(|x| x == "rs") {
-            out.push(p);
-        }
-    }
-}
-
 /// The code of a file without comments (line comments, doc comments, block comments).
 fn code(text: &str) -> String {
     let mut out = String::new();
@@ -176,8 +165,7 @@ impl Tree {
 
 fn graph() -> (BTreeMap<Vec<String>, BTreeSet<Vec<String>>>, Vec<String>) {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
-    let mut files = Vec::new();
-    rust_files(&src, &mut files);
+    let files = super::support::files_with_extension(&src, "rs");
     let tree = Tree {
         modules: files.iter().map(|f| module_path(&src, f)).collect(),
     };

@@ -98,13 +98,10 @@ fn normalize(p: &Path) -> PathBuf {
 fn pages() -> Vec<PathBuf> {
     let root = Path::new(ROOT);
     let mut pages = vec![root.join("README.md"), root.join("ARCHITECTURE.md")];
-    let mut guide: Vec<PathBuf> = std::fs::read_dir(root.join("docs/src"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "md"))
-        .collect();
-    guide.sort();
-    pages.extend(guide);
+    pages.extend(super::support::files_with_extension(
+        &root.join("docs/src"),
+        "md",
+    ));
     pages
 }
 

@@ -22,8 +22,8 @@
 //! ```` ```bash ```` blocks, program output in ```` ```text ```` blocks.
 
 use clap::Parser;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::path::Path;
+use std::process::Stdio;
 use std::time::{Duration, Instant};
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
@@ -284,7 +284,7 @@ fn run_cavoid(step: &Step, args: &[String], dir: &Path) {
         Some(f) => Stdio::from(std::fs::File::create(dir.join(f)).unwrap()),
         None => Stdio::piped(),
     };
-    let mut child = Command::new(env!("CARGO_BIN_EXE_cavoid"))
+    let mut child = super::support::cavoid()
         .args(args)
         .current_dir(dir)
         .stdout(stdout)
@@ -360,19 +360,14 @@ fn check_page(rel: &str) {
 
 /// The markdown pages whose commands are checked: the README and every page of the guide.
 fn pages() -> Vec<String> {
-    let mut pages = vec!["README.md".to_string()];
-    let mut guide: Vec<PathBuf> = std::fs::read_dir(Path::new(ROOT).join("docs/src"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "md"))
-        .collect();
-    guide.sort();
-    pages.extend(
-        guide
-            .iter()
-            .map(|p| format!("docs/src/{}", p.file_name().unwrap().to_string_lossy())),
-    );
-    pages
+    let root = Path::new(ROOT);
+    std::iter::once("README.md".to_string())
+        .chain(
+            super::support::files_with_extension(&root.join("docs/src"), "md")
+                .iter()
+                .map(|p| p.strip_prefix(root).unwrap().display().to_string()),
+        )
+        .collect()
 }
 
 /// One test per page (they run in parallel); `every_page_is_listed` keeps the list complete.

@@ -2,11 +2,12 @@
 //! the generated one, every committed scenario follows it, a wrong one does not, and at the
 //! boundary of every single-field limit it states, the schema and `Scenario::validate` agree.
 
+use super::support::files_with_extension;
 use cavoid::limits::*;
 use cavoid::scenario::schema::{scenario_schema, scenario_schema_text};
 use cavoid::scenario::Scenario;
 use serde_json::{json, Value};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 const COMMITTED: &str = "docs/src/scenario.schema.json";
@@ -22,17 +23,6 @@ fn schema_errors(v: &jsonschema::Validator, doc: &Value) -> Vec<String> {
         .collect()
 }
 
-fn json_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    for entry in std::fs::read_dir(dir).unwrap() {
-        let p = entry.unwrap().path();
-        if p.is_dir() {
-            json_files(&p, out);
-        } else if p.extension().is_some_and(|x| x == "json") {
-            out.push(p);
-        }
-    }
-}
-
 #[test]
 fn the_committed_schema_is_the_generated_one() {
     let committed = std::fs::read_to_string(Path::new(ROOT).join(COMMITTED)).unwrap_or_default();
@@ -46,10 +36,11 @@ fn the_committed_schema_is_the_generated_one() {
 #[test]
 fn every_committed_scenario_follows_the_schema() {
     let v = validator();
-    let mut files = Vec::new();
-    json_files(&Path::new(ROOT).join("scenarios"), &mut files);
-    json_files(&Path::new(ROOT).join("corpus/counterexamples"), &mut files);
-    files.sort();
+    let mut files = files_with_extension(&Path::new(ROOT).join("scenarios"), "json");
+    files.extend(files_with_extension(
+        &Path::new(ROOT).join("corpus/counterexamples"),
+        "json",
+    ));
     let mut checked = 0;
     for f in &files {
         let doc: Value = serde_json::from_str(&std::fs::read_to_string(f).unwrap()).unwrap();

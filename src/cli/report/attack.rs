@@ -1,7 +1,7 @@
 //! The text report of `certify --attack`: the falsifier's runs against a certified design, and
 //! the loud line of each contradiction.
 
-use super::wrap::wrap;
+use super::wrap::say;
 use crate::scenario::Mode;
 
 /// The loud line of a run that found a confirmed violation of a certified design.
@@ -34,10 +34,7 @@ pub(crate) fn contradiction_line(r: &crate::attack::AttackRun) -> Option<String>
 pub(crate) fn print_attack(a: &crate::attack::AttackReport) {
     let s = &a.space;
     println!();
-    println!(
-        "{}",
-        wrap(
-            "",
+    say("",
             "  ",
             &format!(
         "attack: {} falsifier in theorem mode ({} loop, horizon {} s), budget {} simulations split over {} runs, seed {}",
@@ -54,13 +51,8 @@ pub(crate) fn print_attack(a: &crate::attack::AttackReport) {
         a.budget,
         a.runs.len(),
         a.seed
-            )
-        )
-    );
-    println!(
-        "{}",
-        wrap(
-            "  ",
+            ));
+    say("  ",
             "    ",
             &format!(
         "box: initial positions +- {} m and targets +- {} m around the file's; initial separation >= {} m (R); speeds <= {}; |d_ij| <= Delta = {}",
@@ -70,9 +62,7 @@ pub(crate) fn print_attack(a: &crate::attack::AttackReport) {
         s.speed
             .map_or("eta_i".to_string(), |v| format!("{v} (min eta_i)")),
         s.sensing_error_bound
-            )
-        )
-    );
+            ));
     println!(
         "  {:<12} {:<15} {:>20} {:>6} {:>10} {:>11} {:>7}  result",
         "guided by", "noise", "seed", "sims", "least rho", "dmin-r [m]", "t [s]"
@@ -117,7 +107,7 @@ pub(crate) fn print_attack(a: &crate::attack::AttackReport) {
     }
     for r in &a.runs {
         if let Some(line) = contradiction_line(r) {
-            println!("{}", wrap("", "  ", &line));
+            say("", "  ", &line);
         }
     }
 }

@@ -3,7 +3,7 @@
 //! hypothesis with agents collapsed, the derivation steps, the constants and what a certificate
 //! is about; within [`WIDTH`](super::wrap::WIDTH) columns. `--verbose` prints the full per-agent ledger instead.
 
-use super::wrap::{agent_ranges, labelled, wrap};
+use super::wrap::{agent_ranges, labelled, say};
 use cavoid_proofs::{Certificate, CertifyReport, Route, Scope, Theorem, Variant, Verdict};
 
 /// A certified enclosure as text; `-` when it is undefined (NaN).
@@ -33,15 +33,6 @@ fn route_name(r: Route) -> &'static str {
     match r {
         Route::Paper => "paper, the printed constant (7)",
         Route::Tight => "tight, the certified tight constant",
-    }
-}
-
-/// Whether an entry decides the verdict: the shared entries, and those of the route that
-/// certifies (of every route when none does); the rule of `CertifyReport::not_holding`.
-fn decides(rep: &CertifyReport, c: &Certificate) -> bool {
-    match (c.route, rep.route) {
-        (None, _) | (Some(_), None) => true,
-        (Some(r), Some(best)) => r == best,
     }
 }
 
@@ -100,26 +91,20 @@ fn groups<'a>(entries: impl Iterator<Item = &'a Certificate>, by_margin: bool) -
 /// One entry that does not hold: its label, verdict and margin, then its claim wrapped under it.
 fn print_failing(g: &Group<'_>) {
     let same = if g.agents.len() > 1 { " (each)" } else { "" };
-    println!(
-        "{}",
-        wrap(
-            "  ",
-            "      ",
-            &format!(
-                "{}: {}, margin {}{same}",
-                g.label(),
-                verdict_word(g.first.verdict),
-                fmt_iv(g.first.margin)
-            )
-        )
+    say(
+        "  ",
+        "      ",
+        &format!(
+            "{}: {}, margin {}{same}",
+            g.label(),
+            verdict_word(g.first.verdict),
+            fmt_iv(g.first.margin)
+        ),
     );
-    println!(
-        "{}",
-        wrap(
-            "      ",
-            "      ",
-            &format!("{}  [{}]", g.first.claim, g.first.paper_ref)
-        )
+    say(
+        "      ",
+        "      ",
+        &format!("{}  [{}]", g.first.claim, g.first.paper_ref),
     );
 }
 
@@ -139,8 +124,8 @@ fn print_holding(g: &Group<'_>) {
     println!("{}", line.trim_end());
 }
 
-/// The verdict and every entry that does not hold: what a reader needs first.
-pub(crate) fn print_verdict(rep: &CertifyReport) {
+/// The ledger's title: the theorem, the routes, the arithmetic.
+fn print_title(rep: &CertifyReport) {
     // Corollary 5.1 has one proof; Theorem 5.1 a paper and a tight route.
     let routes = match (rep.theorem, rep.variant) {
         (Theorem::Corollary51, _) => "",
@@ -148,64 +133,70 @@ pub(crate) fn print_verdict(rep: &CertifyReport) {
         (_, Variant::Paper) => "the paper's route; ",
         (_, Variant::Tight) => "the tight route; ",
     };
-    println!(
-        "{}",
-        wrap(
+    say(
+        "",
+        "  ",
+        &format!(
+            "hypothesis ledger of {}{} ({routes}interval arithmetic, outward rounding)",
+            theorem_name(rep.theorem),
+            if rep.theorem == Theorem::Corollary51 {
+                " (Delta = 0)"
+            } else {
+                ""
+            }
+        ),
+    );
+}
+
+/// The entries that do not hold and decide the verdict.
+fn deciding_failures(rep: &CertifyReport) -> Vec<&Certificate> {
+    rep.ledger
+        .iter()
+        .filter(|c| c.verdict != Verdict::Holds && rep.decides(c))
+        .collect()
+}
+
+/// `CERTIFIED: ...`, or `NOT CERTIFIED: ...` with how many entries fail and which ids.
+fn print_headline(rep: &CertifyReport) {
+    if rep.all_hold {
+        say(
             "",
             "  ",
             &format!(
-                "hypothesis ledger of {}{} ({routes}interval arithmetic, outward rounding)",
+                "CERTIFIED: {} applies to this design and this file{}.",
                 theorem_name(rep.theorem),
-                if rep.theorem == Theorem::Corollary51 {
-                    " (Delta = 0)"
-                } else {
-                    ""
-                }
-            )
-        )
-    );
-    let deciding: Vec<&Certificate> = rep
-        .ledger
-        .iter()
-        .filter(|c| c.verdict != Verdict::Holds && decides(rep, c))
-        .collect();
-    if rep.all_hold {
-        println!(
-            "{}",
-            wrap(
-                "",
-                "  ",
-                &format!(
-                    "CERTIFIED: {} applies to this design and this file{}.",
-                    theorem_name(rep.theorem),
-                    rep.route
-                        .map(|r| format!(" (route: {})", route_name(r)))
-                        .unwrap_or_default()
-                )
-            )
+                rep.route
+                    .map(|r| format!(" (route: {})", route_name(r)))
+                    .unwrap_or_default()
+            ),
         );
     } else {
+        let deciding = deciding_failures(rep);
         let undecided = deciding
             .iter()
             .filter(|c| c.verdict == Verdict::Undecided)
             .count();
-        println!(
-            "{}",
-            wrap(
-                "",
-                "  ",
-                &format!(
-                    "NOT CERTIFIED: {} entries fail and {undecided} are undecided, in: {}",
-                    deciding.len() - undecided,
-                    rep.not_holding.join(", ")
-                )
-            )
+        say(
+            "",
+            "  ",
+            &format!(
+                "NOT CERTIFIED: {} entries fail and {undecided} are undecided, in: {}",
+                deciding.len() - undecided,
+                rep.not_holding.join(", ")
+            ),
         );
         println!(
             "  design hypotheses hold: {}; this file's (initial state, sensing, loop): {}",
             rep.design_holds, rep.scenario_holds
         );
     }
+}
+
+/// The verdict and every entry that does not hold: what a reader needs first.
+pub(crate) fn print_verdict(rep: &CertifyReport) {
+    print_title(rep);
+    print_headline(rep);
+    let deciding = deciding_failures(rep);
     if !deciding.is_empty() {
         println!("\nentries that do not hold:");
         for g in groups(deciding.into_iter(), true) {
@@ -224,7 +215,7 @@ pub(crate) fn print_rest(rep: &CertifyReport) {
         let holding = groups(
             rep.ledger
                 .iter()
-                .filter(|c| c.scope == scope && c.verdict == Verdict::Holds && decides(rep, c)),
+                .filter(|c| c.scope == scope && c.verdict == Verdict::Holds && rep.decides(c)),
             false,
         );
         if !holding.is_empty() {
@@ -234,18 +225,16 @@ pub(crate) fn print_rest(rep: &CertifyReport) {
             }
         }
     }
-    let other: Vec<&Certificate> = rep.ledger.iter().filter(|c| !decides(rep, c)).collect();
+    let other: Vec<&Certificate> = rep.ledger.iter().filter(|c| !rep.decides(c)).collect();
     if let (false, Some(best)) = (other.is_empty(), rep.route) {
-        println!(
-            "\n{}",
-            wrap(
-                "",
-                "",
-                &format!(
-                    "the other route's entries (not needed: the route {} certifies without them):",
-                    route_name(best)
-                )
-            )
+        println!();
+        say(
+            "",
+            "",
+            &format!(
+                "the other route's entries (not needed: the route {} certifies without them):",
+                route_name(best)
+            ),
         );
         for g in groups(other.into_iter(), false) {
             print_holding(&g);
@@ -256,6 +245,14 @@ pub(crate) fn print_rest(rep: &CertifyReport) {
         print_holding(&g);
     }
     println!();
+    print_constants(rep);
+    println!();
+    say("", "", &rep.about);
+}
+
+/// The Lipschitz constants, each agent's beta, the admissible sets of h, the smallest certified
+/// r and the branch-and-bound work, one labelled (wrapped) line each.
+fn print_constants(rep: &CertifyReport) {
     let l = &rep.lipschitz;
     labelled(
         "Lipschitz constant",
@@ -319,24 +316,12 @@ pub(crate) fn print_rest(rep: &CertifyReport) {
             rep.work.boxes, rep.work.seconds, rep.work.boxes_per_second
         ),
     );
-    println!("\n{}", wrap("", "", &rep.about));
 }
 
-/// The full ledger, one row per entry and agent (`--verbose`): the table the JSON mirrors.
+/// The full ledger, one row per entry and agent (`--verbose`): the table the JSON mirrors,
+/// then the same constants, verdict and scope as the default report.
 pub(crate) fn print_full(rep: &CertifyReport) {
-    println!(
-        "hypothesis ledger of {} ({:?} route{}; interval arithmetic, outward rounding)",
-        match rep.theorem {
-            Theorem::Theorem51 => "Theorem 5.1",
-            Theorem::Corollary51 => "Corollary 5.1 (Delta = 0)",
-        },
-        rep.variant,
-        if rep.variant == Variant::Both {
-            "s"
-        } else {
-            ""
-        }
-    );
+    print_title(rep);
     let row = |c: &Certificate| {
         let agent = c
             .agent
@@ -367,55 +352,11 @@ pub(crate) fn print_full(rep: &CertifyReport) {
     for c in &rep.derivation_steps {
         row(c);
     }
-    print_rest_constants_and_verdict(rep);
-}
-
-/// The constants and the one-line verdict after the full ledger.
-fn print_rest_constants_and_verdict(rep: &CertifyReport) {
-    let l = &rep.lipschitz;
-    println!(
-        "Lipschitz constant: paper (7) {}, tight {} (closed form max(1/(r-Delta), 1/h, 1/(R_Delta-h)) = {}), paper/tight = {}",
-        fmt_iv(l.paper),
-        fmt_iv(l.tight),
-        fmt_iv(l.tight_closed_form),
-        fmt_iv(l.ratio_paper_over_tight)
-    );
-    for b in &rep.beta {
-        println!(
-            "beta agent {}: certified sup |grad V^o| in {}, stated {}",
-            b.agent + 1,
-            fmt_iv(b.certified),
-            b.stated
-        );
-    }
-    if let Some(hb) = &rep.h_bounds {
-        println!("admissible h (min(L2a, L2b) <= L_bar, r < h < R_Delta): {:?}; printed [h_lower, h_upper]: {:?}", hb.admissible, hb.printed);
-        println!("admissible h, tight constant: {:?}", hb.admissible_tight);
-    }
-    if let Some(sr) = &rep.smallest_r {
-        println!(
-            "smallest certified r: paper {}, tight {}",
-            fmt_iv(sr.paper),
-            fmt_iv(sr.tight)
-        );
-    }
-    println!(
-        "work: {} boxes in {:.3} s ({:.0} boxes/s)",
-        rep.work.boxes, rep.work.seconds, rep.work.boxes_per_second
-    );
-    println!(
-        "design hypotheses hold: {}; this file's hypotheses (initial state, sensing, loop) hold: {}",
-        rep.design_holds, rep.scenario_holds
-    );
-    if rep.all_hold {
-        println!(
-            "CERTIFIED: {} applies to this design and this file.",
-            theorem_name(rep.theorem)
-        );
-    } else {
-        println!("NOT CERTIFIED: not holding: {}", rep.not_holding.join(", "));
-    }
-    println!("\n{}", rep.about);
+    println!();
+    print_constants(rep);
+    print_headline(rep);
+    println!();
+    say("", "", &rep.about);
 }
 
 /// The report as `certify` prints it: the verdict first and the rest after it, or with

@@ -28,11 +28,16 @@ pub(crate) fn wrap(first: &str, rest: &str, text: &str) -> String {
     out
 }
 
+/// Prints `text` wrapped as [`wrap`] makes it.
+pub(crate) fn say(first: &str, rest: &str, text: &str) {
+    println!("{}", wrap(first, rest, text));
+}
+
 /// Prints `label` padded to `pad` columns, then `text` wrapped under it.
 pub(crate) fn labelled(label: &str, pad: usize, text: &str) {
     let first = format!("{label:<pad$}");
     let rest = " ".repeat(first.chars().count());
-    println!("{}", wrap(&first, &rest, text));
+    say(&first, &rest, text);
 }
 
 /// `1-4`, `1, 3`, `1-2, 5-7` for sorted 1-based agent numbers.
