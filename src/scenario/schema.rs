@@ -34,28 +34,18 @@ pub fn scenario_schema_text() -> String {
 
 /// Gives every number without a bound of its own the bounds of `field::finite`.
 fn bound_numbers(v: &mut Value) {
-    match v {
-        Value::Object(o) => {
-            let is_number = match o.get("type") {
-                Some(Value::String(t)) => t == "number",
-                Some(Value::Array(ts)) => ts.iter().any(|t| t == "number"),
-                _ => false,
-            };
-            if is_number {
-                if let Ok(s) = <&mut schemars::Schema>::try_from(&mut *v) {
-                    crate::field::schema::finite(s);
-                }
-                if let Value::Object(o) = v {
-                    for x in o.values_mut() {
-                        bound_numbers(x);
-                    }
-                }
-                return;
-            }
-            for x in o.values_mut() {
-                bound_numbers(x);
-            }
+    let is_number = match v.get("type") {
+        Some(Value::String(t)) => t == "number",
+        Some(Value::Array(ts)) => ts.iter().any(|t| t == "number"),
+        _ => false,
+    };
+    if is_number {
+        if let Ok(s) = <&mut schemars::Schema>::try_from(&mut *v) {
+            crate::field::schema::finite(s);
         }
+    }
+    match v {
+        Value::Object(o) => o.values_mut().for_each(bound_numbers),
         Value::Array(a) => a.iter_mut().for_each(bound_numbers),
         _ => {}
     }

@@ -249,7 +249,19 @@ fn the_schema_states_the_limits_constants() {
     assert_eq!(sim["tolerance"]["minimum"], json!(MIN_TOLERANCE));
     assert_eq!(sim["tolerance"]["maximum"], json!(MAX_TOLERANCE));
     assert_eq!(sim["horizon"]["minimum"], json!(MIN_POSITIVE_MAGNITUDE));
-    let text = s.to_string();
-    assert!(text.contains(&format!("\"maximum\":{}", json!(MAX_DELAY_SAMPLES))));
-    assert!(text.contains(&format!("\"maximum\":{}", json!(MAX_MAGNITUDE))));
+    let delay = s["$defs"]["SensingSpec"]["oneOf"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|v| v["properties"]["model"]["const"] == "delay")
+        .expect("the delay model");
+    assert_eq!(
+        delay["properties"]["samples"]["maximum"],
+        json!(MAX_DELAY_SAMPLES)
+    );
+    let mu = &s["$defs"]["AgentSpec"]["properties"]["mu"];
+    assert_eq!(mu["minimum"], json!(MIN_POSITIVE_MAGNITUDE));
+    assert_eq!(mu["maximum"], json!(MAX_MAGNITUDE));
+    let position = &s["$defs"]["AgentSpec"]["properties"]["initial_position"]["items"];
+    assert_eq!(position["minimum"], json!(-MAX_MAGNITUDE));
 }
