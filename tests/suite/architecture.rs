@@ -4,7 +4,7 @@
 //! counts, in `use` lines or inline.
 
 use std::collections::{BTreeMap, BTreeSet};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The top-level modules of `src/`, lowest layer first (ARCHITECTURE.md, "Layers"). A module
 /// may use the modules before it in this list, never one after it.
