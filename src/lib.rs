@@ -165,4 +165,6 @@ pub mod model;
 pub mod scenario;
 pub mod sensing;
 pub mod sim;
+#[cfg(all(feature = "certify", feature = "fuzzing"))]
+pub mod validate;
 pub mod vecops;

@@ -13,6 +13,7 @@ pub mod falsify;
 pub mod merge;
 pub mod scenario;
 pub mod simulate;
+pub mod validate;
 
 // What several subcommands share.
 pub mod args;
@@ -104,6 +105,9 @@ pub enum Command {
     /// Exit 1 if a shard found a confirmed violation, 0 if none did, 4 if the shards simulated
     /// nothing.
     Merge(merge::MergeArgs),
+    /// Replay counterexamples in interval arithmetic and answer proved / refuted / undecided
+    /// (exit 0 when every claim is proved, 1 otherwise, 2 on bad input).
+    Validate(validate::ValidateArgs),
 }
 /// Run the CLI; returns the process exit code.
 pub fn main_with(cli: Cli) -> i32 {
@@ -131,5 +135,6 @@ fn dispatch(cli: Cli) -> Result<i32, Failure> {
         Command::Falsify(a) => a.run(),
         Command::Bracket(a) => a.run(),
         Command::Merge(a) => a.run(),
+        Command::Validate(a) => a.run(),
     }
 }

@@ -45,6 +45,7 @@ pub fn save(dir: &std::path::Path, found: &Found) -> std::io::Result<std::path::
         violation: Some(found.violation.clone()),
         stress: found.case.stress,
         case: found.case.clone(),
+        validation: None,
     };
     write_entry(dir, &raw, &entry)
 }

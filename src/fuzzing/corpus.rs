@@ -30,6 +30,10 @@ pub struct CorpusEntry {
     /// The broken assumption ("none": theorem mode).
     pub stress: super::case::Stress,
     pub case: Case,
+    /// The validated (interval) replay of the violation, as `cavoid validate --json` reports
+    /// it (a `validate::Validation`): whether the exact closed loop is proved to violate.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub validation: Option<serde_json::Value>,
 }
 
 /// FNV-1a, for stable file names.
@@ -110,6 +114,7 @@ pub fn add_counterexample(
         violation: Some(first),
         stress: case.stress,
         case,
+        validation: None,
     };
     let json = write_entry(dir, data, &entry)?;
     Ok((json, entry))

@@ -19,7 +19,10 @@ const LAYERS: &[(&str, &[&str])] = &[
     ("scenario", &["scenario"]),
     ("simulation", &["sim", "generators"]),
     ("verification", &["check", "certify", "design"]),
-    ("search", &["fuzzing", "falsify", "attack", "bracket"]),
+    (
+        "search",
+        &["fuzzing", "validate", "falsify", "attack", "bracket"],
+    ),
     ("cli", &["cli"]),
 ];
 
