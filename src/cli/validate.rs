@@ -36,9 +36,13 @@ pub struct ValidateArgs {
     #[arg(long, default_value_t = 1.0)]
     pub max_width: f64,
     /// Continuous loop: the validated integrator's largest step (s; default: the scenario's
-    /// sampling period / 4).
+    /// sampling period / 10).
     #[arg(long)]
     pub step: Option<f64>,
+    /// With --json: every state enclosure along the replay (`trajectory`: t, q and q_dot as
+    /// [lo, hi]), for cross-checks against an independent solver.
+    #[arg(long, requires = "json")]
+    pub enclosures: bool,
 }
 
 impl ValidateArgs {
@@ -57,6 +61,7 @@ impl ValidateArgs {
         let opts = Options {
             max_width: self.max_width,
             step: self.step,
+            record: self.enclosures,
         };
         // Read everything first: bad input stops before any replay.
         let mut inputs = Vec::new();

@@ -29,7 +29,7 @@ use super::ivec::{max_width, norm, point, sub, Tri};
 use super::law::{pt, IntervalLaw};
 use super::sensing::Errors;
 use super::zoh::Hold;
-use super::{Divergence, Options, Replay, Verdict};
+use super::{Divergence, Enclosure, Options, Replay, Verdict};
 use crate::fuzzing::oracle::{Violation, ViolationKind};
 use crate::scenario::System;
 use crate::sim::{OwnedFrame, Summary};
@@ -64,18 +64,19 @@ impl Stepper<'_> {
         }
     }
 
-    /// One validated step of length h: the enclosure at t + h and the a-priori box over the step.
+    /// One validated step whose length lies in the interval `h` (the difference of two exact
+    /// times): the enclosure at its end and the a-priori box over the step.
     #[allow(clippy::type_complexity)]
     fn step(
         &mut self,
         q: &[Interval],
         v: &[Interval],
-        h: f64,
+        h: Interval,
     ) -> Option<(Vec<Interval>, Vec<Interval>, Vec<Interval>, Vec<Interval>)> {
         let (n, na) = (self.n, self.na);
         let m = na * n;
         let zero = const_interval!(0.0, 0.0);
-        let span = Interval::try_from((0.0, h)).ok()?;
+        let span = Interval::try_from((0.0, h.sup())).ok()?;
         let holds_span: Vec<Hold> = self
             .law
             .agents
@@ -114,7 +115,7 @@ impl Stepper<'_> {
             .law
             .agents
             .iter()
-            .map(|a| Hold::new(a.mass, a.damping, pt(h)))
+            .map(|a| Hold::new(a.mass, a.damping, h))
             .collect();
         let (mut q1, mut v1) = (vec![zero; m], vec![zero; m]);
         apply_all(&holds_h, n, q, v, &ub, &mut q1, &mut v1);
@@ -154,9 +155,10 @@ impl Stepper<'_> {
     }
 }
 
-/// c_v = int_0^h e^{-a(h-s)} s / m ds and c_q = int_0^h c_v(sigma) d sigma.
-fn second_order(mass: f64, damping: f64, h: f64) -> (Interval, Interval) {
-    let (m, hh) = (pt(mass), pt(h));
+/// c_v = int_0^h e^{-a(h-s)} s / m ds and c_q = int_0^h c_v(sigma) d sigma, over the step
+/// lengths h.
+fn second_order(mass: f64, damping: f64, h: Interval) -> (Interval, Interval) {
+    let (m, hh) = (pt(mass), h);
     if damping == 0.0 {
         return (hh.sqr() / (pt(2.0) * m), hh.powi(3) / (pt(6.0) * m));
     }
@@ -253,8 +255,8 @@ pub(super) fn replay(
 ) -> Replay {
     let law = IntervalLaw::new(sys);
     let (n, na, ts) = (sys.n(), sys.n_agents(), sys.step());
-    let h0 = opts.step.unwrap_or(ts / 4.0);
-    let mut out = Replay::new(sys, claim);
+    let h0 = opts.step.unwrap_or(ts / 10.0);
+    let mut out = Replay::new(opts.record);
     out.method = format!(
         "validated integration of the Filippov system (a-priori enclosure by interval Picard \
          iteration, second-order Taylor form of the input), steps of at most {h0} s"
@@ -296,8 +298,16 @@ pub(super) fn replay(
         ));
         out.finish(errs.check)
     };
+    // Time: `t` is an f64 number that is the exact current time, except at a sample instant,
+    // where the exact time is k T_s (the real product) and `t_exact` encloses it. Every step's
+    // length is enclosed as the difference of the two exact times.
     let mut k: u64 = 0;
     let mut t = 0.0f64;
+    let mut t_exact = point(0.0);
+    let mut t1_exact = point(0.0);
+    if lyap && t1 <= 0.0 {
+        v1 = Some(lyapunov(&law, &q, &v));
+    }
     // At t = 0 (a claim at the initial state).
     if t_end <= 0.0 {
         decide_at(&law, claim, &q, &v, point(0.0), &mut out);
@@ -314,21 +324,36 @@ pub(super) fn replay(
                 stepper.d[i * na + j] = (i != j).then(|| errs.error(k, i, j, &q));
             }
         }
+        let end_exact = pt((k + 1) as f64) * pt(ts);
         let t_next = (k + 1) as f64 * ts;
         let mut h = h0;
-        while t < t_next {
-            let mut stop = t_next;
+        loop {
+            // The next stop: a target time inside the period, or the period's end.
+            let mut stop = None;
             for target in [t1, t2] {
-                if target > t && target < stop {
-                    stop = target;
+                if target > t && target < t_next && stop.is_none_or(|s| target < s) {
+                    stop = Some(target);
                 }
             }
-            let hh = h.min(stop - t);
-            match stepper.step(&q, &v, hh) {
+            // A target at the period's end (an f64 sample time) is taken at the exact sample
+            // instant (k + 1) T_s, which `end_exact` encloses.
+            let at_end = t1 == t_next || t2 == t_next;
+            let (to, to_exact, lands) = match stop {
+                Some(s) if s - t <= h => (s, point(s), true),
+                _ if t_next - t <= h * 1.000001 => (t_next, end_exact, at_end),
+                _ => (t + h, point(t + h), false),
+            };
+            let tau = to_exact - t_exact;
+            if !(tau.inf() > 0.0) {
+                out.reason = format!("a step of length {tau:?} at t = {t} s");
+                return finish(out, &stepper, errs);
+            }
+            match stepper.step(&q, &v, tau) {
                 Some((qn, vn, _bq, _bv)) => {
                     q = qn;
                     v = vn;
-                    t = if hh == stop - t { stop } else { t + hh };
+                    t = to;
+                    t_exact = to_exact;
                     out.steps += 1;
                     h = (h * 1.5).min(h0);
                 }
@@ -345,6 +370,9 @@ pub(super) fn replay(
             }
             let w = max_width(&q).max(max_width(&v));
             out.max_width = w;
+            if let Some(rec) = out.trajectory.as_mut() {
+                rec.push(Enclosure::of(t_exact, &q, &v));
+            }
             if !(w <= opts.max_width) {
                 out.reason = format!(
                     "the enclosure grew to width {w:.3e} at t = {t} s, above the limit {:.1e}",
@@ -353,26 +381,33 @@ pub(super) fn replay(
                 out.widened_at = Some(t);
                 return finish(out, &stepper, errs);
             }
-            if lyap && t == t1 && v1.is_none() {
+            if lands && t == t1 && v1.is_none() {
                 v1 = Some(lyapunov(&law, &q, &v));
+                t1_exact = t_exact;
             }
-            if t == t_end {
+            if lands && t == t_end {
                 if lyap {
-                    let a = v1.unwrap_or_else(|| lyapunov(&law, &q, &v));
+                    let Some(a) = v1 else {
+                        out.reason = format!("the replay did not stop at t1 = {t1} s");
+                        return finish(out, &stepper, errs);
+                    };
                     let b = lyapunov(&law, &q, &v);
                     out.decide_above(
                         b - a,
                         const_interval!(0.0, 0.0),
-                        point(t1).convex_hull(point(t2)),
+                        t1_exact.convex_hull(t_exact),
                     );
                     if out.verdict == Verdict::Refuted {
                         out.reason =
                             format!("V (14) does not rise from t1 = {t1} s to t2 = {t2} s");
                     }
                 } else {
-                    decide_at(&law, claim, &q, &v, point(t), &mut out);
+                    decide_at(&law, claim, &q, &v, t_exact, &mut out);
                 }
                 return finish(out, &stepper, errs);
+            }
+            if to == t_next {
+                break;
             }
         }
         k += 1;

@@ -231,7 +231,8 @@ impl IntervalLaw {
 
     /// True when agent i's input may jump inside the box: a theta term (gamma_i > 0) that may
     /// switch (|q_i - q_j| or |z^_ij| straddles R, or q_dot_i may vanish while a theta term may
-    /// be on), or a sensed distance that may vanish (where (6) is not defined).
+    /// be on), a neighbour that may enter or leave N_i while its gradient (6) may be nonzero,
+    /// or a sensed distance that may vanish (where (6) is not defined).
     pub(super) fn may_jump(
         &self,
         i: usize,
@@ -260,6 +261,11 @@ impl IntervalLaw {
             }
             let dist = norm(&z);
             if dist.inf() <= 0.0 {
+                return true;
+            }
+            // Membership switching at |q_i - q_j| = R while (6) may be nonzero (an error above
+            // Delta can bring the sensed distance below R_Delta there).
+            if member == Tri::Maybe && dist.inf() < self.r_delta.sup() {
                 return true;
             }
             let on = Tri::le(dist, self.big_r);

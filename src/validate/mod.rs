@@ -74,8 +74,12 @@ impl Verdict {
 pub struct Options {
     /// Give up (undecided) once a state enclosure is wider than this (m or m/s).
     pub max_width: f64,
-    /// Continuous loop: the validated integrator's step (s); None: the scenario's step / 4.
+    /// Continuous loop: the validated integrator's largest step (s); None: the scenario's
+    /// sampling period / 10.
     pub step: Option<f64>,
+    /// Keep the state enclosure after every sample (sampled loop) or validated step
+    /// (continuous loop) in [`Validation::trajectory`].
+    pub record: bool,
 }
 
 impl Default for Options {
@@ -83,6 +87,7 @@ impl Default for Options {
         Options {
             max_width: 1.0,
             step: None,
+            record: false,
         }
     }
 }
@@ -118,6 +123,26 @@ impl Divergence {
     }
 }
 
+/// The state enclosure at one time: [lo, hi] of t (s), of every q component (m) and every
+/// q_dot component (m/s), agent-major.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Enclosure {
+    pub t: [f64; 2],
+    pub q: Vec<[f64; 2]>,
+    pub qd: Vec<[f64; 2]>,
+}
+
+impl Enclosure {
+    pub(crate) fn of(t: Interval, q: &[Interval], v: &[Interval]) -> Enclosure {
+        let p = |x: &Interval| [x.inf(), x.sup()];
+        Enclosure {
+            t: p(&t),
+            q: q.iter().map(p).collect(),
+            qd: v.iter().map(p).collect(),
+        }
+    }
+}
+
 /// The validation of one claimed violation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Validation {
@@ -148,6 +173,9 @@ pub struct Validation {
     pub reason: String,
     /// Wall time of the validation (s).
     pub seconds: f64,
+    /// The state enclosures along the replay ([`Options::record`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trajectory: Option<Vec<Enclosure>>,
 }
 
 /// The accumulator the replays fill.
@@ -162,10 +190,11 @@ pub(crate) struct Replay {
     pub reason: String,
     pub check: SensingCheck,
     pub method: String,
+    pub trajectory: Option<Vec<Enclosure>>,
 }
 
 impl Replay {
-    pub(crate) fn new(_sys: &System, _claim: &Violation) -> Replay {
+    pub(crate) fn new(record: bool) -> Replay {
         Replay {
             verdict: Verdict::Undecided,
             enclosure: None,
@@ -177,6 +206,7 @@ impl Replay {
             reason: String::new(),
             check: SensingCheck::default(),
             method: String::new(),
+            trajectory: record.then(Vec::new),
         }
     }
 
@@ -287,5 +317,6 @@ pub fn validate(
         sensing: r.check,
         reason: r.reason,
         seconds: start.elapsed().as_secs_f64(),
+        trajectory: r.trajectory,
     })
 }

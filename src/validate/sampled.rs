@@ -39,7 +39,7 @@ pub(super) fn replay(
         .map(|a| Hold::new(a.mass, a.damping, pt(dt)))
         .collect();
     let mut errs = Errors::new(sys, frames);
-    let mut out = Replay::new(sys, claim);
+    let mut out = Replay::new(opts.record);
     // The period that contains the claimed time (its end, for a claim at a sample instant).
     let k_claim = ((claim.time / dt).ceil() as u64)
         .saturating_sub(1)
@@ -97,6 +97,9 @@ pub(super) fn replay(
         std::mem::swap(&mut v, &mut v_next);
         let w = max_width(&q).max(max_width(&v));
         out.max_width = w;
+        if let Some(rec) = out.trajectory.as_mut() {
+            rec.push(super::Enclosure::of(pt((k + 1) as f64) * pt(dt), &q, &v));
+        }
         if let Some(f) = frames.get(k as usize + 1) {
             if out.diverged.is_none() {
                 out.diverged = Divergence::find(&q, &v, f, n).map(|mut d| {
