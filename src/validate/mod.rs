@@ -160,6 +160,10 @@ pub struct Validation {
     /// decided quantity there (distance (m), |u_i| / mu_i, or V(t2) - V(t1)).
     pub at: Option<[f64; 2]>,
     pub enclosure: Option<[f64; 2]>,
+    /// Sampled loop: the pair's least distance over the period that contains the claimed
+    /// time, enclosed ([lo, hi], m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub least_distance: Option<[f64; 2]>,
     /// Samples (sampled loop) or validated steps (continuous loop) replayed.
     pub steps: u64,
     /// The widest state enclosure at the end of the replay (m or m/s).
@@ -191,6 +195,7 @@ pub(crate) struct Replay {
     pub check: SensingCheck,
     pub method: String,
     pub trajectory: Option<Vec<Enclosure>>,
+    pub least: Option<Interval>,
 }
 
 impl Replay {
@@ -207,6 +212,7 @@ impl Replay {
             check: SensingCheck::default(),
             method: String::new(),
             trajectory: record.then(Vec::new),
+            least: None,
         }
     }
 
@@ -234,8 +240,6 @@ impl Replay {
 /// Errors that stop a validation before any verdict.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ValidateError {
-    #[error("{0}")]
-    NotCovered(String),
     #[error("the f64 replay of the run failed: {0}")]
     Replay(String),
     #[error("no violation to validate: the f64 replay of the run violates nothing")]
@@ -265,29 +269,31 @@ pub fn validate(
     opts: &Options,
 ) -> Result<Validation, ValidateError> {
     let start = std::time::Instant::now();
-    if let Some(why) = law::unsupported(sys) {
-        return Err(ValidateError::NotCovered(why));
-    }
     let (summary, frames) = f64_replay(sys)?;
     let found = crate::fuzzing::oracle::violations(sys, &Ok(summary.clone()));
     let claim = match claim {
         Some(c) => c.clone(),
         None => found.first().cloned().ok_or(ValidateError::NoViolation)?,
     };
-    if claim.kind == ViolationKind::LyapunovIncrease && sys.mode() == Mode::Sampled {
-        return Err(ValidateError::NotCovered(
-            "V (14) is checked in the continuous loop only".into(),
-        ));
-    }
-    let mut r = match sys.mode() {
-        Mode::Sampled => {
+    let not_covered = law::unsupported(sys).or_else(|| {
+        (claim.kind == ViolationKind::LyapunovIncrease && sys.mode() == Mode::Sampled)
+            .then(|| "V (14) is checked in the continuous loop only".to_string())
+    });
+    let mut r = match (not_covered, sys.mode()) {
+        (Some(why), _) => {
+            let mut r = Replay::new(false);
+            r.method = "none: not covered".into();
+            r.reason = why;
+            r
+        }
+        (None, Mode::Sampled) => {
             let mut r = sampled::replay(sys, &claim, &frames, opts);
             r.method = "zero-order hold of (16) in closed form, the input (2)-(6) enclosed at \
                         each sample"
                 .into();
             r
         }
-        Mode::Continuous => continuous::replay(sys, &claim, &frames, &summary, opts),
+        (None, Mode::Continuous) => continuous::replay(sys, &claim, &frames, &summary, opts),
     };
     if r.verdict == Verdict::Proved {
         r.reason = match claim.kind {
@@ -310,6 +316,7 @@ pub fn validate(
         method: r.method,
         at: r.at.map(pair),
         enclosure: r.enclosure.map(pair),
+        least_distance: r.least.map(pair),
         steps: r.steps,
         max_width: Some(r.max_width),
         widened_at: r.widened_at,

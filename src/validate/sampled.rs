@@ -84,7 +84,7 @@ pub(super) fn replay(
         }
         if k == k_claim {
             if let Some([i, j]) = claim.pair {
-                scan_period(&law, &holds, (&q, &v, &u), (i, j), k, dt, claim, &mut out);
+                scan_period(&law, (&q, &v, &u), (i, j), k, dt, claim, &mut out);
             }
             return out.finish(errs.check);
         }
@@ -129,7 +129,6 @@ pub(super) fn replay(
 #[allow(clippy::too_many_arguments)]
 fn scan_period(
     law: &IntervalLaw,
-    holds: &[Hold],
     (q, v, u): (&[Interval], &[Interval], &[Interval]),
     (i, j): (usize, usize),
     k: u64,
@@ -139,32 +138,44 @@ fn scan_period(
 ) {
     let n = law.n;
     let t_k = pt(k as f64) * pt(dt);
-    let distance = |tau: Interval| -> Interval {
-        let mut pi = vec![const_interval!(0.0, 0.0); n];
-        let mut vi = pi.clone();
-        let mut pj = pi.clone();
-        let mut vj = pi.clone();
+    // The pair's relative position and velocity after tau, from the closed-form hold.
+    let relative = |tau: Interval| -> (Vec<Interval>, Vec<Interval>) {
+        let zero = const_interval!(0.0, 0.0);
+        let (mut pi, mut vi, mut pj, mut vj) =
+            (vec![zero; n], vec![zero; n], vec![zero; n], vec![zero; n]);
         let hi = Hold::new(law.agents[i].mass, law.agents[i].damping, tau);
         let hj = Hold::new(law.agents[j].mass, law.agents[j].damping, tau);
-        hi.apply(
-            &q[i * n..(i + 1) * n],
-            &v[i * n..(i + 1) * n],
-            &u[i * n..(i + 1) * n],
-            &mut pi,
-            &mut vi,
-        );
-        hj.apply(
-            &q[j * n..(j + 1) * n],
-            &v[j * n..(j + 1) * n],
-            &u[j * n..(j + 1) * n],
-            &mut pj,
-            &mut vj,
-        );
-        let mut z = vec![const_interval!(0.0, 0.0); n];
+        let r = |a: usize| a * n..(a + 1) * n;
+        hi.apply(&q[r(i)], &v[r(i)], &u[r(i)], &mut pi, &mut vi);
+        hj.apply(&q[r(j)], &v[r(j)], &u[r(j)], &mut pj, &mut vj);
+        let (mut z, mut w) = (vec![zero; n], vec![zero; n]);
         sub(&pi, &pj, &mut z);
-        norm(&z)
+        sub(&vi, &vj, &mut w);
+        (z, w)
     };
-    let _ = holds;
+    // |z(tau)| over an interval of times: the direct enclosure intersected with the mean-value
+    // form |z(m)| + (z . z_dot / |z|)(tau) (tau - m), m the midpoint (tight near a minimum,
+    // where the rate vanishes).
+    let distance = |tau: Interval| -> Interval {
+        let (z, w) = relative(tau);
+        let d = norm(&z);
+        if tau.wid() == 0.0 || d.inf() <= 0.0 {
+            return d;
+        }
+        let m = point(tau.mid());
+        let dm = norm(&relative(m).0);
+        let mut zw = const_interval!(0.0, 0.0);
+        for c in 0..n {
+            zw += z[c] * w[c];
+        }
+        let mv = dm + zw / d * (tau - m);
+        let x = d.intersection(mv);
+        if x.is_empty() {
+            d
+        } else {
+            x
+        }
+    };
     let thr = point(claim.threshold);
     // At the claimed time.
     let tau = (point(claim.time) - t_k).intersection(Interval::try_from((0.0, dt)).unwrap());
@@ -174,49 +185,108 @@ fn scan_period(
         out.at = Some(t_k + tau);
         if d.sup() < thr.inf() {
             out.verdict = Verdict::Proved;
-            return;
         }
     }
-    // Over the period.
-    let mut all_above = true;
-    let mut best: Option<(Interval, Interval)> = None;
-    for p in 0..SCAN_PIECES {
-        let a = pt(dt) * pt(p as f64) / pt(SCAN_PIECES as f64);
-        let b = pt(dt) * pt((p + 1) as f64) / pt(SCAN_PIECES as f64);
-        let tau = Interval::try_from((a.inf().max(0.0), b.sup().min(dt))).unwrap();
-        let d = distance(tau);
-        if d.sup() < thr.inf() {
-            out.enclosure = Some(d);
-            out.at = Some(t_k + tau);
-            out.verdict = Verdict::Proved;
-            return;
-        }
-        if d.inf() < thr.sup() {
-            all_above = false;
-        }
-        if best.is_none_or(|(bd, _)| d.sup() < bd.sup()) {
-            best = Some((d, tau));
-        }
+    // Over the period: the least distance, enclosed by branch and bound, with a time at which
+    // its upper end is attained.
+    let pieces: Vec<(Interval, Interval)> = (0..SCAN_PIECES)
+        .map(|p| {
+            let a = pt(dt) * pt(p as f64) / pt(SCAN_PIECES as f64);
+            let b = pt(dt) * pt((p + 1) as f64) / pt(SCAN_PIECES as f64);
+            let tau = Interval::try_from((a.inf().max(0.0), b.sup().min(dt))).unwrap();
+            (tau, distance(tau))
+        })
+        .collect();
+    let (least, witness) = least_distance(&distance, pieces);
+    out.least = Some(least);
+    if out.verdict == Verdict::Proved {
+        return;
     }
-    if let Some((d, tau)) = best {
-        if out.enclosure.is_none_or(|e| d.sup() < e.sup()) {
-            out.enclosure = Some(d);
-            out.at = Some(t_k + tau);
-        }
-    }
-    out.verdict = if all_above {
-        Verdict::Refuted
-    } else {
-        Verdict::Undecided
-    };
-    if out.verdict == Verdict::Refuted {
+    let at_witness = distance(witness);
+    if at_witness.sup() < thr.inf() {
+        out.enclosure = Some(at_witness);
+        out.at = Some(t_k + witness);
+        out.verdict = Verdict::Proved;
+    } else if least.inf() >= thr.sup() {
+        out.verdict = Verdict::Refuted;
         out.reason = format!(
-            "the pair's distance is at least {} over the whole period [{}, {}] s",
-            claim.threshold,
+            "the pair's least distance over the period [{}, {}] s is at least {} (enclosed in \
+             [{}, {}]), not below the threshold {}",
             k as f64 * dt,
-            (k + 1) as f64 * dt
+            (k + 1) as f64 * dt,
+            least.inf(),
+            least.inf(),
+            least.sup(),
+            claim.threshold
         );
     } else {
-        out.reason = "the distance's enclosure straddles the threshold".into();
+        if out.enclosure.is_none() {
+            out.enclosure = Some(at_witness);
+            out.at = Some(t_k + witness);
+        }
+        out.reason = format!(
+            "the least distance's enclosure [{}, {}] straddles the threshold {}",
+            least.inf(),
+            least.sup(),
+            claim.threshold
+        );
     }
+}
+
+/// The least of `distance(tau)` over the union of the pieces' times, enclosed by branch and
+/// bound: an upper end from point evaluations, pieces whose enclosure lies above it dropped,
+/// the rest halved, until the enclosure is within twice the width of a point evaluation (the
+/// state enclosure's own) plus 1e-12 (relative), or 64 rounds have passed.
+fn least_distance(
+    distance: &dyn Fn(Interval) -> Interval,
+    mut work: Vec<(Interval, Interval)>,
+) -> (Interval, Interval) {
+    const MAX_PIECES: usize = 4096;
+    let point_sup = |tau: Interval| distance(point(tau.mid())).sup();
+    let (mut upper, mut floor) = (f64::INFINITY, 0.0f64);
+    let mut witness = point(0.0);
+    for &(tau, _) in &work {
+        let d = distance(point(tau.mid()));
+        if d.sup() < upper {
+            upper = d.sup();
+            witness = point(tau.mid());
+            // The width of a point evaluation: the state enclosure's own, below which no
+            // splitting of times can go.
+            floor = d.wid();
+        }
+    }
+    let mut lower = work.iter().map(|p| p.1.inf()).fold(f64::INFINITY, f64::min);
+    for _ in 0..64 {
+        work.retain(|p| p.1.inf() <= upper);
+        lower = work.iter().map(|p| p.1.inf()).fold(f64::INFINITY, f64::min);
+        if upper - lower <= 2.0 * floor + 1e-12 * (1.0 + upper.abs()) {
+            break;
+        }
+        if work.len() > MAX_PIECES {
+            work.sort_by(|a, b| a.1.inf().total_cmp(&b.1.inf()));
+            work.truncate(MAX_PIECES);
+            // The dropped pieces' lower ends are at least the kept ones': `lower` stays valid.
+        }
+        let mut next = Vec::with_capacity(2 * work.len());
+        for (tau, _) in work {
+            let m = tau.mid();
+            for half in [(tau.inf(), m), (m, tau.sup())] {
+                let Ok(t) = Interval::try_from(half) else {
+                    continue;
+                };
+                let d = distance(t);
+                let u = point_sup(t);
+                if u < upper {
+                    upper = u;
+                    witness = point(t.mid());
+                }
+                next.push((t, d));
+            }
+        }
+        work = next;
+    }
+    (
+        Interval::try_from((lower.min(upper), upper)).unwrap_or(Interval::ENTIRE),
+        witness,
+    )
 }

@@ -28,4 +28,5 @@ mod schema;
 mod search_budget;
 mod shard_merge;
 mod simulator;
+mod validated_replay;
 mod verdict_only;
