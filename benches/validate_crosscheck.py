@@ -284,18 +284,22 @@ def sampled_reference(model, times, at_time, pair):
         k_at = math.ceil(at_time / T) - 1 if at_time > 0 else 0
     k_max = max(ks + ([k_at + 1] if k_at is not None else []))
     states = {0: (q, v)}
-    dist = None
+    dist = rate = None
     Tm = mpf(model.step_f64)
     for k in range(k_max):
         u = inputs(P, q, n, na)
         if k == k_at and pair is not None:
             tau = to_mpf(at_time - k * T)  # a dyadic rational: exact at this precision
-            qa, _ = hold_all(P, n, q, v, u, tau)
+            qa, va = hold_all(P, n, q, v, u, tau)
             i, j = pair
-            dist = mp.sqrt(mp.fsum((qa[i * n + c] - qa[j * n + c]) ** 2 for c in range(n)))
+            z = [qa[i * n + c] - qa[j * n + c] for c in range(n)]
+            w = [va[i * n + c] - va[j * n + c] for c in range(n)]
+            dist = mp.sqrt(mp.fsum(c * c for c in z))
+            rate = mp.fsum(a * b for a, b in zip(z, w)) / dist
         q, v = hold_all(P, n, q, v, u, Tm)
         states[k + 1] = (q, v)
-    return [states[k] for k in ks], dist, {"crossings": 0, "gbs_error": mpf(0)}
+    info = {"crossings": 0, "gbs_error": mpf(0), "distance_rate": rate if dist else mpf(0)}
+    return [states[k] for k in ks], dist, info
 
 
 def to_mpf(fr):
@@ -420,7 +424,7 @@ class Continuous:
                 return True
         return False
 
-    def advance(self, t0, H, t_abs, depth=0):
+    def advance(self, t0, H, depth=0):
         """Advance self.y over [t0, t0 + H] (mpf), restarting at every branch crossing."""
         y0 = self.y
         y1 = self.step_fixed(y0, H, self.branches)
@@ -439,15 +443,17 @@ class Continuous:
                 if depth < 8 and self.hermite_leaves(d0, r0, d1, r1, H, level, above):
                     # A possible exit and re-entry within the step: look closer.
                     h2 = H / 2
-                    self.advance(t0, h2, t_abs, depth + 1)
-                    self.advance(t0 + h2, h2, t_abs, depth + 1)
+                    self.advance(t0, h2, depth + 1)
+                    self.advance(t0 + h2, h2, depth + 1)
                     return
         if not suspects:
             self.y = y1
             return
         best = None
         for pair, level, to in suspects:
-            tau = self.locate(y0, H, pair, level)
+            b = self.branches[pair]
+            above = b == OUTER if level == self.P["rd"] else b != INNER
+            tau = self.locate(y0, H, pair, level, above)
             if best is None or tau < best[0]:
                 best = (tau, pair, to)
         tau, pair, to = best
@@ -457,21 +463,21 @@ class Continuous:
         self.branches[pair] = to
         rest = H - tau
         if rest > 0:
-            self.advance(t0 + tau, rest, t_abs, depth)
+            self.advance(t0 + tau, rest, depth)
 
-    def locate(self, y0, H, pair, level):
-        """The step length tau in (0, H) at which the pair's distance reaches `level` (the
-        branches of the step's start held fixed): safeguarded Newton on tau."""
+    def locate(self, y0, H, pair, level, above):
+        """The step length tau in (0, H) at which the pair's distance reaches `level` from the
+        side `above` says (the branches of the step's start held fixed): safeguarded Newton
+        on tau."""
         i, j = pair
         lo, hi = mpf(0), H
-        d0 = self.pair_distance(y0, i, j) - level
-        sign0 = d0 > 0
+        sign0 = above
         tau = H / 2
         for _ in range(200):
             y = self.step_fixed(y0, tau, self.branches)
             d, r = self.pair_distance_rate(y, i, j)
             g = d - level
-            if (g > 0) == sign0:
+            if (g >= 0) == sign0:
                 lo = tau
             else:
                 hi = tau
@@ -492,11 +498,10 @@ class Continuous:
             if span < 0:
                 raise ValueError("times must increase")
             pieces = max(1, math.ceil(span / self.max_step)) if span > 0 else 0
-            t0 = to_mpf(t)
             for p in range(pieces):
                 a = t + span * p / pieces
                 b = t + span * (p + 1) / pieces
-                self.advance(to_mpf(a), to_mpf(b) - to_mpf(a), to_mpf(b))
+                self.advance(to_mpf(a), to_mpf(b) - to_mpf(a))
             t = target
             M = self.M
             out.append((self.y[:M], self.y[M:]))
@@ -540,17 +545,24 @@ def exact_time(t, step, mode):
 
 
 def decided_time(val, step, mode):
-    """The time at which to evaluate the decided distance: the claimed time when `at` contains
-    it (the replay decides there), else the exact time `at` stands for."""
+    """The time at which to evaluate the decided distance, and how far the time the enclosure
+    speaks about may lie from it (a Fraction each; (None, 0) without `at`).
+
+    Continuous loop: `at` is an exact time (an f64 number, or a sample instant k T). Sampled
+    loop: the claimed time when `at` contains it (the replay decides at t_k + (t* - t_k)
+    there); otherwise `at` is t_k + tau for a time tau of the period, rounded outward, and the
+    midpoint of `at` stands for it, with half the width of `at` as the time's uncertainty (the
+    check then adds |d'| times that to the reference error of the distance)."""
     at = val.get("at")
     if at is None:
-        return None
+        return None, Fraction(0)
     ct = val.get("claimed_time")
     if mode == "sampled":
         if ct is not None and at[0] <= ct <= at[1]:
-            return Fraction(ct)
-        return (Fraction(at[0]) + Fraction(at[1])) / 2
-    return exact_time(at, step, mode)
+            return Fraction(ct), Fraction(0)
+        lo, hi = Fraction(at[0]), Fraction(at[1])
+        return (lo + hi) / 2, (hi - lo) / 2
+    return exact_time(at, step, mode), Fraction(0)
 
 
 def margin(x, lo, hi):
@@ -577,7 +589,7 @@ def check_case(path, validation, dps):
     model = Model(entry["case"]["scenario"])
     traj = validation.get("trajectory") or []
     times = [exact_time(e["t"], model.step_f64, model.mode) for e in traj]
-    at_time = decided_time(validation, model.step_f64, model.mode)
+    at_time, at_spread = decided_time(validation, model.step_f64, model.mode)
     pair = validation.get("pair")
     start = time.time()
     mp.dps = dps
@@ -605,17 +617,23 @@ def check_case(path, validation, dps):
                 where = (e["t"], kind, c // model.n, c % model.n, lo, hi, x)
                 if ab < 0:
                     outside.append(where)
+                elif ab <= err:
+                    outside.append(where + ("not conclusive: error >= distance to end",))
                 if worst is None or rel < worst[0]:
                     worst = (rel, ab, where)
-                if abs(ab) <= err:
-                    outside.append(where + ("not conclusive: error >= distance to end",))
     dist_res = None
     if dist is not None and validation.get("enclosure") is not None:
         lo, hi = validation["enclosure"]
         rel, ab = margin(dist, lo, hi)
-        dist_res = (rel, ab, lo, hi, dist, float(at_time))
-        if ab < 0 or abs(ab) <= err:
+        d_err = err
+        if at_spread:
+            d_err += abs(info.get("distance_rate", 0)) * to_mpf(at_spread)
+        dist_res = (rel, ab, lo, hi, dist, float(at_time), d_err)
+        if ab < 0:
             outside.append(("distance", validation["at"], lo, hi, dist))
+        elif ab <= d_err:
+            outside.append(("distance", validation["at"], lo, hi, dist,
+                            "not conclusive: error >= distance to end"))
     return {
         "file": path,
         "mode": model.mode,
@@ -682,7 +700,8 @@ def main(argv=None):
         print(f"| {os.path.basename(r['file'])} | {r['mode']} | {r['verdict']} | {r['times']} | "
               f"{r['components']} | {fmt(r['worst'][0]) if r['worst'] else '-'} | "
               f"{fmt(d[0]) if d else '-'} | {fmt(r['error'], 2)} | "
-              f"{r['widths'][0]:.2g} .. {r['widths'][1]:.2g} | {r['info'].get('crossings', 0)} | "
+              f"{r['widths'][0]:.2g} .. {r['widths'][1]:.2g} | "
+              f"{r['info']['crossings'] if r['mode'] == 'continuous' else '-'} | "
               f"{'PASS' if passed else 'FAIL'} |")
     print(f"\ntotal {time.time() - total:.1f} s; {'all pass' if ok else 'SOME CASE FAILS'}")
     return 0 if ok else 1
@@ -700,9 +719,9 @@ def report(r):
         print(f"  smallest margin {fmt(rel)} of the width ({fmt(ab)} absolute) at t = {t}, "
               f"{kind}[agent {a}, comp {c}]: [{lo!r}, {hi!r}] vs {mpmath.nstr(x, 20)}")
     if r["distance"]:
-        rel, ab, lo, hi, x, t = r["distance"]
+        rel, ab, lo, hi, x, t, d_err = r["distance"]
         print(f"  decided distance at t = {t!r}: [{lo!r}, {hi!r}] vs reference "
-              f"{mpmath.nstr(x, 20)} (margin {fmt(rel)} of the width)")
+              f"{mpmath.nstr(x, 20)} (margin {fmt(rel)} of the width, error {fmt(d_err, 2)})")
     info = r["info"]
     extra = ""
     if r["mode"] == "continuous":

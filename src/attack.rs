@@ -101,8 +101,12 @@ pub struct AttackRun {
     pub least_robustness_separation: Option<f64>,
     pub wall_seconds: f64,
     pub stopped_by: Stop,
-    /// A confirmed violation (a contradiction of the certificate).
+    /// A confirmed violation of the f64 simulation (a contradiction of the certificate when its
+    /// validated replay proves it).
     pub violation: Option<Violation>,
+    /// The violation's validated (interval) replay ([`crate::validate`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub validation: Option<crate::validate::Validation>,
     /// Whether the violating case itself certifies (paper or tight route): true places it
     /// inside the theorem's hypotheses.
     pub case_certified: Option<bool>,
@@ -114,6 +118,17 @@ pub struct AttackRun {
     /// The counterexample that could not be saved: the whole finding, case included.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub unsaved: Option<Box<crate::falsify::Found>>,
+}
+
+impl AttackRun {
+    /// A confirmed violation that the validated replay proves.
+    pub fn proved(&self) -> bool {
+        self.violation.is_some()
+            && self
+                .validation
+                .as_ref()
+                .is_some_and(|v| v.verdict == crate::validate::Verdict::Proved)
+    }
 }
 
 /// The box the attack searched (the same for every run but the noise).
@@ -148,8 +163,12 @@ pub struct AttackReport {
     pub runs: Vec<AttackRun>,
     /// Simulations over all runs.
     pub simulations: u64,
-    /// Runs that found a confirmed violation: each contradicts the certificate.
+    /// Runs whose confirmed violation the validated replay proves: each contradicts the
+    /// certificate (a counterexample to Theorem 5.1 for a certified design).
     pub contradictions: u64,
+    /// Runs with a confirmed f64 violation that the validated replay does not prove (undecided
+    /// or refuted): not a counterexample to Theorem 5.1 unless proved.
+    pub unproved: u64,
     pub wall_seconds: f64,
 }
 
@@ -263,18 +282,23 @@ pub fn attack(
             // Any confirmed violation of a certified design is a contradiction, whatever guides.
             stop_on_any: true,
         };
-        let o = falsify::falsify(space, &opts, &|_| {})?;
+        let mut o = falsify::falsify(space, &opts, &|_| {})?;
+        // Only a violation the validated replay proves is a counterexample to Theorem 5.1.
+        if let Some(f) = o.found.as_mut() {
+            falsify::validate_found(f, falsify::ValidateWhen::Always);
+        }
         // A contradiction that cannot be saved is kept in the report, never dropped.
         let (saved, save_error, unsaved) = o
             .found
             .as_ref()
             .map_or((None, None, None), |f| falsify::save_or_keep(corpus_dir, f));
-        let (violation, case_certified) = match &o.found {
+        let (violation, case_certified, validation) = match &o.found {
             Some(f) => (
                 Some(f.violation.clone()),
                 Some(certifies(&f.case).unwrap_or(false)),
+                f.validation.clone(),
             ),
-            None => (None, None),
+            None => (None, None, None),
         };
         runs.push(AttackRun {
             property,
@@ -291,6 +315,7 @@ pub fn attack(
             stopped_by: o.stopped_by,
             violation,
             case_certified,
+            validation,
             saved,
             save_error,
             unsaved,
@@ -315,7 +340,11 @@ pub fn attack(
         seed,
         space,
         simulations: runs.iter().map(|r| r.simulations).sum(),
-        contradictions: runs.iter().filter(|r| r.violation.is_some()).count() as u64,
+        contradictions: runs.iter().filter(|r| r.proved()).count() as u64,
+        unproved: runs
+            .iter()
+            .filter(|r| r.violation.is_some() && !r.proved())
+            .count() as u64,
         runs,
         wall_seconds: start.elapsed().as_secs_f64(),
     })

@@ -2,7 +2,7 @@
 
 use super::falsified::{status_of, uninformative};
 use super::result::{least_of, ratio_of};
-use super::{contradiction, AttackSummary, Bracket, Falsified, Probe};
+use super::{contradiction, violation_at_certified, AttackSummary, Bracket, Falsified, Probe};
 use crate::falsify;
 
 /// Combine the results of the N shards of one bracket (`cavoid bracket --shard i/N`): the same
@@ -113,7 +113,7 @@ pub fn merge(parts: &[Bracket]) -> Result<Bracket, String> {
     }
     // The counterexample: the shard whose own violation at that value the merge reports (its
     // saved file is that violation's case), else any shard that saved one there.
-    let (saved, violation, save_error, unsaved) = match falsified_at {
+    let (saved, violation, save_error, unsaved, validation) = match falsified_at {
         Some(v) => {
             let merged = probes
                 .iter()
@@ -132,11 +132,12 @@ pub fn merge(parts: &[Bracket]) -> Result<Bracket, String> {
                         f.violation.clone(),
                         f.save_error.clone(),
                         f.unsaved.clone(),
+                        f.validation.clone(),
                     )
                 })
-                .unwrap_or((None, None, None, None))
+                .unwrap_or((None, None, None, None, None))
         }
-        None => (None, None, None, None),
+        None => (None, None, None, None, None),
     };
     let simulations = probes
         .iter()
@@ -173,13 +174,16 @@ pub fn merge(parts: &[Bracket]) -> Result<Bracket, String> {
             simulations,
             save_error,
             unsaved,
+            validation,
         },
         ratio,
         probes,
         options,
         wall_seconds: parts.iter().map(|b| b.wall_seconds).fold(0.0, f64::max),
         contradiction: false,
+        unproved_contradiction: false,
     };
     b.contradiction = contradiction(&b);
+    b.unproved_contradiction = violation_at_certified(&b) && !b.contradiction;
     Ok(b)
 }

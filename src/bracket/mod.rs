@@ -76,7 +76,8 @@ pub use certified::CERTIFY_TOLERANCE;
 pub use merge::merge;
 pub use options::{Options, DEFAULT_TIME_LIMIT};
 pub use result::{
-    contradiction, AttackSummary, Bracket, Certified, CertifyProbe, Falsified, Probe,
+    contradiction, violation_at_certified, AttackSummary, Bracket, Certified, CertifyProbe,
+    Falsified, Probe,
 };
 
 /// Why a bracket could not be computed.
@@ -134,7 +135,10 @@ pub fn bracket(
         limit_note,
     } = falsified_side(&base, from, first_step, opts, progress)?;
     let simulations: u64 = probes.iter().map(|p| p.simulations).sum();
-    let found = falsified_at.and_then(|v| founds.into_iter().find(|(w, _)| *w == v));
+    let mut found = falsified_at.and_then(|v| founds.into_iter().find(|(w, _)| *w == v));
+    if let Some((_, f)) = found.as_mut() {
+        falsify::validate_found(f, falsify::ValidateWhen::Auto);
+    }
     // A counterexample that cannot be saved is kept in the result, never dropped.
     let (saved, save_error, unsaved) = found.as_ref().map_or((None, None, None), |(_, f)| {
         falsify::save_or_keep(corpus, f)
@@ -166,13 +170,16 @@ pub fn bracket(
             simulations,
             save_error,
             unsaved,
+            validation: found.as_ref().and_then(|(_, f)| f.validation.clone()),
         },
         ratio,
         probes,
         options: opts.clone(),
         wall_seconds: start.elapsed().as_secs_f64(),
         contradiction: false,
+        unproved_contradiction: false,
     };
     b.contradiction = contradiction(&b);
+    b.unproved_contradiction = violation_at_certified(&b) && !b.contradiction;
     Ok(b)
 }

@@ -130,6 +130,9 @@ pub struct Falsified {
     /// The counterexample that could not be saved: the whole finding, case included.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub unsaved: Option<Box<Found>>,
+    /// The counterexample's validated (interval) replay ([`crate::validate`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub validation: Option<crate::validate::Validation>,
 }
 
 /// A bracket.
@@ -149,13 +152,28 @@ pub struct Bracket {
     pub probes: Vec<Probe>,
     pub options: Options,
     pub wall_seconds: f64,
-    /// A confirmed violation at a certified value (exit 1 of `cavoid bracket`).
+    /// A confirmed violation at a certified value that the validated replay proves: a
+    /// counterexample to Theorem 5.1 (exit 1 of `cavoid bracket`).
     pub contradiction: bool,
+    /// A confirmed f64 violation at a certified value that the validated replay does not prove
+    /// (exit 1 as well; not a counterexample to Theorem 5.1 unless proved).
+    #[serde(default)]
+    pub unproved_contradiction: bool,
 }
 
-/// A confirmed violation at a value on the certified side: the certificate or the simulator is
-/// wrong.
+/// A confirmed violation at a value on the certified side that the validated replay proves:
+/// the certificate is wrong.
 pub fn contradiction(b: &Bracket) -> bool {
+    violation_at_certified(b)
+        && b.falsified
+            .validation
+            .as_ref()
+            .is_some_and(|v| v.verdict == crate::validate::Verdict::Proved)
+}
+
+/// A confirmed f64 violation at a value on the certified side (proved or not): the certificate
+/// or the simulator is wrong.
+pub fn violation_at_certified(b: &Bracket) -> bool {
     let Some(c) = b.certified.value else {
         return false;
     };

@@ -186,6 +186,10 @@ impl BracketArgs {
                 ),
             });
         }
-        Ok(if b.contradiction { 1 } else { 0 })
+        Ok(if b.contradiction || b.unproved_contradiction {
+            1
+        } else {
+            0
+        })
     }
 }

@@ -86,7 +86,9 @@ impl CertifyArgs {
         } else {
             None
         };
-        let contradictions = report.as_ref().map_or(0, |r| r.contradictions);
+        // Proved contradictions and unproved f64 violations both exit 1; only the proved ones
+        // are reported as counterexamples to Theorem 5.1.
+        let contradictions = report.as_ref().map_or(0, |r| r.contradictions + r.unproved);
         if json {
             let mut v = serde_json::to_value(&rep).expect("serializable");
             v["attack"] = serde_json::to_value(&report).expect("serializable");

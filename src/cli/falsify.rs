@@ -100,6 +100,11 @@ pub struct FalsifyArgs {
     /// Do not save a confirmed violation.
     #[arg(long)]
     pub no_save: bool,
+    /// Validate a confirmed violation in interval arithmetic before it is reported and saved
+    /// (`cavoid validate`): auto = the sampled loop always, the continuous loop when its replay
+    /// is about a second of work.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub validate: falsify::ValidateWhen,
     /// Write the JSON result to this file (atomically) as well.
     #[arg(long, value_name = "FILE.json")]
     pub out: Option<PathBuf>,
@@ -191,9 +196,12 @@ impl FalsifyArgs {
             }
         };
         let pool = sweep::pool(a.threads)?;
-        let outcome = pool
+        let mut outcome = pool
             .install(|| falsify::falsify(&space, &opts, &progress))
             .map_err(bad_input)?;
+        if let Some(f) = outcome.found.as_mut() {
+            falsify::validate_found(f, a.validate);
+        }
         if let Some(b) = &bar {
             b.finish_and_clear();
         }

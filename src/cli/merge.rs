@@ -111,5 +111,9 @@ fn merge_brackets(values: Vec<(PathBuf, serde_json::Value)>, json: bool) -> Resu
     } else {
         report::bracket::print_merged(&b);
     }
-    Ok(if b.contradiction { 1 } else { 0 })
+    Ok(if b.contradiction || b.unproved_contradiction {
+        1
+    } else {
+        0
+    })
 }

@@ -56,7 +56,7 @@ pub use merge::{merge, MergeError, Merged};
 pub use options::{default_property, FalsifyError, Method, Options, Property};
 pub use options::{INFEASIBLE_CHECK_AFTER, MAX_CMAES_DIM, MAX_INFEASIBLE_FRACTION, MAX_SHARDS};
 pub use result::{Best, Found, Other, Outcome, Progress, Stop};
-pub use save::{save, save_or_keep, Kept};
+pub use save::{save, save_or_keep, validate_found, Kept, ValidateWhen, CHEAP_CONTINUOUS_WORK};
 pub use score::{Score, INFEASIBLE, NO_INFORMATION, WORST_SIMULATED};
 pub use search::falsify;
 pub use space::{fold, Infeasible, NoiseChoice, SearchSpace, SpaceError, SpaceOptions};

@@ -24,6 +24,10 @@ pub struct Found {
     pub violation: Violation,
     pub x: Vec<f64>,
     pub case: Case,
+    /// The violation's validated (interval) replay ([`crate::validate`]), when it was run:
+    /// only a `proved` violation is a mathematical counterexample.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub validation: Option<crate::validate::Validation>,
 }
 
 /// What a run did.

@@ -45,7 +45,49 @@ pub fn save(dir: &std::path::Path, found: &Found) -> std::io::Result<std::path::
         violation: Some(found.violation.clone()),
         stress: found.case.stress,
         case: found.case.clone(),
-        validation: None,
+        validation: found
+            .validation
+            .as_ref()
+            .and_then(|v| serde_json::to_value(v).ok()),
     };
     write_entry(dir, &raw, &entry)
+}
+
+/// When a confirmed violation is validated ([`crate::validate`]) before it is reported and saved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+#[serde(rename_all = "snake_case")]
+pub enum ValidateWhen {
+    /// Where it is cheap: the sampled loop always; the continuous loop up to
+    /// [`CHEAP_CONTINUOUS_WORK`] (validated steps to the violation times N^2).
+    #[default]
+    Auto,
+    Always,
+    Never,
+}
+
+/// The largest continuous-loop replay `auto` validates: (time of the violation / (T_s / 10))
+/// N^2, about a second of work.
+pub const CHEAP_CONTINUOUS_WORK: f64 = 2e7;
+
+/// Validate `found`'s violation in interval arithmetic (its `validation`), as `when` says.
+pub fn validate_found(found: &mut Found, when: ValidateWhen) {
+    if when == ValidateWhen::Never {
+        return;
+    }
+    let Some(sys) = found.case.system() else {
+        return;
+    };
+    let n2 = (sys.n_agents() * sys.n_agents()) as f64;
+    let work = found.violation.time.max(sys.step()) / (sys.step() / 10.0) * n2;
+    let cheap = sys.mode() == crate::scenario::Mode::Sampled || work <= CHEAP_CONTINUOUS_WORK;
+    if when == ValidateWhen::Auto && !cheap {
+        return;
+    }
+    found.validation = crate::validate::validate(
+        &sys,
+        Some(&found.violation),
+        &crate::validate::Options::default(),
+    )
+    .ok();
 }

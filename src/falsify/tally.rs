@@ -88,6 +88,7 @@ impl Tally<'_> {
                             target: Target::Falsify,
                             ..case
                         },
+                        validation: None,
                     })
                 }
                 Ok(_) => {}

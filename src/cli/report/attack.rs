@@ -7,8 +7,24 @@ use crate::scenario::Mode;
 /// The loud line of a run that found a confirmed violation of a certified design.
 pub(crate) fn contradiction_line(r: &crate::attack::AttackRun) -> Option<String> {
     let v = r.violation.as_ref()?;
+    let (head, tail) = if r.proved() {
+        (
+            "CONTRADICTION: a certified design violates",
+            "; the validated replay proves it: the certificate is wrong".to_string(),
+        )
+    } else {
+        (
+            "UNPROVED: the f64 simulation of a certified design violates",
+            format!(
+                "; the validated replay does not prove it ({}): not a counterexample to Theorem 5.1 unless proved, the simulator or the certificate is wrong",
+                r.validation
+                    .as_ref()
+                    .map_or("not run".to_string(), |x| format!("{}: {}", x.verdict.as_str(), x.reason))
+            ),
+        )
+    };
     Some(format!(
-        "CONTRADICTION: a certified design violates {:?} (t = {:.4} s, pair {}, agent {}, value {} vs threshold {}; {:?}-guided search, {:?} noise, seed {}){}{}: the certificate or the simulator is wrong",
+        "{head} {:?} (t = {:.4} s, pair {}, agent {}, value {} vs threshold {}; {:?}-guided search, {:?} noise, seed {}){}{}{tail}",
         v.kind,
         v.time,
         v.pair.map_or("-".into(), |p| format!("{{{}, {}}}", p[0] + 1, p[1] + 1)),
@@ -93,13 +109,15 @@ pub(crate) fn print_attack(a: &crate::attack::AttackReport) {
         );
     }
     println!(
-        "totals: {} simulations in {:.2} s, {} contradiction{}",
+        "totals: {} simulations in {:.2} s, {} contradiction{} (proved by the validated replay), {} unproved f64 violation{}",
         a.simulations,
         a.wall_seconds,
         a.contradictions,
-        if a.contradictions == 1 { "" } else { "s" }
+        if a.contradictions == 1 { "" } else { "s" },
+        a.unproved,
+        if a.unproved == 1 { "" } else { "s" }
     );
-    if a.contradictions == 0 {
+    if a.contradictions == 0 && a.unproved == 0 {
         println!(
             "no confirmed violation: the certificate stands against {} simulations",
             a.simulations

@@ -52,6 +52,9 @@ pub(crate) fn print_bracket(b: &Bracket) {
     match (b.falsified.value, &b.falsified.violation) {
         (Some(v), Some(viol)) => {
             println!("  falsified   {name} {ge} {v}   ({viol})");
+            if let Some(v) = &b.falsified.validation {
+                println!("              validated replay: {}", v.verdict.as_str());
+            }
             if let Some(p) = &b.falsified.saved {
                 println!(
                     "              saved {} (replayed by cargo test)",
@@ -67,7 +70,10 @@ pub(crate) fn print_bracket(b: &Bracket) {
         None => println!("  ratio       -"),
     }
     if b.contradiction {
-        println!("  CONTRADICTION: a confirmed violation on the certified side (the certificate or the simulator is wrong)");
+        println!("  CONTRADICTION: a confirmed violation on the certified side, proved by the validated replay (the certificate is wrong)");
+    }
+    if b.unproved_contradiction {
+        println!("  UNPROVED: a confirmed f64 violation on the certified side that the validated replay does not prove (not a counterexample to Theorem 5.1 unless proved; the simulator or the certificate is wrong)");
     }
     println!(
         "  {} simulations in {:.1} s; per value {} candidates, seed {}, {:?}",

@@ -38,6 +38,17 @@ pub(crate) fn print_outcome(source: &str, o: &Outcome, saved: Option<&std::path:
                 f.violation.agent.map_or("-".into(), |a| (a + 1).to_string()),
                 f.violation.value, f.violation.threshold
             );
+            match &f.validation {
+                Some(v) => println!(
+                    "  validated replay (interval arithmetic): {}{}",
+                    v.verdict.as_str(),
+                    match v.verdict {
+                        crate::validate::Verdict::Proved => String::new(),
+                        _ => format!(" ({})", v.reason),
+                    }
+                ),
+                None => println!("  validated replay: not run (cavoid validate <saved file>)"),
+            }
             if let Some(p) = saved {
                 println!("  saved {} (replayed by cargo test)", p.display());
             }
