@@ -717,7 +717,7 @@ def report(r):
     if r["worst"]:
         rel, ab, (t, kind, a, c, lo, hi, x) = r["worst"]
         print(f"  smallest margin {fmt(rel)} of the width ({fmt(ab)} absolute) at t = {t}, "
-              f"{kind}[agent {a}, comp {c}]: [{lo!r}, {hi!r}] vs {mpmath.nstr(x, 20)}")
+              f"{kind}[agent {a}, comp {c}] (0-based): [{lo!r}, {hi!r}] vs {mpmath.nstr(x, 20)}")
     if r["distance"]:
         rel, ab, lo, hi, x, t, d_err = r["distance"]
         print(f"  decided distance at t = {t!r}: [{lo!r}, {hi!r}] vs reference "
