@@ -393,6 +393,7 @@ guide_pages! {
     ledger => "docs/src/ledger.md",
     proofs_findings => "docs/src/proofs-findings.md",
     falsify => "docs/src/falsify.md",
+    validate => "docs/src/validate.md",
     bracket => "docs/src/bracket.md",
     fuzzing => "docs/src/fuzzing.md",
     controllers => "docs/src/controllers.md",
