@@ -211,13 +211,20 @@ fn scan_period(
         out.verdict = Verdict::Refuted;
         out.reason = format!(
             "the pair's least distance over the period [{}, {}] s is at least {} (enclosed in \
-             [{}, {}]), not below the threshold {}",
+             [{}, {}]), not below the threshold {}; the f64 run's value {} {}",
             k as f64 * dt,
             (k + 1) as f64 * dt,
             least.inf(),
             least.inf(),
             least.sup(),
-            claim.threshold
+            claim.threshold,
+            claim.value,
+            if out.diverged.is_none() {
+                "comes from its estimate of the closest approach between samples (the f64 \
+                 states at the samples lie in the enclosures)"
+            } else {
+                "follows f64 states that left the enclosure (`diverged`)"
+            }
         );
     } else {
         if out.enclosure.is_none() {

@@ -152,6 +152,32 @@ fn a_sensing_error_one_ulp_away_is_still_proved() {
     assert_eq!(v.sensing.above_delta, 0, "every error within Delta");
 }
 
+/// A collision that only the f64 simulator sees: falsify-920740's collision (f64 least
+/// distance 1.8263585 m at t = 8.0134 s, the simulator's cubic Hermite estimate between samples)
+/// with r* set to 1.8263867 m, between that estimate and the exact least distance over the
+/// period, [1.8264154006, 1.8264154016] m. The f64 run reports a collision; the validated
+/// replay refutes it, and says that the f64 states at the samples were right.
+#[test]
+fn a_collision_only_the_f64_closest_approach_estimate_sees_is_refuted() {
+    let e = entry("falsify-920740461040bc38.json");
+    let mut case = e.case.clone();
+    case.scenario.safe_distance = 1.8263867;
+    let sys = case.system().unwrap();
+    let s = cavoid::sim::simulate(&sys).unwrap();
+    assert!(!s.collision_free, "the f64 run sees a collision");
+    assert!(s.min_distance.unwrap() <= 1.8263867);
+    let v = validate(&sys, None, &Options::default()).unwrap();
+    assert_eq!(v.kind, cavoid::fuzzing::ViolationKind::Collision);
+    assert_eq!(v.verdict, Verdict::Refuted, "{}", v.reason);
+    assert!(v.diverged.is_none());
+    assert!(
+        v.reason.contains("estimate of the closest approach"),
+        "{}",
+        v.reason
+    );
+    assert!(v.least_distance.unwrap()[0] > 1.8263867);
+}
+
 /// A claim moved to t = 0 s, when the pair is farther apart than R: refuted, in both loops.
 #[test]
 fn a_claim_where_the_pair_is_far_apart_is_refuted() {
