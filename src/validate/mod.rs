@@ -26,10 +26,12 @@
 //!   both branches is taken: sound, possibly wider. In the continuous loop this hull contains
 //!   the Filippov set-valued right-hand side.
 //!
-//! The sampled loop ([`sampled`]) uses the exact zero-order hold of (16) ([`zoh`]); the
-//! continuous loop ([`continuous`]) a validated integrator (an a-priori enclosure by interval
+//! The sampled loop (`sampled.rs`) uses the exact zero-order hold of (16) (`zoh.rs`); the
+//! continuous loop (`continuous.rs`) a validated integrator (an a-priori enclosure by interval
 //! Picard iteration, tightened by a second-order Taylor form of the input). Both cover the
-//! paper's law on point masses; other laws and dynamics are reported as not covered.
+//! paper's law on point masses; other laws and dynamics are reported as undecided, with the
+//! reason. The user guide's page "Validating counterexamples" states the method and where it
+//! stops being tight.
 
 mod continuous;
 mod ivec;
