@@ -121,13 +121,14 @@ pub struct AttackRun {
 }
 
 impl AttackRun {
-    /// A confirmed violation that the validated replay proves.
+    /// A confirmed violation that the validated replay proves, with every sensing error
+    /// certified within Delta.
     pub fn proved(&self) -> bool {
         self.violation.is_some()
             && self
                 .validation
                 .as_ref()
-                .is_some_and(|v| v.verdict == crate::validate::Verdict::Proved)
+                .is_some_and(|v| v.proves_with_admissible_errors())
     }
 }
 

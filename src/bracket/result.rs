@@ -168,7 +168,7 @@ pub fn contradiction(b: &Bracket) -> bool {
         && b.falsified
             .validation
             .as_ref()
-            .is_some_and(|v| v.verdict == crate::validate::Verdict::Proved)
+            .is_some_and(|v| v.proves_with_admissible_errors())
 }
 
 /// A confirmed f64 violation at a value on the certified side (proved or not): the certificate

@@ -148,7 +148,7 @@ fn print_one(f: &str, r: &Result<Validation, ValidateError>) {
             };
             let enc = v
                 .enclosure
-                .map(|[a, b]| format!(" enclosure [{a:.9}, {b:.9}]"))
+                .map(|[a, b]| format!(" enclosure [{a}, {b}]"))
                 .unwrap_or_default();
             let at =
                 v.at.map(|[a, b]| format!(" at t in [{a}, {b}] s"))

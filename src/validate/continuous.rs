@@ -27,6 +27,7 @@
 
 use super::ivec::{max_width, norm, point, sub, Tri};
 use super::law::{pt, IntervalLaw};
+use super::lohner::Affine;
 use super::sensing::Errors;
 use super::zoh::Hold;
 use super::{Divergence, Enclosure, Options, Replay, Verdict};
@@ -40,6 +41,9 @@ use inari::{const_interval, Interval};
 const PICARD_ITERATIONS: usize = 12;
 /// Halvings of a step before the replay gives up.
 const MAX_HALVINGS: u32 = 20;
+/// Largest state dimension 2 n N propagated with Lohner's QR method (its cost per step grows
+/// like the cube of it); above, the box alone.
+pub(super) const LOHNER_MAX_DIMENSION: usize = 24;
 
 struct Stepper<'a> {
     law: &'a IntervalLaw,
@@ -49,6 +53,8 @@ struct Stepper<'a> {
     d: Vec<Option<Vec<Interval>>>,
     /// Steps that kept the first-order enclosure (an input could jump).
     pub first_order: u64,
+    /// Steps after which the Lohner representation started again from the box.
+    pub resets: u64,
 }
 
 impl Stepper<'_> {
@@ -65,14 +71,8 @@ impl Stepper<'_> {
     }
 
     /// One validated step whose length lies in the interval `h` (the difference of two exact
-    /// times): the enclosure at its end and the a-priori box over the step.
-    #[allow(clippy::type_complexity)]
-    fn step(
-        &mut self,
-        q: &[Interval],
-        v: &[Interval],
-        h: Interval,
-    ) -> Option<(Vec<Interval>, Vec<Interval>, Vec<Interval>, Vec<Interval>)> {
+    /// times), from every state of the box (q, v).
+    fn step(&mut self, q: &[Interval], v: &[Interval], h: Interval) -> Option<Step> {
         let (n, na) = (self.n, self.na);
         let m = na * n;
         let zero = const_interval!(0.0, 0.0);
@@ -96,8 +96,14 @@ impl Stepper<'_> {
             inflate(&mut bv);
             self.inputs(&bq, &bv, &mut ub);
             apply_all(&holds_span, n, q, v, &ub, &mut nq, &mut nv);
-            if nq.iter().zip(&bq).all(|(a, b)| a.interior(*b))
-                && nv.iter().zip(&bv).all(|(a, b)| a.interior(*b))
+            if nq
+                .iter()
+                .zip(&bq)
+                .all(|(a, b)| !a.is_empty() && a.interior(*b))
+                && nv
+                    .iter()
+                    .zip(&bv)
+                    .all(|(a, b)| !a.is_empty() && a.interior(*b))
             {
                 ok = true;
                 break;
@@ -120,6 +126,7 @@ impl Stepper<'_> {
         let (mut q1, mut v1) = (vec![zero; m], vec![zero; m]);
         apply_all(&holds_h, n, q, v, &ub, &mut q1, &mut v1);
         let jumps = (0..na).any(|i| self.law.may_jump(i, &bq, &bv, &self.err(i)));
+        let mut remainder = None;
         if jumps {
             self.first_order += 1;
         } else {
@@ -135,10 +142,13 @@ impl Stepper<'_> {
                 self.law
                     .input_rate(i, &bq, &bv, &acc, &self.err(i), &mut w[i * n..(i + 1) * n]);
             }
+            let mut rem = vec![zero; 2 * m];
             for (a, p) in self.law.agents.iter().enumerate() {
                 let hh = &holds_h[a];
                 let (cv, cq) = second_order(p.mass, p.damping, h);
                 for k in a * n..(a + 1) * n {
+                    rem[k] = cq * w[k];
+                    rem[m + k] = cv * w[k];
                     let q2 = q[k] + (hh.phi_q * v[k] + hh.b_q * u[k] + cq * w[k]);
                     let v2 = hh.phi_v * v[k] + hh.b_v * u[k] + cv * w[k];
                     let (qi, vi) = (q1[k].intersection(q2), v1[k].intersection(v2));
@@ -150,8 +160,103 @@ impl Stepper<'_> {
                     }
                 }
             }
+            remainder = Some(rem);
         }
-        Some((q1, v1, bq, bv))
+        Some(Step {
+            q: q1,
+            v: v1,
+            holds: holds_h,
+            remainder,
+        })
+    }
+
+    /// The truncated Taylor map T(x) = (q + phi_q v + b_q u(x), phi_v v + b_v u(x)) at the point
+    /// x^ (enclosed: rounding only), plus the remainder box.
+    fn taylor_at(&self, xhat: &[f64], st: &Step) -> Vec<Interval> {
+        let (n, m) = (self.n, self.na * self.n);
+        let q: Vec<Interval> = xhat[..m].iter().map(|&x| point(x)).collect();
+        let v: Vec<Interval> = xhat[m..].iter().map(|&x| point(x)).collect();
+        let mut u = vec![const_interval!(0.0, 0.0); m];
+        self.inputs(&q, &v, &mut u);
+        let rem = st.remainder.as_ref().expect("a smooth step");
+        let mut z = vec![const_interval!(0.0, 0.0); 2 * m];
+        for (a, hh) in st.holds.iter().enumerate() {
+            for k in a * n..(a + 1) * n {
+                z[k] = q[k] + (hh.phi_q * v[k] + hh.b_q * u[k]) + rem[k];
+                z[m + k] = hh.phi_v * v[k] + hh.b_v * u[k] + rem[m + k];
+            }
+        }
+        z
+    }
+
+    /// The interval Jacobian of T over the box (q, v), row-major 2m x 2m (state order: every q,
+    /// then every q_dot).
+    fn taylor_jacobian(&self, q: &[Interval], v: &[Interval], st: &Step) -> Vec<Interval> {
+        let (n, na) = (self.n, self.na);
+        let m = na * n;
+        let d = 2 * m;
+        let zero = const_interval!(0.0, 0.0);
+        let one = const_interval!(1.0, 1.0);
+        let mut jac = vec![zero; d * d];
+        let (mut tq, mut tv) = (vec![zero; m], vec![zero; m]);
+        let mut du = vec![zero; m];
+        for c in 0..d {
+            tq.iter_mut().for_each(|x| *x = zero);
+            tv.iter_mut().for_each(|x| *x = zero);
+            if c < m {
+                tq[c] = one;
+            } else {
+                tv[c - m] = one;
+            }
+            for i in 0..na {
+                self.law.input_derivative(
+                    i,
+                    q,
+                    v,
+                    &tq,
+                    &tv,
+                    &self.err(i),
+                    &mut du[i * n..(i + 1) * n],
+                );
+            }
+            for (a, hh) in st.holds.iter().enumerate() {
+                for k in a * n..(a + 1) * n {
+                    // q row: e_q + phi_q e_v + b_q du; v row: phi_v e_v + b_v du.
+                    let mut jq = hh.b_q * du[k];
+                    let mut jv = hh.b_v * du[k];
+                    if c == k {
+                        jq += one;
+                    }
+                    if c == m + k {
+                        jq += hh.phi_q;
+                        jv += hh.phi_v;
+                    }
+                    jac[k * d + c] = jq;
+                    jac[(m + k) * d + c] = jv;
+                }
+            }
+        }
+        jac
+    }
+}
+
+/// What one validated step gives: the box at its end, the hold's coefficients over its length
+/// and, where no input can jump, the Taylor form's remainder box (q rows, then q_dot rows).
+struct Step {
+    q: Vec<Interval>,
+    v: Vec<Interval>,
+    holds: Vec<Hold>,
+    remainder: Option<Vec<Interval>>,
+}
+
+impl Stepper<'_> {
+    /// Advance the Lohner representation over the step `st` from the box (q, v) (None: start
+    /// again from the step's box).
+    fn lohner(&self, affine: &Affine, q: &[Interval], v: &[Interval], st: &Step) -> Option<Affine> {
+        st.remainder.as_ref()?;
+        let z = self.taylor_at(&affine.xhat, st);
+        let jac = self.taylor_jacobian(q, v, st);
+        affine.advance(&z, &jac)
     }
 }
 
@@ -259,7 +364,8 @@ pub(super) fn replay(
     let mut out = Replay::new(opts.record);
     out.method = format!(
         "validated integration of the Filippov system (a-priori enclosure by interval Picard \
-         iteration, second-order Taylor form of the input), steps of at most {h0} s"
+         iteration, second-order Taylor form of the input, Lohner's QR method), steps of at \
+         most {h0} s"
     );
     let mut errs = Errors::new(sys, frames);
     let mut q: Vec<Interval> = sys
@@ -290,17 +396,28 @@ pub(super) fn replay(
         na,
         d: vec![None; na * na],
         first_order: 0,
+        resets: 0,
     };
     let finish = |mut out: Replay, st: &Stepper, errs: Errors| {
         out.method.push_str(&format!(
-            "; {} of the steps kept the first-order enclosure (an input could jump)",
-            st.first_order
+            "; {} of the steps kept the first-order enclosure (an input could jump); {}",
+            st.first_order,
+            if 2 * st.n * st.na <= LOHNER_MAX_DIMENSION {
+                format!(
+                    "Lohner's QR method, restarted from the box after {} steps",
+                    st.resets
+                )
+            } else {
+                format!("a box (the state dimension is above {LOHNER_MAX_DIMENSION})")
+            }
         ));
         out.finish(errs.check)
     };
     // Time: `t` is an f64 number that is the exact current time, except at a sample instant,
     // where the exact time is k T_s (the real product) and `t_exact` encloses it. Every step's
     // length is enclosed as the difference of the two exact times.
+    let m = na * n;
+    let mut affine = Affine::from_box(&[q.clone(), v.clone()].concat());
     let mut k: u64 = 0;
     let mut t = 0.0f64;
     let mut t_exact = point(0.0);
@@ -340,8 +457,9 @@ pub(super) fn replay(
             let at_end = t1 == t_next || t2 == t_next;
             let (to, to_exact, lands) = match stop {
                 Some(s) if s - t <= h => (s, point(s), true),
-                _ if t_next - t <= h * 1.000001 => (t_next, end_exact, at_end),
-                _ => (t + h, point(t + h), false),
+                Some(_) => (t + h, point(t + h), false),
+                None if t_next - t <= h * 1.000001 => (t_next, end_exact, at_end),
+                None => (t + h, point(t + h), false),
             };
             let tau = to_exact - t_exact;
             if !(tau.inf() > 0.0) {
@@ -349,7 +467,33 @@ pub(super) fn replay(
                 return finish(out, &stepper, errs);
             }
             match stepper.step(&q, &v, tau) {
-                Some((qn, vn, _bq, _bv)) => {
+                Some(st) => {
+                    let next = if 2 * m <= LOHNER_MAX_DIMENSION {
+                        stepper.lohner(&affine, &q, &v, &st)
+                    } else {
+                        None
+                    };
+                    let (mut qn, mut vn) = (st.q, st.v);
+                    match next {
+                        Some(a) => {
+                            // Both enclose the state: keep the tighter, componentwise.
+                            let b = a.to_box();
+                            for k in 0..m {
+                                let (x, y) =
+                                    (qn[k].intersection(b[k]), vn[k].intersection(b[m + k]));
+                                if !x.is_empty() && !y.is_empty() {
+                                    qn[k] = x;
+                                    vn[k] = y;
+                                }
+                            }
+                            affine = a;
+                        }
+                        None if 2 * m <= LOHNER_MAX_DIMENSION => {
+                            stepper.resets += 1;
+                            affine = Affine::from_box(&[qn.clone(), vn.clone()].concat());
+                        }
+                        None => {}
+                    }
                     q = qn;
                     v = vn;
                     t = to;
@@ -444,11 +588,14 @@ fn decide_at(
         out.enclosure = Some(d);
         out.at = Some(at);
         let thr = point(claim.threshold);
-        out.verdict = if d.sup() < thr.inf() {
+        out.verdict = if d.is_empty() {
+            out.reason = "an empty enclosure (a bug: never a verdict)".into();
+            Verdict::Undecided
+        } else if d.sup() < thr.inf() {
             Verdict::Proved
-        } else if d.inf() >= thr.sup() {
+        } else if d.inf() > thr.sup() {
             out.reason = format!(
-                "the pair's distance is at least {} at t = {} s",
+                "the pair's distance is above {} at t = {} s",
                 claim.threshold,
                 at.inf()
             );

@@ -24,9 +24,19 @@ pub(super) fn hull_zero(x: Interval) -> Interval {
     x.convex_hull(const_interval!(0.0, 0.0))
 }
 
-/// The largest width of the intervals.
+/// The largest width of the intervals (infinite for an empty one or a NaN width, so that a
+/// replay never goes on from it).
 pub(super) fn max_width(v: &[Interval]) -> f64 {
-    v.iter().map(|x| x.wid()).fold(0.0, f64::max)
+    v.iter()
+        .map(|x| {
+            let w = x.wid();
+            if x.is_empty() || w.is_nan() {
+                f64::INFINITY
+            } else {
+                w
+            }
+        })
+        .fold(0.0, f64::max)
 }
 
 /// The point interval of an f64.

@@ -38,7 +38,12 @@ pub(super) struct IntervalLaw {
 /// Why a system's closed loop has no interval replay.
 pub(super) fn unsupported(sys: &System) -> Option<String> {
     let name = sys.controller().name();
-    if name != "paper" && name != super::WRONG_SIGN_LAW {
+    let paper = matches!(sys.controller(), crate::controller::ControllerChoice::Paper);
+    let planted = matches!(
+        sys.controller(),
+        crate::controller::ControllerChoice::Custom(_)
+    ) && name == super::WRONG_SIGN_LAW;
+    if !paper && !planted {
         return Some(format!(
             "the validated replay covers the paper's law (2)-(6) (and its planted wrong-sign \
              theta); this scenario's controller is \"{name}\""
@@ -278,9 +283,7 @@ impl IntervalLaw {
 
     /// d u_i / dt over the box (q, q_dot) where the input cannot jump ([`IntervalLaw::may_jump`]
     /// false), with the accelerations `acc` (n intervals per agent) enclosed over the same box:
-    /// the chain rule through the Hessian of (17), the Jacobian of (6) (the hull of the pieces'
-    /// Jacobians where the distance meets h or R_Delta: u is Lipschitz there) and the
-    /// derivative of theta's direction, (I - e e^T) a_i / |q_dot_i|.
+    /// [`IntervalLaw::input_derivative`] along the tangent (q_dot, acc).
     pub(super) fn input_rate(
         &self,
         i: usize,
@@ -290,19 +293,38 @@ impl IntervalLaw {
         err: &dyn Fn(usize) -> Option<Vec<Interval>>,
         out: &mut [Interval],
     ) {
+        self.input_derivative(i, q, qd, qd, acc, err, out)
+    }
+
+    /// The derivative of u_i along the tangent (tq, tv) (n intervals per agent each), at every
+    /// state of the box (q, q_dot) where the input cannot jump: the chain rule through the
+    /// Hessian of (17), the Jacobian of (6) (the hull of the pieces' Jacobians where the
+    /// distance meets h or R_Delta: u is Lipschitz there, and the hull contains Clarke's
+    /// generalized Jacobian) and the derivative of theta's direction, (I - e e^T) tv_i / |q_dot_i|.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn input_derivative(
+        &self,
+        i: usize,
+        q: &[Interval],
+        qd: &[Interval],
+        tq: &[Interval],
+        tv: &[Interval],
+        err: &dyn Fn(usize) -> Option<Vec<Interval>>,
+        out: &mut [Interval],
+    ) {
         let n = self.n;
         let a = &self.agents[i];
         let zero = const_interval!(0.0, 0.0);
         let qi = &q[i * n..(i + 1) * n];
         let vi = &qd[i * n..(i + 1) * n];
-        // -mu_bar H_o(q_i) v_i.
+        // -mu_bar H_o(q_i) tq_i.
         let mut w = vec![zero; n];
-        self.objective_hessian_times(i, qi, vi, &mut w);
+        self.objective_hessian_times(i, qi, &tq[i * n..(i + 1) * n], &mut w);
         for k in 0..n {
             out[k] = -a.mu_bar * w[k];
         }
         let mut z = vec![zero; n];
-        let mut dv = vec![zero; n];
+        let mut dz = vec![zero; n];
         let mut active = 0usize;
         let mut active_maybe = false;
         for j in 0..self.na {
@@ -318,8 +340,9 @@ impl IntervalLaw {
             for k in 0..n {
                 z[k] -= d[k];
             }
-            sub(vi, &qd[j * n..(j + 1) * n], &mut dv);
-            self.avoidance_jacobian_times(&z, &dv, &mut w);
+            // The sensed relative position moves with tq_i - tq_j (d_ij is held).
+            sub(&tq[i * n..(i + 1) * n], &tq[j * n..(j + 1) * n], &mut dz);
+            self.avoidance_jacobian_times(&z, &dz, &mut w);
             for k in 0..n {
                 let t = -a.mu_bar * w[k];
                 out[k] += if member == Tri::Yes { t } else { hull_zero(t) };
@@ -330,16 +353,16 @@ impl IntervalLaw {
             }
         }
         if active > 0 && a.gamma.sup() != 0.0 {
-            // d/dt (v/|v|) = (a - e (e . a)) / |v|.
+            // d (v/|v|) = (tv - e (e . tv)) / |v|.
             let speed = norm(vi);
-            let ai = &acc[i * n..(i + 1) * n];
-            let mut ea = zero;
+            let ti = &tv[i * n..(i + 1) * n];
+            let mut et = zero;
             for k in 0..n {
-                ea += vi[k] / speed * ai[k];
+                et += vi[k] / speed * ti[k];
             }
             let c = a.gamma / pt(self.na as f64 - 1.0) * self.theta_sign * pt(active as f64);
             for k in 0..n {
-                let t = c * (ai[k] - vi[k] / speed * ea) / speed;
+                let t = c * (ti[k] - vi[k] / speed * et) / speed;
                 out[k] += if active_maybe { hull_zero(t) } else { t };
             }
         }
@@ -384,7 +407,7 @@ impl IntervalLaw {
             }
         } else {
             // Any direction: |H w| <= max(|phi''|, |phi'/r|) |w|.
-            let m = second.mag().max(over_r.mag()) * norm(w).sup();
+            let m = (pt(second.mag().max(over_r.mag())) * norm(w)).sup();
             let b = Interval::try_from((-m, m)).unwrap_or(Interval::ENTIRE);
             out.iter_mut().for_each(|o| *o = b);
         }

@@ -36,6 +36,7 @@
 mod continuous;
 mod ivec;
 mod law;
+mod lohner;
 mod sampled;
 mod sensing;
 mod zoh;
@@ -227,7 +228,10 @@ impl Replay {
     pub(crate) fn decide_above(&mut self, x: Interval, limit: Interval, at: Interval) {
         self.enclosure = Some(x);
         self.at = Some(at);
-        self.verdict = if x.inf() > limit.sup() {
+        self.verdict = if x.is_empty() {
+            self.reason = "an empty enclosure (a bug: never a verdict)".into();
+            Verdict::Undecided
+        } else if x.inf() > limit.sup() {
             Verdict::Proved
         } else if x.sup() <= limit.inf() {
             self.reason = "the enclosure lies at or below the limit".into();
@@ -236,6 +240,16 @@ impl Replay {
             self.reason = "the enclosure straddles the limit".into();
             Verdict::Undecided
         };
+    }
+}
+
+impl Validation {
+    /// A proved violation whose every sensing error is certified to satisfy |d_ij| <= Delta: a
+    /// counterexample to Theorem 5.1 when the design is certified.
+    pub fn proves_with_admissible_errors(&self) -> bool {
+        self.verdict == Verdict::Proved
+            && self.sensing.above_delta == 0
+            && self.sensing.outside_ball == 0
     }
 }
 
@@ -297,12 +311,19 @@ pub fn validate(
         }
         (None, Mode::Continuous) => continuous::replay(sys, &claim, &frames, &summary, opts),
     };
+    if r.verdict == Verdict::Proved && r.check.outside_ball > 0 {
+        r.verdict = Verdict::Undecided;
+        r.reason = format!(
+            "{} sensing errors of the f64 replay lie outside the model's ball",
+            r.check.outside_ball
+        );
+    }
     if r.verdict == Verdict::Proved {
         r.reason = match claim.kind {
             ViolationKind::Collision | ViolationKind::Separation => {
-                "the pair's distance lies below the threshold at every time of `at`".into()
+                "the pair's distance lies below the threshold at a time in `at`".into()
             }
-            ViolationKind::InputBound => "|u_i| exceeds mu_i at the sample `at`".into(),
+            ViolationKind::InputBound => "|u_i| exceeds mu_i at the sample in `at`".into(),
             ViolationKind::LyapunovIncrease => "V (14) rises from t1 to t2".into(),
         };
     }

@@ -40,15 +40,29 @@ pub(super) fn replay(
         .collect();
     let mut errs = Errors::new(sys, frames);
     let mut out = Replay::new(opts.record);
-    // The period that contains the claimed time (its end, for a claim at a sample instant).
-    let k_claim = ((claim.time / dt).ceil() as u64)
-        .saturating_sub(1)
-        .min(sys.steps().saturating_sub(1));
+    // The periods [k T, (k + 1) T] that may contain the claimed time, decided in interval
+    // arithmetic: one, or two when the time lies within rounding of a sample instant. A pair
+    // claim is proved in either and refuted only in both.
+    let last = sys.steps().saturating_sub(1);
+    let guess = ((claim.time / dt).floor().max(0.0) as u64).min(last);
+    let periods: Vec<u64> = (guess.saturating_sub(1)..=(guess + 1).min(last))
+        .filter(|&k| {
+            let tau = point(claim.time) - pt(k as f64) * pt(dt);
+            tau.sup() >= 0.0 && tau.inf() <= dt
+        })
+        .collect();
     let k_claim = if claim.kind == ViolationKind::InputBound {
         (claim.time / dt).round() as u64
     } else {
-        k_claim
+        match periods.last() {
+            Some(&k) => k,
+            None => {
+                out.reason = "the claimed time lies outside the horizon's periods".into();
+                return out.finish(errs.check);
+            }
+        }
     };
+    let mut scans: Vec<Replay> = Vec::new();
     let mut u = vec![const_interval!(0.0, 0.0); na * n];
     let (mut q_next, mut v_next) = (q.clone(), v.clone());
     let mut sensed = vec![None; na * na];
@@ -82,9 +96,14 @@ pub(super) fn replay(
             out.decide_above(m, const_interval!(1.0, 1.0), point(k as f64 * dt));
             return out.finish(errs.check);
         }
+        if let (Some([i, j]), true) = (claim.pair, periods.contains(&k)) {
+            let mut r = Replay::new(false);
+            scan_period(&law, (&q, &v, &u), (i, j), k, dt, claim, &mut r);
+            scans.push(r);
+        }
         if k == k_claim {
-            if let Some([i, j]) = claim.pair {
-                scan_period(&law, (&q, &v, &u), (i, j), k, dt, claim, &mut out);
+            if claim.pair.is_some() {
+                combine(&mut out, scans);
             }
             return out.finish(errs.check);
         }
@@ -121,6 +140,26 @@ pub(super) fn replay(
         }
     }
     out.finish(errs.check)
+}
+
+/// The verdict over the periods that may contain the claimed time: the first proof, else a
+/// refutation only when every period refutes, else undecided.
+fn combine(out: &mut Replay, scans: Vec<Replay>) {
+    let refuted = !scans.is_empty() && scans.iter().all(|r| r.verdict == Verdict::Refuted);
+    let pick = scans
+        .iter()
+        .position(|r| r.verdict == Verdict::Proved)
+        .or_else(|| scans.iter().position(|r| r.verdict == Verdict::Undecided))
+        .unwrap_or(0);
+    let Some(r) = scans.into_iter().nth(pick) else {
+        out.reason = "no period to scan".into();
+        return;
+    };
+    out.verdict = if refuted { Verdict::Refuted } else { r.verdict };
+    out.enclosure = r.enclosure;
+    out.at = r.at;
+    out.least = r.least;
+    out.reason = r.reason;
 }
 
 /// The claimed pair's distance over the period [t_k, t_k + T]: at the claimed time, then over
@@ -177,6 +216,7 @@ fn scan_period(
         }
     };
     let thr = point(claim.threshold);
+
     // At the claimed time.
     let tau = (point(claim.time) - t_k).intersection(Interval::try_from((0.0, dt)).unwrap());
     if !tau.is_empty() {
@@ -207,11 +247,11 @@ fn scan_period(
         out.enclosure = Some(at_witness);
         out.at = Some(t_k + witness);
         out.verdict = Verdict::Proved;
-    } else if least.inf() >= thr.sup() {
+    } else if least.inf() > thr.sup() {
         out.verdict = Verdict::Refuted;
         out.reason = format!(
-            "the pair's least distance over the period [{}, {}] s is at least {} (enclosed in \
-             [{}, {}]), not below the threshold {}; the f64 run's value {} {}",
+            "the pair's least distance over the period [{}, {}] s is above {} (enclosed in \
+             [{}, {}]), above the threshold {}; the f64 run's value {} {}",
             k as f64 * dt,
             (k + 1) as f64 * dt,
             least.inf(),
@@ -263,16 +303,21 @@ fn least_distance(
         }
     }
     let mut lower = work.iter().map(|p| p.1.inf()).fold(f64::INFINITY, f64::min);
+    // The least lower end of the pieces dropped to bound the work (they are not refined, but
+    // the minimum may lie in them).
+    let mut dropped = f64::INFINITY;
     for _ in 0..64 {
         work.retain(|p| p.1.inf() <= upper);
-        lower = work.iter().map(|p| p.1.inf()).fold(f64::INFINITY, f64::min);
+        lower = work.iter().map(|p| p.1.inf()).fold(dropped, f64::min);
         if upper - lower <= 2.0 * floor + 1e-12 * (1.0 + upper.abs()) {
             break;
         }
         if work.len() > MAX_PIECES {
             work.sort_by(|a, b| a.1.inf().total_cmp(&b.1.inf()));
+            for p in &work[MAX_PIECES..] {
+                dropped = dropped.min(p.1.inf());
+            }
             work.truncate(MAX_PIECES);
-            // The dropped pieces' lower ends are at least the kept ones': `lower` stays valid.
         }
         let mut next = Vec::with_capacity(2 * work.len());
         for (tau, _) in work {
@@ -292,6 +337,10 @@ fn least_distance(
         }
         work = next;
     }
+    let lower = work
+        .iter()
+        .map(|p| p.1.inf())
+        .fold(dropped.min(lower), f64::min);
     (
         Interval::try_from((lower.min(upper), upper)).unwrap_or(Interval::ENTIRE),
         witness,

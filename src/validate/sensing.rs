@@ -26,8 +26,12 @@ pub struct SensingCheck {
     /// then uses the pulled value, an admissible error within 1e-15 of the f64 one).
     pub pulled_in: u64,
     /// Errors not certified to have |d_ij| <= Delta (the scenario's bound); 0 means every error
-    /// of the replay is admissible for Theorem 5.1.
+    /// of the replay is admissible for Theorem 5.1. For a delay or a quantization, whose errors
+    /// are enclosures, an error counts unless the whole enclosure of |d_ij| is at most Delta.
     pub above_delta: u64,
+    /// Point errors still outside the ball after the pulls (the replay is then undecided).
+    #[serde(default)]
+    pub outside_ball: u64,
 }
 
 enum Kind {
@@ -110,13 +114,15 @@ impl<'a> Errors<'a> {
                 // d = q_j(t_{k-s}) - q_j(t_k) (the initial position before t = 0).
                 let past = (k as usize).saturating_sub(s);
                 let old = &self.history[past][j * n..(j + 1) * n];
-                (0..n).map(|c| old[c] - qj[c]).collect()
+                let d: Vec<Interval> = (0..n).map(|c| old[c] - qj[c]).collect();
+                self.count_enclosed(&d);
+                d
             }
             Kind::Quantization(step) => {
                 // d = round((q_j - q_i) / step) step - (q_j - q_i), the rounding monotone.
                 let qi = &q[i * n..(i + 1) * n];
                 let st = pt(step);
-                (0..n)
+                let d: Vec<Interval> = (0..n)
                     .map(|c| {
                         let rel = qj[c] - qi[c];
                         let w = rel / st;
@@ -124,7 +130,9 @@ impl<'a> Errors<'a> {
                         let m = Interval::try_from((lo, hi)).unwrap_or(Interval::ENTIRE);
                         m * st - rel
                     })
-                    .collect()
+                    .collect();
+                self.count_enclosed(&d);
+                d
             }
             Kind::Point => {
                 let f = &self.frames[k as usize];
@@ -149,11 +157,24 @@ impl<'a> Errors<'a> {
                 if pulls > 0 {
                     self.check.pulled_in += 1;
                 }
+                if norm_le(d, self.ball) != Some(Verdict::Holds) {
+                    self.check.outside_ball += 1;
+                }
                 if norm_le(d, self.sys.delta()) != Some(Verdict::Holds) {
                     self.check.above_delta += 1;
                 }
                 d.iter().map(|&x| pt(x)).collect()
             }
+        }
+    }
+}
+
+impl Errors<'_> {
+    /// Count an enclosed error (delay, quantization) against Delta.
+    fn count_enclosed(&mut self, d: &[Interval]) {
+        self.check.errors += 1;
+        if !(super::ivec::norm(d).sup() <= self.sys.delta()) {
+            self.check.above_delta += 1;
         }
     }
 }
