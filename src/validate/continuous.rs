@@ -19,11 +19,16 @@
 //!    Where an input may jump, the step keeps the first-order enclosure: it is sound for the
 //!    Filippov inclusion, but its width grows by about h times the jump.
 //!
-//! Tightness: the global width is O(h^2) from the remainder plus the wrapping of a box
-//! propagation (no Lohner-type coordinate change), which grows like e^{t sqrt(L/m)} for an
-//! input Lipschitz constant L. Chattering (many switches of theta) makes each switch a
-//! first-order step. A replay whose width passes the options' limit stops as undecided and
-//! says where.
+//! 3. **Lohner's QR method** (`lohner.rs`, state dimension up to [`LOHNER_MAX_DIMENSION`]):
+//!    the enclosure is also kept as x^ + A r and mapped through the truncated Taylor map with
+//!    its interval Jacobian over the box; the box and that set are intersected. After a step
+//!    where an input may jump, the representation starts again from the box.
+//!
+//! Tightness: the global width is O(h^2) from the remainder, plus the growth of the Lohner set
+//! where the flow expands (above dimension 24, of a box, which wraps: it grows like
+//! e^{t sqrt(L/m)} for an input Lipschitz constant L). Chattering (many switches of theta)
+//! makes each switch a first-order step. A replay whose width passes the options' limit stops
+//! as undecided and says where.
 
 use super::ivec::{max_width, norm, point, sub, Tri};
 use super::law::{pt, IntervalLaw};

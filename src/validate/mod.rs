@@ -28,9 +28,9 @@
 //!
 //! The sampled loop (`sampled.rs`) uses the exact zero-order hold of (16) (`zoh.rs`); the
 //! continuous loop (`continuous.rs`) a validated integrator (an a-priori enclosure by interval
-//! Picard iteration, tightened by a second-order Taylor form of the input). Both cover the
-//! paper's law on point masses; other laws and dynamics are reported as undecided, with the
-//! reason. The user guide's page "Validating counterexamples" states the method and where it
+//! Picard iteration, tightened by a second-order Taylor form of the input and Lohner's QR
+//! method). Both cover the paper's law on point masses; other laws and dynamics are reported
+//! as undecided, with the reason. The user guide's page "Validating counterexamples" states the method and where it
 //! stops being tight.
 
 mod continuous;
