@@ -259,6 +259,16 @@ impl Stepper<'_> {
     /// again from the step's box).
     fn lohner(&self, affine: &Affine, q: &[Interval], v: &[Interval], st: &Step) -> Option<Affine> {
         st.remainder.as_ref()?;
+        // The mean-value form needs the segment from x^ to every start in the box: x^ must lie
+        // in the box (q, v) over which the Jacobian and the no-jump test hold.
+        let m = q.len();
+        let inside = affine.xhat.iter().enumerate().all(|(c, &x)| {
+            let b = if c < m { q[c] } else { v[c - m] };
+            b.contains(x)
+        });
+        if !inside {
+            return None;
+        }
         let z = self.taylor_at(&affine.xhat, st);
         let jac = self.taylor_jacobian(q, v, st);
         affine.advance(&z, &jac)
@@ -552,6 +562,15 @@ pub(super) fn replay(
                     }
                 } else {
                     decide_at(&law, claim, &q, &v, t_exact, &mut out);
+                    // A claim at an f64 sample time was decided at the exact instant k T_s, up
+                    // to an ulp away: a proof there stands, a refutation does not speak of t*.
+                    if out.verdict == Verdict::Refuted && to == t_next && claim.time != 0.0 {
+                        out.verdict = Verdict::Undecided;
+                        out.reason = format!(
+                            "{} at the sample instant nearest the claimed time, not at it",
+                            out.reason
+                        );
+                    }
                 }
                 return finish(out, &stepper, errs);
             }

@@ -26,7 +26,12 @@ pub(super) struct Affine {
 impl Affine {
     /// A box as x^ + I r (x^ its midpoint).
     pub(super) fn from_box(x: &[Interval]) -> Affine {
-        let xhat: Vec<f64> = x.iter().map(|e| e.mid()).collect();
+        // An empty or unbounded component has no finite midpoint: the set is then all of it
+        // (x^ = 0, r = x), which the caller's width test stops at.
+        let xhat: Vec<f64> = x
+            .iter()
+            .map(|e| if e.mid().is_finite() { e.mid() } else { 0.0 })
+            .collect();
         let r = x.iter().zip(&xhat).map(|(e, &c)| *e - pt(c)).collect();
         Affine {
             a: DMatrix::identity(x.len(), x.len()),
@@ -57,6 +62,10 @@ impl Affine {
     /// (the caller starts again from the box).
     pub(super) fn advance(&self, z: &[Interval], jac: &[Interval]) -> Option<Affine> {
         let d = self.xhat.len();
+        let bounded = |x: &Interval| !x.is_empty() && x.inf().is_finite() && x.sup().is_finite();
+        if !z.iter().all(bounded) || !jac.iter().all(bounded) {
+            return None;
+        }
         let zero = const_interval!(0.0, 0.0);
         // M = J A.
         let mut m = vec![zero; d * d];
