@@ -383,16 +383,7 @@ pub(super) fn replay(
          most {h0} s"
     );
     let mut errs = Errors::new(sys, frames);
-    let mut q: Vec<Interval> = sys
-        .agents()
-        .iter()
-        .flat_map(|a| a.q0.iter().map(|&x| point(x)))
-        .collect();
-    let mut v: Vec<Interval> = sys
-        .agents()
-        .iter()
-        .flat_map(|a| a.qd0.iter().map(|&x| point(x)))
-        .collect();
+    let (mut q, mut v) = super::initial_state(sys);
     // The times to stop at: t* for a pair or input claim; t1 and t2 of V's largest rise.
     let lyap = claim.kind == ViolationKind::LyapunovIncrease;
     let (t1, t2) = if lyap {

@@ -162,6 +162,29 @@ impl IntervalLaw {
         }
     }
 
+    /// Whether j may be in N_i (true distance at most R; None: certainly not), with the sensed
+    /// relative position z^_ij = q_i - q_j - d_ij written to `z`.
+    fn sensed_relative(
+        &self,
+        i: usize,
+        j: usize,
+        q: &[Interval],
+        err: &dyn Fn(usize) -> Option<Vec<Interval>>,
+        z: &mut [Interval],
+    ) -> Option<Tri> {
+        let n = self.n;
+        sub(&q[i * n..(i + 1) * n], &q[j * n..(j + 1) * n], z);
+        let member = Tri::le(norm(z), self.big_r);
+        if member == Tri::No {
+            return None;
+        }
+        let d = err(j).expect("an error for every possible neighbour");
+        for k in 0..n {
+            z[k] -= d[k];
+        }
+        Some(member)
+    }
+
     /// theta's direction q_dot/|q_dot| (any unit vector, or 0, where q_dot may be 0).
     pub(super) fn direction(&self, qd: &[Interval], out: &mut [Interval]) {
         let v = norm(qd);
@@ -203,15 +226,9 @@ impl IntervalLaw {
                 continue;
             }
             // j in N_i: true distance at most R.
-            sub(qi, &q[j * n..(j + 1) * n], &mut z);
-            let member = Tri::le(norm(&z), self.big_r);
-            if member == Tri::No {
+            let Some(member) = self.sensed_relative(i, j, q, err, &mut z) else {
                 continue;
-            }
-            let d = err(j).expect("an error for every possible neighbour");
-            for k in 0..n {
-                z[k] -= d[k];
-            }
+            };
             self.avoidance_gradient(&z, &mut grad);
             for k in 0..n {
                 term[k] = -a.mu_bar * grad[k];
@@ -247,7 +264,6 @@ impl IntervalLaw {
     ) -> bool {
         let n = self.n;
         let a = &self.agents[i];
-        let qi = &q[i * n..(i + 1) * n];
         let theta = a.gamma.sup() != 0.0;
         let moving = norm(&qd[i * n..(i + 1) * n]).inf() > 0.0;
         let mut z = vec![const_interval!(0.0, 0.0); n];
@@ -255,15 +271,9 @@ impl IntervalLaw {
             if j == i {
                 continue;
             }
-            sub(qi, &q[j * n..(j + 1) * n], &mut z);
-            let member = Tri::le(norm(&z), self.big_r);
-            if member == Tri::No {
+            let Some(member) = self.sensed_relative(i, j, q, err, &mut z) else {
                 continue;
-            }
-            let d = err(j).expect("an error for every possible neighbour");
-            for k in 0..n {
-                z[k] -= d[k];
-            }
+            };
             let dist = norm(&z);
             if dist.inf() <= 0.0 {
                 return true;
@@ -331,15 +341,9 @@ impl IntervalLaw {
             if j == i {
                 continue;
             }
-            sub(qi, &q[j * n..(j + 1) * n], &mut z);
-            let member = Tri::le(norm(&z), self.big_r);
-            if member == Tri::No {
+            let Some(member) = self.sensed_relative(i, j, q, err, &mut z) else {
                 continue;
-            }
-            let d = err(j).expect("an error for every possible neighbour");
-            for k in 0..n {
-                z[k] -= d[k];
-            }
+            };
             // The sensed relative position moves with tq_i - tq_j (d_ij is held).
             sub(&tq[i * n..(i + 1) * n], &tq[j * n..(j + 1) * n], &mut dz);
             self.avoidance_jacobian_times(&z, &dz, &mut w);

@@ -262,6 +262,17 @@ pub enum ValidateError {
     NoViolation,
 }
 
+/// The initial state (q(0), q_dot(0)) as point enclosures, agent-major.
+pub(crate) fn initial_state(sys: &System) -> (Vec<Interval>, Vec<Interval>) {
+    let pts = |f: fn(&crate::model::agent::Agent) -> &Vec<f64>| {
+        sys.agents()
+            .iter()
+            .flat_map(|a| f(a).iter().map(|&x| ivec::point(x)))
+            .collect()
+    };
+    (pts(|a| &a.q0), pts(|a| &a.qd0))
+}
+
 /// The f64 replay: every sample recorded (the sensing errors are read at those states).
 pub fn f64_replay(sys: &System) -> Result<(Summary, Vec<OwnedFrame>), ValidateError> {
     let mut trace = MemoryTrace::default();

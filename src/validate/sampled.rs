@@ -23,16 +23,7 @@ pub(super) fn replay(
 ) -> Replay {
     let law = IntervalLaw::new(sys);
     let (n, na, dt) = (sys.n(), sys.n_agents(), sys.step());
-    let mut q: Vec<Interval> = sys
-        .agents()
-        .iter()
-        .flat_map(|a| a.q0.iter().map(|&x| point(x)))
-        .collect();
-    let mut v: Vec<Interval> = sys
-        .agents()
-        .iter()
-        .flat_map(|a| a.qd0.iter().map(|&x| point(x)))
-        .collect();
+    let (mut q, mut v) = super::initial_state(sys);
     let holds: Vec<Hold> = law
         .agents
         .iter()
