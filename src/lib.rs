@@ -159,6 +159,7 @@ pub mod field;
 pub mod fuzzing;
 pub mod generators;
 pub mod hypothesis;
+pub mod interrupt;
 pub mod json;
 pub mod limits;
 pub mod model;

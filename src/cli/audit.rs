@@ -56,7 +56,7 @@ impl AuditArgs {
         args.apply_overrides(&mut s);
         let sys = s.validate().map_err(bad_input)?;
         prepare_out_dir(&out, scenario.as_deref())?;
-        let mut r = simulation::run(&sys, None, true)?;
+        let mut r = simulation::run(&sys, None, 1, true)?;
         if !args.every_pair {
             r.summary.keep_closest_pairs(crate::sim::PAIR_TABLE_ROWS);
         }

@@ -2,13 +2,10 @@
 //! around (a scenario, a planted case or a corpus entry), with errors that name the file.
 
 use super::exit::{bad_input, Failure};
-use crate::fuzzing::{Case, CorpusEntry, Stress, Target};
+use crate::fuzzing::{Case, Stress, Target};
 use crate::scenario::Scenario;
 
-/// The paper's Example A (Section VI.A), embedded so that `cavoid` runs with no files.
-pub const EXAMPLE_A: &str = include_str!("../../scenarios/paper_example_a.json");
-/// The paper's Example B (Section VI.B).
-pub const EXAMPLE_B: &str = include_str!("../../scenarios/paper_example_b.json");
+pub use crate::scenario::{EXAMPLE_A, EXAMPLE_B};
 
 /// A scenario file, or `example-a` / `example-b`; with the name reports give its source.
 pub(crate) fn read_scenario(arg: &str) -> Result<(Scenario, String), Failure> {
@@ -49,39 +46,15 @@ pub(crate) fn read_case(arg: &str) -> Result<(Case, String), Failure> {
     }
     let text = std::fs::read_to_string(arg)
         .map_err(|e| bad_input(format!("cannot read scenario {arg}: {e}")))?;
-    let value: serde_json::Value =
-        crate::scenario::from_json_object(&text, "a scenario, planted case or corpus entry")
-            .map_err(|e| bad_input(format!("{arg}: JSON: {e}")))?;
-    fn with_path<T: serde::de::DeserializeOwned>(v: serde_json::Value) -> Result<T, String> {
-        serde_path_to_error::deserialize(v).map_err(crate::scenario::path_message)
-    }
-    let case = if value.get("case").is_some() {
-        with_path(value)
-            .map(|e: CorpusEntry| e.case)
-            .map_err(|e| bad_input(format!("{arg}: corpus entry: {e}")))?
-    } else if value.get("stress").is_some() {
-        with_path::<Case>(value).map_err(|e| bad_input(format!("{arg}: case: {e}")))?
-    } else {
-        let (s, _) = read_scenario(arg)?;
-        Case {
-            custom: Default::default(),
-            target: Target::Falsify,
-            stress: Stress::None,
-            scenario: s,
-        }
-    };
+    let case = Case::from_json(&text).map_err(|e| bad_input(format!("{arg}: {e}")))?;
     Ok((case, arg.to_string()))
 }
 
 /// Why a case has no system ([`crate::fuzzing::Case::system`] is None): its scenario's
 /// validation error, or a planted defect that takes no other controller.
 pub(crate) fn why_no_system(case: &Case) -> String {
-    match case.scenario.validate() {
-        Err(e) => e.to_string(),
-        Ok(_) => format!(
-            "the planted defect {:?} modifies the paper's law and takes no other controller ({})",
-            case.stress,
-            case.scenario.controller.law_name()
-        ),
+    match case.system_or_why() {
+        Err(why) => why,
+        Ok(_) => "it has one".into(),
     }
 }

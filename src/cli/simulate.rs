@@ -23,6 +23,11 @@ pub struct SimulateArgs {
     /// Write a CSV trace of every sample (t, q, q_dot, u, V, pair distances).
     #[arg(long, value_name = "FILE.csv")]
     pub trace: Option<PathBuf>,
+    /// With --trace: write every K-th sample (and the last), K >= 1. In the continuous loop
+    /// every written sample ends an integration step, so K is part of the run (the Python
+    /// package's `record_every` gives the same bits).
+    #[arg(long, value_name = "K", default_value_t = 1, requires = "trace")]
+    pub record_every: u64,
     /// Print the summary as one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
@@ -35,8 +40,12 @@ impl SimulateArgs {
             run: args,
             out,
             trace,
+            record_every,
             json,
         } = self;
+        if record_every == 0 {
+            return Err(bad_input("--record-every must be >= 1, got 0"));
+        }
         let (mut s, source) = read_scenario(&scenario)?;
         args.apply_overrides(&mut s);
         let sys = s.validate().map_err(bad_input)?;
@@ -53,7 +62,7 @@ impl SimulateArgs {
             ),
             None => None,
         };
-        let mut r = simulation::run(&sys, csv.as_mut(), out.is_some())?;
+        let mut r = simulation::run(&sys, csv.as_mut(), record_every, out.is_some())?;
         if !args.every_pair {
             r.summary.keep_closest_pairs(crate::sim::PAIR_TABLE_ROWS);
         }

@@ -86,19 +86,20 @@ pub(crate) struct Run {
     pub(crate) frames: MemoryTrace,
 }
 
-/// Simulate `sys`, streaming every sample into `csv` and keeping what the figures need when
-/// `figures` (see [`Keep`]).
+/// Simulate `sys`, streaming every `trace_every`-th sample (and the last) into `csv` and
+/// keeping what the figures need when `figures` (see [`Keep`]).
 pub(crate) fn run(
     sys: &System,
     csv: Option<&mut output::CsvTrace>,
+    trace_every: u64,
     figures: bool,
 ) -> Result<Run, Failure> {
     // Figures need about 20 frames per second of simulated time, at most ~6000 frames.
-    let per_frame = (sys.horizon() / 6000.0).max(0.05);
-    let every_mem = ((per_frame / sys.step()).round() as u64).max(1);
+    let every_mem = sim::figure_record_every(sys);
     let mut memory = MemoryTrace::default();
     let (record_every, tee_every) = if csv.is_some() {
-        (1, every_mem)
+        let k = trace_every.max(1);
+        (k, (every_mem / k).max(1))
     } else {
         (every_mem, 1)
     };
@@ -173,9 +174,9 @@ mod tests {
         let mut s = crate::generators::crowd(100, 2, 6.0, 1);
         s.simulation.horizon = 0.5;
         let sys = s.validate().unwrap();
-        let none = run(&sys, None, false).unwrap();
+        let none = run(&sys, None, 1, false).unwrap();
         assert!(none.frames.frames.is_empty());
-        let v = run(&sys, None, true).unwrap();
+        let v = run(&sys, None, 1, true).unwrap();
         assert!(!v.frames.frames.is_empty());
         assert!(v
             .frames
@@ -189,7 +190,7 @@ mod tests {
         let mut s = crate::generators::crowd(10, 2, 6.0, 1);
         s.simulation.horizon = 0.5;
         let sys = s.validate().unwrap();
-        let full = run(&sys, None, true).unwrap();
+        let full = run(&sys, None, 1, true).unwrap();
         assert!(full.frames.frames.iter().all(|f| f.q.len() == 20));
     }
 }

@@ -49,6 +49,7 @@ pub mod screen;
 mod search;
 pub mod space;
 pub mod stats;
+pub mod sweep;
 mod tally;
 
 pub use candidates::PRIOR_POOL;

@@ -82,6 +82,8 @@ pub enum Stop {
     Violation,
     Budget,
     TimeLimit,
+    /// Cut short by [`crate::interrupt::request`] (Ctrl-C in the Python package).
+    Interrupted,
     /// Internal: the search is refused with [`FalsifyError::MostlyInfeasible`](super::FalsifyError::MostlyInfeasible).
     Infeasible,
 }

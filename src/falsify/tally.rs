@@ -129,6 +129,8 @@ impl Tally<'_> {
             Some(Stop::Violation)
         } else if self.mostly_infeasible() {
             Some(Stop::Infeasible)
+        } else if crate::interrupt::requested() {
+            Some(Stop::Interrupted)
         } else if self.candidates() >= self.opts.budget {
             Some(Stop::Budget)
         } else if self

@@ -94,6 +94,52 @@ impl PartialEq for CustomController {
 }
 
 impl Case {
+    /// A case from JSON text: a corpus entry (an object with `case`; its case), a planted case
+    /// (with `stress`) or a scenario. Errors name the field path, prefixed with what the text
+    /// was read as (`corpus entry: `, `case: `; `JSON: ` when it is no JSON object).
+    pub fn from_json(text: &str) -> Result<Case, String> {
+        Case::from_json_entry(text).map(|(case, _)| case)
+    }
+
+    /// [`Case::from_json`], with the corpus entry when the text is one (its recorded violation
+    /// is what `cavoid validate` proves).
+    pub fn from_json_entry(text: &str) -> Result<(Case, Option<super::CorpusEntry>), String> {
+        let value: serde_json::Value =
+            crate::json::from_json_object(text, "a scenario, planted case or corpus entry")
+                .map_err(|e| format!("JSON: {e}"))?;
+        fn with_path<T: serde::de::DeserializeOwned>(v: serde_json::Value) -> Result<T, String> {
+            serde_path_to_error::deserialize(v).map_err(crate::json::path_message)
+        }
+        if value.get("case").is_some() {
+            with_path(value)
+                .map(|e: super::CorpusEntry| (e.case.clone(), Some(e)))
+                .map_err(|e| format!("corpus entry: {e}"))
+        } else if value.get("stress").is_some() {
+            with_path::<Case>(value)
+                .map(|c| (c, None))
+                .map_err(|e| format!("case: {e}"))
+        } else {
+            Scenario::from_json(text)
+                .map(|s| (Case::of_scenario(s), None))
+                .map_err(|e| e.to_string())
+        }
+    }
+
+    /// [`Case::system`], or why there is none: the scenario's validation error, or a planted
+    /// defect that takes no other controller.
+    pub fn system_or_why(&self) -> Result<crate::scenario::System, String> {
+        if let Err(e) = self.scenario.validate() {
+            return Err(e.to_string());
+        }
+        self.system().ok_or_else(|| {
+            format!(
+                "the planted defect {:?} modifies the paper's law and takes no other controller ({})",
+                self.stress,
+                self.scenario.controller.law_name()
+            )
+        })
+    }
+
     /// A scenario as a theorem-mode case for the falsifier (target `falsify`, no stress).
     pub fn of_scenario(scenario: Scenario) -> Case {
         Case {

@@ -21,6 +21,11 @@ pub mod system;
 mod validate;
 
 pub use format::*;
+
+/// The paper's Example A (Section VI.A), embedded so that `cavoid` runs with no files.
+pub const EXAMPLE_A: &str = include_str!("../../scenarios/paper_example_a.json");
+/// The paper's Example B (Section VI.B).
+pub const EXAMPLE_B: &str = include_str!("../../scenarios/paper_example_b.json");
 pub use system::System;
 
 pub use crate::controller::{cbf::CbfSpec, orca::OrcaSpec, ControllerSpec};

@@ -65,6 +65,9 @@ impl Hold {
     fn deadline_passed(&mut self, opts: &RunOptions<'_>) -> bool {
         self.inner = self.inner.wrapping_add(1);
         if self.inner.is_multiple_of(1024) {
+            if crate::interrupt::requested() {
+                return true;
+            }
             if let Some(d) = opts.deadline {
                 if std::time::Instant::now() >= d {
                     return true;

@@ -100,7 +100,7 @@ use stats::Stats;
 pub use crate::limits::{MAX_NEIGHBOUR_PAIRS, MAX_TRIALS_PER_PERIOD};
 pub use continuous::MAX_SWITCHES_PER_PAIR;
 pub use isolation::isolation_certificate;
-pub use options::RunOptions;
+pub use options::{figure_record_every, RunOptions};
 pub use pairs::pair_index;
 pub use record::{Frame, MemoryTrace, OwnedFrame, Recorder};
 pub use summary::{

@@ -34,6 +34,15 @@ pub struct RunOptions<'a> {
     pub deadline: Option<std::time::Instant>,
 }
 
+/// The cadence at which `cavoid simulate` and `cavoid audit` record when they keep frames for
+/// figures and write no trace (about 20 frames per simulated second, at most about 6000
+/// frames). In the continuous loop every recorded sample ends a step, so a run that is to give
+/// the bits of `cavoid simulate --json` records at this cadence.
+pub fn figure_record_every(sys: &crate::scenario::System) -> u64 {
+    let per_frame = (sys.horizon() / 6000.0).max(0.05);
+    ((per_frame / sys.step()).round() as u64).max(1)
+}
+
 /// When the loops next serve the options: the next sample that can be recorded or reported, and
 /// the sample instants left before the deadline is checked again.
 #[derive(Default)]
@@ -61,16 +70,19 @@ impl Engine<'_> {
         if k == steps || self.end.overflow.is_some() {
             return true;
         }
-        if let Some(d) = opts.deadline {
-            if self.cadence.deadline_countdown == 0 {
-                self.cadence.deadline_countdown = 16;
-                if std::time::Instant::now() >= d {
-                    self.end.interrupted = Some(t);
-                    return true;
-                }
+        // The deadline and an interrupt request (crate::interrupt) every 16 sample instants.
+        if self.cadence.deadline_countdown == 0 {
+            self.cadence.deadline_countdown = 16;
+            if crate::interrupt::requested()
+                || opts
+                    .deadline
+                    .is_some_and(|d| std::time::Instant::now() >= d)
+            {
+                self.end.interrupted = Some(t);
+                return true;
             }
-            self.cadence.deadline_countdown -= 1;
         }
+        self.cadence.deadline_countdown -= 1;
         if let Some(p) = opts.progress.as_deref_mut() {
             // At the first sample reached at or after each multiple of steps / 200 (windows
             // and holds may step over the multiple itself).

@@ -467,6 +467,10 @@ pub(super) fn replay(
                 None if t_next - t <= h * 1.000001 => (t_next, end_exact, at_end),
                 None => (t + h, point(t + h), false),
             };
+            if crate::interrupt::requested() {
+                out.reason = format!("interrupted at t = {t} s (crate::interrupt)");
+                return finish(out, &stepper, errs);
+            }
             let tau = to_exact - t_exact;
             if !(tau.inf() > 0.0) {
                 out.reason = format!("a step of length {tau:?} at t = {t} s");

@@ -58,6 +58,10 @@ pub(super) fn replay(
     let (mut q_next, mut v_next) = (q.clone(), v.clone());
     let mut sensed = vec![None; na * na];
     for k in 0..=k_claim {
+        if crate::interrupt::requested() {
+            out.reason = format!("interrupted at sample {k} (crate::interrupt)");
+            return out.finish(errs.check);
+        }
         if let Err(e) = errs.begin(k, &q) {
             out.reason = e;
             return out.finish(errs.check);

@@ -11,7 +11,15 @@ use std::path::Path;
 const LAYERS: &[(&str, &[&str])] = &[
     (
         "base",
-        &["limits", "error", "field", "json", "vecops", "atomic"],
+        &[
+            "limits",
+            "error",
+            "field",
+            "json",
+            "vecops",
+            "atomic",
+            "interrupt",
+        ],
     ),
     ("model", &["model", "hypothesis"]),
     ("controller", &["controller"]),
