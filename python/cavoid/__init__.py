@@ -81,11 +81,15 @@ class Simulation:
         distances: |q_i - q_j| for the pairs :attr:`pairs`, shape (K, N(N-1)/2), or None
             when the run keeps no per-pair statistics.
         pairs: the (i, j) agent indices (0-based, i < j) of the columns of :attr:`distances`.
+        scenario: the :class:`Scenario` simulated (before the call's overrides).
     """
 
-    __slots__ = ("summary", "t", "q", "q_dot", "u", "V", "distances", "pairs")
+    __slots__ = ("summary", "t", "q", "q_dot", "u", "V", "distances", "pairs", "scenario")
 
-    def __init__(self, summary: Dict[str, Any], arrays: Optional[Dict[str, Any]]):
+    def __init__(
+        self, summary: Dict[str, Any], arrays: Optional[Dict[str, Any]], scenario: Scenario
+    ):
+        self.scenario = scenario
         self.summary = summary
         a = arrays or {}
         self.t: Optional[np.ndarray] = a.get("t")
@@ -151,8 +155,9 @@ def simulate(
         ScenarioError: bad input (an override the scenario refuses, a bad option).
         SimulationError: the floating-point arithmetic cannot carry the run.
     """
+    s = _scenario(scenario)
     summary, arrays = _native.simulate(
-        _scenario(scenario),
+        s,
         seed=seed,
         mode=mode,
         horizon=horizon,
@@ -160,7 +165,7 @@ def simulate(
         record_every=record_every,
         every_pair=every_pair,
     )
-    return Simulation(json.loads(summary), arrays)
+    return Simulation(json.loads(summary), arrays, s)
 
 
 def certify(
