@@ -38,16 +38,6 @@ pub fn epoch() -> u64 {
     EPOCH.load(Ordering::SeqCst)
 }
 
-#[cfg(test)]
-mod tests {
-    /// A request is seen until cleared, and counted.
-    #[test]
-    fn a_request_is_seen_until_cleared_and_counted() {
-        let e = super::epoch();
-        super::request();
-        assert!(super::requested());
-        super::clear();
-        assert!(!super::requested());
-        assert!(super::epoch() > e);
-    }
-}
+// Tested from the Python package (python/tests/test_threads.py: Ctrl-C ends a long falsify
+// promptly and the next call runs): a request here would stop the simulations of the other
+// unit tests, which run in parallel in this process.

@@ -325,6 +325,33 @@ fn tail(s: &str) -> String {
     lines[lines.len().saturating_sub(30)..].join("\n")
 }
 
+/// The Python package's commands, which `.ci/run` runs in its virtual environment (the
+/// install, the tests, the examples; the ```` ```python ```` blocks of docs/src/python.md are run
+/// by python/tests/test_guide.py): `pip install ./python [extras]`, `python -m pytest
+/// python/tests`, `python python/examples/E.py ...` or `python python/benches/B.py ...` (the
+/// file must exist), `python -m venv DIR`.
+fn python_step(step: &Step) {
+    let w: Vec<&str> = step.words.iter().map(String::as_str).collect();
+    match w.as_slice() {
+        ["pip", "install", first, ..] => assert!(
+            first.starts_with("./python") || w[2..].iter().all(|p| !p.starts_with('.')),
+            "{}: the package is installed with `pip install ./python`",
+            step.at
+        ),
+        [_, "-m", "pytest", "python/tests", ..] | [_, "-m", "venv", _] => {}
+        [_, file, ..]
+            if file.starts_with("python/examples/") || file.starts_with("python/benches/") =>
+        {
+            assert!(exists(file), "{}: no {file}", step.at)
+        }
+        _ => panic!(
+            "{}: `{}` is not a Python command tests/suite/guide.rs checks",
+            step.at,
+            w.join(" ")
+        ),
+    }
+}
+
 /// Checks and runs every command of one markdown file (relative to the repository root).
 fn check_page(rel: &str) {
     let text =
@@ -343,6 +370,7 @@ fn check_page(rel: &str) {
                 }
             }
             ".ci/setup" | ".ci/run" => assert!(exists(head), "{}: no {head}", step.at),
+            "pip" | "python" | "python3" => python_step(&step),
             "mdbook" => assert_eq!(
                 step.words[1..],
                 ["build", "docs"],
@@ -400,6 +428,7 @@ guide_pages! {
     many_machines => "docs/src/many-machines.md",
     exit_codes => "docs/src/exit-codes.md",
     performance => "docs/src/performance.md",
+    python => "docs/src/python.md",
     faq => "docs/src/faq.md",
 }
 
