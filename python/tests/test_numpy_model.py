@@ -105,10 +105,12 @@ def test_example_a_sampled_without_sensing_error_matches_cavoid(tmp_path):
 @needs_cli
 def test_example_a_sampled_with_sequence_errors_inside_delta_matches_cavoid(tmp_path):
     d = example_a()
-    # 1.5 s knots: the knot index floor(k / (period / T_s)) is not a whole number of samples
-    # apart in f64 for every k; ragged lists exercise the padding and the unlisted pairs.
-    pairs = random_sequence(7, d["sensing_error_bound"], knots=80, period=1.5, ragged=True)
-    d["sensing"] = {"model": "sequence", "period": 1.5, "pairs": pairs}
+    # 1.12 s knots: 1.12 / 0.01 = 112.00000000000001 in f64, so cavoid's knot index
+    # floor(k / (period / T_s)) switches one sample after m * 1.12 s; the numpy model must
+    # follow. 80 knots end at 89.6 s (the last one is held); ragged lists exercise the padding
+    # and the unlisted pairs.
+    pairs = random_sequence(7, d["sensing_error_bound"], knots=80, period=1.12, ragged=True)
+    d["sensing"] = {"model": "sequence", "period": 1.12, "pairs": pairs}
     assert_same_run(d, tmp_path)
 
 
@@ -122,6 +124,19 @@ def test_planted_stress_case_with_a_separation_violation_matches_cavoid(tmp_path
     assert_same_run(d, tmp_path)
     r = ncl.simulate(d)
     assert r.distances.min() < d["avoidance_radius"]
+
+
+@needs_cli
+def test_derived_gains_and_a_non_integer_objective_power_match_cavoid(tmp_path):
+    # beta estimated from (17) (grid + golden section), mu_bar and gamma derived (4); delta 6.5
+    # takes powf instead of powi.
+    d = example_a(horizon=40.0)
+    d["sensing"] = {"model": "none"}
+    for a in d["agents"]:
+        for k in ("beta", "mu_bar", "gamma"):
+            del a[k]
+    d["agents"][2]["objective"]["delta"] = 6.5
+    assert_same_run(d, tmp_path)
 
 
 def test_refuses_what_it_does_not_model():
