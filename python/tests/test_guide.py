@@ -30,3 +30,13 @@ def test_every_python_block_of_the_chapter_runs(monkeypatch, capsys):
     assert ns["rho"] == ns["run"].separation_robustness
     # Nothing was saved into the repository's corpus.
     assert set(os.listdir(REPO / "corpus" / "counterexamples")) == before
+
+
+def test_the_readme_python_block_runs(monkeypatch):
+    code = blocks((REPO / "README.md").read_text())
+    assert code
+    monkeypatch.chdir(REPO)
+    ns: dict = {}
+    for k, block in enumerate(code):
+        exec(compile(block, f"README.md python block {k + 1}", "exec"), ns)
+    assert ns["run"].q.shape == (12001, 4, 2)
