@@ -1,6 +1,6 @@
 """PSY-TaLiRo falsification of Example A's separation, cavoid vs a pure-numpy model.
 
-Runs the planted case of ``examples/psytaliro_falsify.py`` (the same optimizer, seed and budget)
+Runs the stress case of ``examples/psytaliro_falsify.py`` (the same optimizer, seed and budget)
 with each model plugged into ``cavoid.psytaliro`` and prints a markdown table: simulations per
 second, the time of one evaluation split into the simulation and the rest (trace building and the
 RTAMT robustness, staliro's bookkeeping), the number of simulations to the first violation and the
@@ -87,7 +87,7 @@ def main(argv: list[str] | None = None) -> int:
 
     case = pf.PLANTED
     print(f"PSY-TaLiRo {a.optimizer} search, seed {a.seed}, budget {a.budget}, "
-          f"{a.repeat} run(s) per model; planted case: |d_ij| <= {case['noise_radius']} m, "
+          f"{a.repeat} run(s) per model; stress case: |d_ij| <= {case['noise_radius']} m, "
           f"{case['knots']} knots over {case['horizon']} s, initial offsets +-"
           f"{case['position_box']} m, sampled loop T_s = 0.01 s, trace every {a.trace_every} "
           f"sample(s).")

@@ -15,8 +15,9 @@ Every result is the command-line tool's, bit for bit: ``simulate(...).summary`` 
 ``falsify``, ``bracket`` and ``validate`` return what their ``--json`` prints. Bad input raises
 :class:`ScenarioError` (a ``ValueError``) whose message names the field path, as the CLI's does.
 
-Long calls release the GIL (run several from a thread pool) and honour Ctrl-C
-(``KeyboardInterrupt``; every running cavoid call stops).
+Long calls release the GIL (run several from a thread pool) and honour Ctrl-C: while the main
+thread is in a cavoid call, Ctrl-C stops every running cavoid call, and each raises
+``KeyboardInterrupt`` (never a partial result); see :func:`interrupt` for pools.
 
 Interop: :mod:`cavoid.stl` monitors Signal Temporal Logic over a run with rtamt, and
 :mod:`cavoid.psytaliro` exposes the simulator to PSY-TaLiRo.
@@ -44,6 +45,7 @@ __all__ = [
     "falsify",
     "bracket",
     "validate",
+    "interrupt",
     "__version__",
 ]
 
@@ -68,6 +70,19 @@ def _scenario(s: Union[Scenario, PathLike, Dict[str, Any]]) -> Scenario:
     )
 
 
+_U64_MAX = 2**64 - 1
+
+
+def _uint(name: str, v: Any, *, optional: bool = False, low: int = 0) -> Any:
+    """An integer option in low..=2**64-1 (not a bool), else ScenarioError naming it."""
+    if v is None and optional:
+        return None
+    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not low <= v <= _U64_MAX:
+        alt = " or None" if optional else ""
+        raise ScenarioError(f"{name} must be an integer in {low}..={_U64_MAX}{alt}, got {v!r}")
+    return int(v)
+
+
 class Simulation:
     """One run of the closed loop: :attr:`summary` and, unless ``record_every=None``, the
     trajectory at every ``record_every``-th sample (and the last).
@@ -80,11 +95,10 @@ class Simulation:
         V: the Lyapunov function (14) at t, shape (K,).
         distances: |q_i - q_j| for the pairs :attr:`pairs`, shape (K, N(N-1)/2), or None
             when the run keeps no per-pair statistics.
-        pairs: the (i, j) agent indices (0-based, i < j) of the columns of :attr:`distances`.
         scenario: the :class:`Scenario` simulated (before the call's overrides).
     """
 
-    __slots__ = ("summary", "t", "q", "q_dot", "u", "V", "distances", "pairs", "scenario")
+    __slots__ = ("summary", "t", "q", "q_dot", "u", "V", "distances", "scenario")
 
     def __init__(
         self, summary: Dict[str, Any], arrays: Optional[Dict[str, Any]], scenario: Scenario
@@ -98,8 +112,15 @@ class Simulation:
         self.u: Optional[np.ndarray] = a.get("u")
         self.V: Optional[np.ndarray] = a.get("V")
         self.distances: Optional[np.ndarray] = a.get("distances")
-        na = summary["n_agents"]
-        self.pairs: List[Tuple[int, int]] = [(i, j) for i in range(na) for j in range(i + 1, na)]
+
+    @property
+    def pairs(self) -> List[Tuple[int, int]]:
+        """The (i, j) agent indices (0-based, i < j) of the columns of :attr:`distances` (empty
+        without distances)."""
+        if self.distances is None:
+            return []
+        na = self.summary["n_agents"]
+        return [(i, j) for i in range(na) for j in range(i + 1, na)]
 
     @property
     def holds(self) -> bool:
@@ -109,7 +130,8 @@ class Simulation:
     @property
     def separation_robustness(self) -> float:
         """cavoid's robustness of separation: the least pairwise distance of the run (sample
-        instants and the closest approach between them) minus r; negative iff violated."""
+        instants and the closest approach between them) minus r; separation holds iff it is
+        > 0 (the summary's ``separation_holds``)."""
         d = self.summary["min_distance"]
         return float("inf") if d is None else d - self.summary["r"]
 
@@ -158,11 +180,11 @@ def simulate(
     s = _scenario(scenario)
     summary, arrays = _native.simulate(
         s,
-        seed=seed,
+        seed=_uint("seed", seed, optional=True),
         mode=mode,
         horizon=horizon,
         step=step,
-        record_every=record_every,
+        record_every=_uint("record_every", record_every, optional=True, low=1),
         every_pair=every_pair,
     )
     return Simulation(json.loads(summary), arrays, s)
@@ -192,8 +214,8 @@ def certify(
         _native.certify(
             _scenario(scenario),
             variant=variant,
-            attack=attack,
-            seed=seed,
+            attack=_uint("attack", attack, optional=True, low=1),
+            seed=_uint("seed", seed),
             corpus=None if corpus is None else os.fspath(corpus),
         )
     )
@@ -244,17 +266,17 @@ def falsify(
             _scenario(scenario),
             method=method,
             property=property,
-            budget=budget,
-            seed=seed,
+            budget=_uint("budget", budget),
+            seed=_uint("seed", seed),
             time_limit=time_limit,
             shard=shard,
-            threads=threads,
+            threads=_uint("threads", threads, optional=True),
             position_box=position_box,
             target_box=target_box,
             speed=speed,
             min_separation=min_separation,
             noise=noise,
-            knots=knots,
+            knots=_uint("knots", knots),
             noise_radius=noise_radius,
             horizon=horizon,
             keep_going=keep_going,
@@ -292,25 +314,43 @@ def bracket(
     (optionally ``noise:farther`` and the like, as ``--hypothesis``). The other options are
     ``cavoid bracket``'s, with its defaults; nothing is saved unless ``corpus`` is given.
     """
-    return json.loads(
+    out = json.loads(
         _native.bracket(
             _scenario(scenario),
             hypothesis=hypothesis,
-            budget=budget,
-            seed=seed,
+            budget=_uint("budget", budget),
+            seed=_uint("seed", seed),
             method=method,
-            knots=knots,
-            scan=scan,
-            refine=refine,
+            knots=_uint("knots", knots),
+            scan=_uint("scan", scan),
+            refine=_uint("refine", refine),
             tolerance=tolerance,
             time_limit=time_limit,
             variant=variant,
             shard=shard,
-            threads=threads,
+            threads=_uint("threads", threads, optional=True),
             horizon=horizon,
             corpus=None if corpus is None else os.fspath(corpus),
         )
     )
+    if (out.get("falsified") or {}).get("save_error"):
+        warnings.warn(f"cavoid.bracket: {out['falsified']['save_error']}", RuntimeWarning, stacklevel=2)
+    return out
+
+
+def interrupt() -> None:
+    """Stop every running cavoid call: each raises ``KeyboardInterrupt``. Ctrl-C does this by
+    itself while the main thread is inside a cavoid call; a program whose main thread waits
+    elsewhere (on a thread pool's futures) calls it from its own ``KeyboardInterrupt``
+    handler::
+
+        try:
+            results = list(pool.map(job, cases))
+        except KeyboardInterrupt:
+            cavoid.interrupt()
+            raise
+    """
+    _native.interrupt()
 
 
 def validate(

@@ -51,7 +51,7 @@ def simulate(
     mode: Optional[str] = None,
     horizon: Optional[float] = None,
     step: Optional[float] = None,
-    record_every: Optional[int] = 1,
+    record_every: Optional[int],
     every_pair: bool = False,
 ) -> Tuple[str, Optional[Dict[str, Optional[np.ndarray]]]]: ...
 def certify(
@@ -110,3 +110,4 @@ def validate(
     step: Optional[float] = None,
     enclosures: bool = False,
 ) -> str: ...
+def interrupt() -> None: ...

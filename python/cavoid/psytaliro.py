@@ -16,7 +16,9 @@ The search space is the one ``cavoid falsify`` searches, written as PSY-TaLiRo i
 
 The model runs the scenario's **sampled** loop (zero-order hold, exact solution of (16)) and
 returns a ``staliro.Trace`` that maps each sample time to ``{"dmin": least pair distance, ...}``,
-so ``always (dmin > r)`` is the separation claim of Theorem 5.1.
+so ``always (dmin > r)`` is the separation claim of Theorem 5.1 at the sample instants. (The
+trace holds the samples only; cavoid's own robustness, ``min_distance - r`` of the summary, also
+covers the closest approach between samples, and may be lower: see ``cavoid.stl``.)
 
 Example (the whole loop; see ``examples/psytaliro_falsify.py``)::
 
@@ -165,11 +167,20 @@ def _scenario_dict(scenario: Any) -> dict:
     if isinstance(scenario, Mapping):
         return copy.deepcopy(dict(scenario))
     if hasattr(scenario, "to_dict"):
+        if not getattr(scenario, "is_plain", True):
+            raise ValueError(
+                f"the adapter searches a plain scenario; {scenario.source} is a planted case "
+                f"({scenario.stress}) whose defect a scenario dict cannot carry"
+            )
         return copy.deepcopy(scenario.to_dict())
     if isinstance(scenario, str) and scenario.lstrip().startswith("{"):
-        return json.loads(scenario)
-    with open(scenario, encoding="utf-8") as f:
-        return json.load(f)
+        d = json.loads(scenario)
+    else:
+        with open(scenario, encoding="utf-8") as f:
+            d = json.load(f)
+    if "stress" in d or "case" in d:
+        raise ValueError("the adapter searches a plain scenario, not a planted case or corpus entry")
+    return d
 
 
 def _norm(v: np.ndarray) -> np.ndarray:

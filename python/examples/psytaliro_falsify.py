@@ -3,7 +3,7 @@
 The requirement is Theorem 5.1's claim ``always (dmin > r)`` (r = 3.67 m), monitored by
 staliro's RTAMT specification over the trace of ``cavoid.psytaliro``. Inside the theorem's
 hypotheses (|d_ij| <= Delta = 0.15 m) there is nothing to find, so the default search is the
-**planted case**, a stress test where violations are known to exist:
+**stress case**, where violations are known to exist:
 
 * sensing errors d_ij for every ordered pair, |d_ij| <= 14 m (about 93 Delta): a neighbour sensed
   more than its true distance away, roughly along the line to it, turns the avoidance term (6)
@@ -39,7 +39,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(os.path.dirname(HERE))
 EXAMPLE_A = os.path.join(REPO, "scenarios", "paper_example_a.json")
 
-#: The planted case (see the module docs).
+#: The stress case (see the module docs).
 PLANTED = {"noise_radius": 14.0, "horizon": 60.0, "knots": 6, "position_box": 1.0}
 
 
@@ -92,7 +92,7 @@ def optimizer(kind: str):
 def falsify(*, model: str = "cavoid", optimizer_kind: str = "random", budget: int = 200,
             seed: int = 1, scenario: str = EXAMPLE_A, cli: str | None = None,
             trace_every: int = 1, simulate=None, **case) -> dict:
-    """One staliro run on the planted case (``case`` overrides its fields); returns the figures
+    """One staliro run on the stress case (``case`` overrides its fields); returns the figures
     (``robustness``: least cost found, ``first_violation``: 1-based simulation count or None,
     ``simulations``, ``wall_s``, ``sims_per_s``) and the counterexample scenario, if any."""
     from staliro import staliro

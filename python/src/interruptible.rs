@@ -1,8 +1,9 @@
 //! Long calls: the work runs on a worker thread while the calling thread waits with the GIL
 //! released, so other Python threads run (and several cavoid calls run in parallel from a
 //! thread pool). Every 50 ms the waiting thread takes the GIL back to let Python handle
-//! signals: on Ctrl-C it asks every running cavoid call to stop ([`cavoid::interrupt`]),
-//! waits for the worker and raises the `KeyboardInterrupt`.
+//! signals: on Ctrl-C (in the main thread) it asks every running cavoid call to stop
+//! ([`cavoid::interrupt`]), waits for its worker and raises the `KeyboardInterrupt`. Every
+//! other call that was running then raises `KeyboardInterrupt` too, never a partial result.
 
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError};
 use pyo3::prelude::*;
@@ -12,12 +13,11 @@ use std::time::Duration;
 /// How often the waiting thread checks for signals.
 const SIGNAL_CHECK: Duration = Duration::from_millis(50);
 
-/// Run `f` with the GIL released and Ctrl-C honoured (see the module docs). A call cut short
-/// because Ctrl-C stopped every running call (pressed while another thread waited) raises
-/// `KeyboardInterrupt` too: its result would be partial.
+/// Run `f` with the GIL released and Ctrl-C honoured (see the module docs).
 pub(crate) fn run<T: Send>(py: Python<'_>, f: impl FnOnce() -> T + Send) -> PyResult<T> {
-    let epoch = cavoid::interrupt::epoch();
+    let call = cavoid::interrupt::enter();
     let done = Arc::new((Mutex::new(false), Condvar::new()));
+    let mut signal_error = None;
     let joined = std::thread::scope(|s| {
         let signal = Arc::clone(&done);
         let worker = s.spawn(move || {
@@ -43,16 +43,20 @@ pub(crate) fn run<T: Send>(py: Python<'_>, f: impl FnOnce() -> T + Send) -> PyRe
                 *g
             });
             if finished {
-                return Ok(py.detach(|| worker.join()));
+                break;
             }
             if let Err(e) = py.check_signals() {
                 cavoid::interrupt::request();
-                let _ = py.detach(|| worker.join());
-                cavoid::interrupt::clear();
-                return Err(e);
+                signal_error = Some(e);
+                break;
             }
         }
-    })?;
+        py.detach(|| worker.join())
+    });
+    let cut = cavoid::interrupt::leave(call);
+    if let Some(e) = signal_error {
+        return Err(e);
+    }
     let value = joined.map_err(|panic| {
         let what = panic
             .downcast_ref::<String>()
@@ -61,10 +65,17 @@ pub(crate) fn run<T: Send>(py: Python<'_>, f: impl FnOnce() -> T + Send) -> PyRe
             .unwrap_or("a panic");
         PyRuntimeError::new_err(format!("cavoid: internal error: {what}"))
     })?;
-    if cavoid::interrupt::epoch() != epoch {
+    if cut {
         return Err(PyKeyboardInterrupt::new_err(
-            "a cavoid call was interrupted (Ctrl-C stops every running cavoid call)",
+            "a cavoid call was interrupted (Ctrl-C, or cavoid.interrupt(), stops every running cavoid call)",
         ));
     }
     Ok(value)
+}
+
+/// Stop every running cavoid call (each raises `KeyboardInterrupt`): for a program whose main
+/// thread waits outside cavoid (on a thread pool's futures) when Ctrl-C arrives.
+#[pyfunction]
+pub fn interrupt() {
+    cavoid::interrupt::request();
 }

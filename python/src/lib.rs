@@ -42,10 +42,28 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(verify::falsify, m)?)?;
     m.add_function(wrap_pyfunction!(verify::bracket, m)?)?;
     m.add_function(wrap_pyfunction!(verify::validate, m)?)?;
+    m.add_function(wrap_pyfunction!(interruptible::interrupt, m)?)?;
     Ok(())
 }
 
 /// A bad-input error (the CLI's exit 2) as a Python exception.
 pub(crate) fn bad_input(m: impl std::fmt::Display) -> PyErr {
     ScenarioError::new_err(m.to_string())
+}
+
+/// An integer option in 0..=2^64-1 (not a bool, not a float), or a `ScenarioError` naming it.
+pub(crate) fn uint(name: &str, v: &Bound<'_, PyAny>) -> PyResult<u64> {
+    let got = || v.repr().map(|r| r.to_string()).unwrap_or_default();
+    if v.is_instance_of::<pyo3::types::PyBool>() || !v.is_instance_of::<pyo3::types::PyInt>() {
+        return Err(bad_input(format!(
+            "{name} must be an integer in 0..=18446744073709551615, got {}",
+            got()
+        )));
+    }
+    v.extract::<u64>().map_err(|_| {
+        bad_input(format!(
+            "{name} must be an integer in 0..=18446744073709551615, got {}",
+            got()
+        ))
+    })
 }

@@ -23,9 +23,10 @@ pub struct Scenario {
 
 impl Scenario {
     /// Parse `text` as a FILE argument of the command-line tool (scenario, planted case or
-    /// corpus entry); a parse error is prefixed with `prefix`, a validation error is not
-    /// (exactly as `cavoid simulate FILE` / `cavoid certify FILE` report them).
-    fn parse(text: &str, prefix: &str, source: String) -> PyResult<Scenario> {
+    /// corpus entry) and, with `validate`, validate it; a parse error is prefixed with
+    /// `prefix`, a validation error is not (exactly as `cavoid simulate FILE` / `cavoid
+    /// certify FILE` report them).
+    fn parse(text: &str, prefix: &str, source: String, validate: bool) -> PyResult<Scenario> {
         let (case, entry) = Case::from_json_entry(text).map_err(|e| {
             // A dict has no lines: the position in its one-line JSON would only confuse.
             let e = match (source.as_str(), e.rfind(" at line ")) {
@@ -34,7 +35,9 @@ impl Scenario {
             };
             bad_input(format!("{prefix}{e}"))
         })?;
-        case.system_or_why().map_err(bad_input)?;
+        if validate {
+            case.system_or_why().map_err(bad_input)?;
+        }
         Ok(Scenario {
             case,
             source,
@@ -46,15 +49,19 @@ impl Scenario {
 #[pymethods]
 impl Scenario {
     /// A scenario from JSON text (the scenario file format, a planted case or a corpus entry).
+    /// `validate=False` defers the validation to each call, after its overrides (as the CLI
+    /// validates after `--horizon` and the like).
     #[staticmethod]
-    fn from_json(text: &str) -> PyResult<Scenario> {
-        Scenario::parse(text, "", "<json>".into())
+    #[pyo3(signature = (text, *, validate=true))]
+    fn from_json(text: &str, validate: bool) -> PyResult<Scenario> {
+        Scenario::parse(text, "", "<json>".into(), validate)
     }
 
     /// A scenario from a dict (as `json.load` gives it). Non-finite numbers, keys that are not
     /// strings and integers beyond 64 bits are refused with their path.
     #[staticmethod]
-    fn from_dict(d: &Bound<'_, PyAny>) -> PyResult<Scenario> {
+    #[pyo3(signature = (d, *, validate=true))]
+    fn from_dict(d: &Bound<'_, PyAny>, validate: bool) -> PyResult<Scenario> {
         let v = to_json(d, &mut String::new())?;
         if !v.is_object() {
             return Err(bad_input(format!(
@@ -62,17 +69,18 @@ impl Scenario {
                 d.get_type().name()?
             )));
         }
-        Scenario::parse(&v.to_string(), "", "<dict>".into())
+        Scenario::parse(&v.to_string(), "", "<dict>".into(), validate)
     }
 
     /// A scenario file, planted case or corpus entry; errors start with the path, as in the
     /// command-line tool.
     #[staticmethod]
-    fn from_file(path: std::path::PathBuf) -> PyResult<Scenario> {
+    #[pyo3(signature = (path, *, validate=true))]
+    fn from_file(path: std::path::PathBuf, validate: bool) -> PyResult<Scenario> {
         let p = path.display().to_string();
         let text = std::fs::read_to_string(&path)
             .map_err(|e| bad_input(format!("cannot read scenario {p}: {e}")))?;
-        Scenario::parse(&text, &format!("{p}: "), p.clone())
+        Scenario::parse(&text, &format!("{p}: "), p.clone(), validate)
     }
 
     /// The paper's Example A (Section VI.A), as `cavoid ... example-a`.
@@ -82,6 +90,7 @@ impl Scenario {
             cavoid::scenario::EXAMPLE_A,
             "",
             "example-a (embedded)".into(),
+            true,
         )
     }
 
@@ -92,6 +101,7 @@ impl Scenario {
             cavoid::scenario::EXAMPLE_B,
             "",
             "example-b (embedded)".into(),
+            true,
         )
     }
 
@@ -101,7 +111,8 @@ impl Scenario {
     }
 
     /// The scenario as a dict (`json.loads` of `to_json`): edit it and build a new one with
-    /// `Scenario.from_dict`.
+    /// `Scenario.from_dict`. For a planted case or a corpus entry this is its scenario part
+    /// only (without the defect: see `case_json`).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         py.import("json")?.call_method1("loads", (self.to_json(),))
     }
@@ -177,6 +188,14 @@ impl Scenario {
 /// `tolist`) as JSON, refusing what JSON cannot hold exactly; `path` names the place
 /// (`agents[0].mu`) in messages.
 fn to_json(o: &Bound<'_, PyAny>, path: &mut String) -> PyResult<Value> {
+    to_json_at(o, path, 0)
+}
+
+/// Nesting deeper than this is refused (as serde_json refuses deeper JSON text), so that a
+/// cyclic or pathological value ends in an error, not in a stack overflow.
+const MAX_DEPTH: usize = 128;
+
+fn to_json_at(o: &Bound<'_, PyAny>, path: &mut String, depth: usize) -> PyResult<Value> {
     let at = |path: &str| {
         if path.is_empty() {
             "the scenario".to_string()
@@ -184,6 +203,12 @@ fn to_json(o: &Bound<'_, PyAny>, path: &mut String) -> PyResult<Value> {
             path.to_string()
         }
     };
+    if depth > MAX_DEPTH {
+        return Err(bad_input(format!(
+            "{} is nested more than {MAX_DEPTH} levels deep (a cyclic value?)",
+            at(path)
+        )));
+    }
     if o.is_none() {
         return Ok(Value::Null);
     }
@@ -228,7 +253,7 @@ fn to_json(o: &Bound<'_, PyAny>, path: &mut String) -> PyResult<Value> {
                 path.push('.');
             }
             path.push_str(&k);
-            let value = to_json(&v, path)?;
+            let value = to_json_at(&v, path, depth + 1)?;
             path.truncate(len);
             m.insert(k, value);
         }
@@ -239,7 +264,7 @@ fn to_json(o: &Bound<'_, PyAny>, path: &mut String) -> PyResult<Value> {
         for (i, v) in o.try_iter()?.enumerate() {
             let len = path.len();
             path.push_str(&format!("[{i}]"));
-            out.push(to_json(&v?, path)?);
+            out.push(to_json_at(&v?, path, depth + 1)?);
             path.truncate(len);
         }
         return Ok(Value::Array(out));
@@ -248,7 +273,7 @@ fn to_json(o: &Bound<'_, PyAny>, path: &mut String) -> PyResult<Value> {
     if o.hasattr("tolist")? {
         let l = o.call_method0("tolist")?;
         if !l.is(o) {
-            return to_json(&l, path);
+            return to_json_at(&l, path, depth + 1);
         }
     }
     Err(bad_input(format!(

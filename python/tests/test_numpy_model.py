@@ -3,7 +3,7 @@
 The numpy model is the baseline of benches/psytaliro_models.py and a drop-in simulator of
 cavoid.psytaliro; these tests pin that it simulates the same closed loop: Example A in the sampled
 loop, with no sensing error, with explicit piecewise-constant errors inside the Delta ball, and in
-the planted stress case (|d_ij| up to 14 m) on a run that violates the separation r.
+the stress case (|d_ij| up to 14 m) on a run that violates the separation r.
 
 The CLI is ``$CAVOID_CLI`` (default ``cavoid`` on PATH); the tests skip without it.
 """
@@ -115,7 +115,7 @@ def test_example_a_sampled_with_sequence_errors_inside_delta_matches_cavoid(tmp_
 
 
 @needs_cli
-def test_planted_stress_case_with_a_separation_violation_matches_cavoid(tmp_path):
+def test_stress_case_with_a_separation_violation_matches_cavoid(tmp_path):
     # |d_ij| up to 14 m (93 Delta) over 60 s: this seed brings agents 3 and 4 to 2.70 m < r, so
     # the avoidance term (6), theta switching and the sensed-distance branches all act.
     d = example_a(horizon=60.0)

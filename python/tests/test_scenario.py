@@ -89,3 +89,22 @@ def test_numpy_values_are_accepted():
     d["agents"][0]["mu"] = np.float64(100.0)
     s = cavoid.Scenario.from_dict(d)
     assert s.to_dict() == cavoid.Scenario.example_a().to_dict()
+
+
+def test_cyclic_and_deep_values_are_refused_with_their_path():
+    l = []
+    l.append(l)
+    with pytest.raises(cavoid.ScenarioError, match="nested more than 128 levels"):
+        cavoid.Scenario.from_dict({"name": "x", "agents": l})
+    deep = {"name": "x"}
+    for _ in range(1000):
+        deep = {"a": deep}
+    with pytest.raises(cavoid.ScenarioError, match="nested more than 128 levels"):
+        cavoid.Scenario.from_dict(deep)
+
+
+def test_a_planted_case_keeps_its_defect_only_in_the_case():
+    p = cavoid.Scenario.from_file(REPO / "scenarios" / "planted" / "theta_wrong_sign.json")
+    case = json.loads(p.case_json())
+    assert case["stress"] == "theta_wrong_sign"
+    assert "stress" not in p.to_dict()

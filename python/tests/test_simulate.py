@@ -74,10 +74,14 @@ def test_no_trajectory_is_the_cli_without_trace(cli):
         assert run.t is None and run.q is None
 
 
-def test_arrays_are_owned_by_numpy_without_copies():
+def test_arrays_are_the_simulators_buffers_without_copies():
     run = cavoid.simulate("example-a", mode="sampled", horizon=10.0)
-    # q is a view (reshape) of the one array built from the simulator's buffer.
-    assert run.q.base is not None and run.q.flags["C_CONTIGUOUS"]
+    # q is a view (reshape) of a 1-D array that does not own its data: it lives in the
+    # simulator's buffer (a copy would own it).
+    flat = run.q.base
+    assert isinstance(flat, np.ndarray) and flat.ndim == 1 and not flat.flags["OWNDATA"]
+    assert not isinstance(flat.base, np.ndarray)
+    assert not run.t.flags["OWNDATA"] and run.q.flags["C_CONTIGUOUS"]
     assert run.q.shape == (len(run.t), 4, 2)
     assert run.distances.shape == (len(run.t), 6)
     assert run.pairs[0] == (0, 1) and run.pairs[-1] == (2, 3)
@@ -97,8 +101,10 @@ def test_same_seed_same_bits_and_seed_changes_the_noise():
 @pytest.mark.parametrize(
     "kwargs, message",
     [
-        (dict(record_every=0), "record_every must be an integer >= 1 or None, got 0"),
-        (dict(seed=-1), "seed must be an integer in 0..=18446744073709551615, got -1"),
+        (dict(record_every=0), "record_every must be an integer in 1..=18446744073709551615 or None, got 0"),
+        (dict(record_every=1.5), "record_every must be an integer"),
+        (dict(seed=-1), "seed must be an integer in 0..=18446744073709551615 or None, got -1"),
+        (dict(seed=True), "seed must be an integer"),
         (dict(mode="fast"), 'mode must be "sampled" or "continuous", got "fast"'),
         (dict(step=-0.01), "step"),
         (dict(horizon=float("nan")), "horizon"),
@@ -109,3 +115,24 @@ def test_bad_options_raise_scenario_error(kwargs, message):
         cavoid.simulate("example-a", **kwargs)
     assert message in str(e.value)
     assert isinstance(e.value, ValueError)
+
+
+def test_a_trajectory_too_large_for_memory_is_refused_before_the_run():
+    with pytest.raises(MemoryError, match="record_every=1 would keep"):
+        cavoid.simulate("example-a", mode="sampled", horizon=1e7)
+
+
+def test_overrides_come_before_validation_as_in_the_cli(cli, tmp_path):
+    # A horizon that is not a whole number of steps, fixed by the override.
+    d = cavoid.Scenario.example_a().to_dict()
+    d["simulation"].update(horizon=20.0, step=0.03)
+    p = tmp_path / "s.json"
+    p.write_text(__import__("json").dumps(d))
+    with pytest.raises(cavoid.ScenarioError, match="whole number"):
+        cavoid.Scenario.from_file(p)
+    s = cavoid.Scenario.from_file(p, validate=False)
+    want = cli_json(cli, ["simulate", str(p), "--horizon", "30", "--mode", "sampled", "--json"])
+    run = cavoid.simulate(s, horizon=30.0, mode="sampled", record_every=None)
+    assert without_timing(run.summary) == without_timing(want)
+    with pytest.raises(cavoid.ScenarioError, match="whole number"):
+        cavoid.simulate(s)

@@ -22,7 +22,7 @@ def test_certify_of_a_designed_scenario_holds_and_a_canary_fails():
     designed = REPO / "scenarios" / "designed_example_a_tight.json"
     ok = cavoid.certify(designed, variant="tight")
     assert ok["all_hold"] is True
-    # The same design with one agent's input bound 1% too small must not be certified.
+    # The same design with one agent's input bound halved must not be certified.
     d = cavoid.Scenario.from_file(designed).to_dict()
     d["agents"][0]["mu"] *= 0.5
     bad = cavoid.certify(cavoid.Scenario.from_dict(d), variant="tight")
@@ -62,11 +62,14 @@ def test_falsify_finds_the_planted_defect_and_saves_only_when_asked(cli, tmp_pat
         (dict(validate="sometimes"), "validate must be one of auto, always, never"),
         (dict(position_box=-1.0), "position_box"),
         (dict(corpus="/proc/no/such/dir"), "cannot write into /proc/no/such/dir (corpus)"),
+        (dict(budget=-1), "budget must be an integer in 0..=18446744073709551615, got -1"),
+        (dict(seed=1.5), "seed must be an integer"),
+        (dict(knots=True), "knots must be an integer"),
     ],
 )
 def test_falsify_options_are_checked(kwargs, message):
     with pytest.raises(cavoid.ScenarioError) as e:
-        cavoid.falsify("example-a", budget=2, **kwargs)
+        cavoid.falsify("example-a", **{"budget": 2, **kwargs})
     assert message in str(e.value)
 
 
