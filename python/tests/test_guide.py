@@ -28,6 +28,9 @@ def test_every_python_block_of_the_chapter_runs(monkeypatch, capsys):
     assert "(12001, 4, 2) (12001, 6)" in out
     assert "proved" in out
     assert ns["rho"] == ns["run"].separation_robustness
+    assert ns["ledger"]["all_hold"] is True
+    assert ns["found"]["validation"]["verdict"] == "proved"
+    assert ns["b"]["contradiction"] is False
     # Nothing was saved into the repository's corpus.
     assert set(os.listdir(REPO / "corpus" / "counterexamples")) == before
 

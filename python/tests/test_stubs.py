@@ -63,3 +63,17 @@ def test_the_wrappers_take_the_native_options():
         native = list(inspect.signature(getattr(_native, name)).parameters)[1:]
         wrapper = list(inspect.signature(getattr(cavoid, name)).parameters)[1:]
         assert native == wrapper, name
+
+
+def test_the_wrappers_defaults_are_the_native_defaults():
+    for name in ["simulate", "certify", "falsify", "bracket", "validate"]:
+        native = inspect.signature(getattr(_native, name)).parameters
+        wrapper = inspect.signature(getattr(cavoid, name)).parameters
+        for p, w in list(wrapper.items())[1:]:
+            n = native[p].default
+            if n is Ellipsis or n is inspect.Parameter.empty:
+                continue
+            assert w.default == n, (name, p, w.default, n)
+    # The two defaults pyo3 cannot show, by value.
+    assert inspect.signature(cavoid.simulate).parameters["record_every"].default == 1
+    assert inspect.signature(cavoid.bracket).parameters["time_limit"].default == 10.0
