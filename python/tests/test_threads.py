@@ -65,6 +65,9 @@ CHILD = textwrap.dedent(
     """
     import os, signal, sys, threading, time
     import cavoid
+    # Python leaves SIGINT alone when it starts with SIGINT ignored (a background job of a
+    # non-interactive shell): install the KeyboardInterrupt handler a terminal would give.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     t0 = time.perf_counter()
     threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
     try:
@@ -96,6 +99,7 @@ CHILD_THREADS = textwrap.dedent(
     import os, signal, sys, threading, time
     from concurrent.futures import ThreadPoolExecutor
     import cavoid
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # as in CHILD
     outcomes = []
     stop = threading.Event()
 
