@@ -22,6 +22,11 @@ pub struct Scenario {
 }
 
 impl Scenario {
+    /// An embedded example, named as the CLI names it (`example-a (embedded)`).
+    fn embedded(text: &str, name: &str) -> PyResult<Scenario> {
+        Scenario::parse(text, "", format!("{name} (embedded)"), true)
+    }
+
     /// Parse `text` as a FILE argument of the command-line tool (scenario, planted case or
     /// corpus entry) and, with `validate`, validate it; a parse error is prefixed with
     /// `prefix`, a validation error is not (exactly as `cavoid simulate FILE` / `cavoid
@@ -86,23 +91,13 @@ impl Scenario {
     /// The paper's Example A (Section VI.A), as `cavoid ... example-a`.
     #[staticmethod]
     fn example_a() -> PyResult<Scenario> {
-        Scenario::parse(
-            cavoid::scenario::EXAMPLE_A,
-            "",
-            "example-a (embedded)".into(),
-            true,
-        )
+        Scenario::embedded(cavoid::scenario::EXAMPLE_A, "example-a")
     }
 
     /// The paper's Example B (Section VI.B), as `cavoid ... example-b`.
     #[staticmethod]
     fn example_b() -> PyResult<Scenario> {
-        Scenario::parse(
-            cavoid::scenario::EXAMPLE_B,
-            "",
-            "example-b (embedded)".into(),
-            true,
-        )
+        Scenario::embedded(cavoid::scenario::EXAMPLE_B, "example-b")
     }
 
     /// The scenario as JSON text (the scenario file format; a planted case's scenario part).

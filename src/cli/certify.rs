@@ -3,7 +3,7 @@
 
 use super::args::{parse_seed, VariantArg};
 use super::exit::{bad_input, Failure};
-use super::input::{read_case, why_no_system};
+use super::input::read_case;
 use super::report::attack::{contradiction_line, print_attack};
 use super::report::certificate::print_certificate;
 use std::io::IsTerminal;
@@ -55,8 +55,8 @@ impl CertifyArgs {
         let (case, _) = read_case(&scenario)?;
         case.scenario.validate().map_err(bad_input)?;
         let sys = case
-            .system()
-            .ok_or_else(|| bad_input(format!("{scenario}: {}", why_no_system(&case))))?;
+            .system_or_why()
+            .map_err(|why| bad_input(format!("{scenario}: {why}")))?;
         let spinner = std::io::stderr().is_terminal().then(|| {
             let b = indicatif::ProgressBar::new_spinner();
             b.set_message(format!(

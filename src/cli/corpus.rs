@@ -2,7 +2,6 @@
 //! (corpus/counterexamples/) and the fuzzer artifacts it is made from.
 
 use super::exit::{bad_input, Failure};
-use super::input::why_no_system;
 use clap::Subcommand;
 use std::path::PathBuf;
 
@@ -116,7 +115,7 @@ impl CorpusCommand {
                     bad_input(format!(
                         "{}: the case it decodes to is not valid with --controller {controller}: {}",
                         input.display(),
-                        why_no_system(&case)
+                        case.system_or_why().err().unwrap_or_default()
                     ))
                 })?;
                 println!(

@@ -49,12 +49,3 @@ pub(crate) fn read_case(arg: &str) -> Result<(Case, String), Failure> {
     let case = Case::from_json(&text).map_err(|e| bad_input(format!("{arg}: {e}")))?;
     Ok((case, arg.to_string()))
 }
-
-/// Why a case has no system ([`crate::fuzzing::Case::system`] is None): its scenario's
-/// validation error, or a planted defect that takes no other controller.
-pub(crate) fn why_no_system(case: &Case) -> String {
-    match case.system_or_why() {
-        Err(why) => why,
-        Ok(_) => "it has one".into(),
-    }
-}

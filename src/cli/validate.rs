@@ -2,7 +2,7 @@
 //! a scenario's run) in interval arithmetic and answer proved / refuted / undecided.
 
 use super::exit::{bad_input, Failure};
-use super::input::{read_case, why_no_system};
+use super::input::read_case;
 use crate::fuzzing::CorpusEntry;
 use crate::validate::{validate, Options, ValidateError, Validation, Verdict};
 use std::io::Write as _;
@@ -69,8 +69,8 @@ impl ValidateArgs {
             let entry = read_entry(f)?;
             let (case, _) = read_case(f)?;
             let sys = case
-                .system()
-                .ok_or_else(|| bad_input(format!("{f}: {}", why_no_system(&case))))?;
+                .system_or_why()
+                .map_err(|why| bad_input(format!("{f}: {why}")))?;
             if self.write && entry.is_none() {
                 return Err(bad_input(format!(
                     "{f}: --write needs a corpus entry (a JSON file with \"case\" and \"violation\")"

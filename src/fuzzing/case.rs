@@ -125,19 +125,26 @@ impl Case {
         }
     }
 
-    /// [`Case::system`], or why there is none: the scenario's validation error, or a planted
-    /// defect that takes no other controller.
+    /// The validated system, with the planted defect applied, or why there is none: the
+    /// scenario's validation error, or a planted defect that takes no other controller.
     pub fn system_or_why(&self) -> Result<crate::scenario::System, String> {
-        if let Err(e) = self.scenario.validate() {
-            return Err(e.to_string());
+        let mut sys = self.scenario.validate().map_err(|e| e.to_string())?;
+        if let Some(c) = &self.custom.0 {
+            sys = sys.with_controller(c.clone());
         }
-        self.system().ok_or_else(|| {
-            format!(
-                "the planted defect {:?} modifies the paper's law and takes no other controller ({})",
-                self.stress,
-                self.scenario.controller.law_name()
-            )
-        })
+        if self.stress == Stress::ThetaWrongSign {
+            // The planted defect is a modified paper's law: not a case for another controller.
+            if !sys.controller().is_paper() {
+                return Err(format!(
+                    "the planted defect {:?} modifies the paper's law and takes no other controller ({})",
+                    self.stress,
+                    self.scenario.controller.law_name()
+                ));
+            }
+            let law = *sys.law();
+            sys = sys.with_controller(std::sync::Arc::new(super::planted::WrongSignTheta(law)));
+        }
+        Ok(sys)
     }
 
     /// A scenario as a theorem-mode case for the falsifier (target `falsify`, no stress).
@@ -162,21 +169,9 @@ impl Case {
         self
     }
 
-    /// The validated system, with the planted defect applied.
+    /// [`Case::system_or_why`] without the reason.
     pub fn system(&self) -> Option<crate::scenario::System> {
-        let mut sys = self.scenario.validate().ok()?;
-        if let Some(c) = &self.custom.0 {
-            sys = sys.with_controller(c.clone());
-        }
-        if self.stress == Stress::ThetaWrongSign {
-            // The planted defect is a modified paper's law: not a case for another controller.
-            if !sys.controller().is_paper() {
-                return None;
-            }
-            let law = *sys.law();
-            sys = sys.with_controller(std::sync::Arc::new(super::planted::WrongSignTheta(law)));
-        }
-        Some(sys)
+        self.system_or_why().ok()
     }
 }
 
